@@ -1,0 +1,7 @@
+# The `hinfcon` command-line program: one cmd_*.cpp per subcommand, registered in main.cpp.
+file(GLOB HINFCON_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_executable(hinfcon_cli ${HINFCON_CLI_SOURCES})
+set_target_properties(hinfcon_cli PROPERTIES OUTPUT_NAME hinfcon
+                      RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+target_link_libraries(hinfcon_cli PRIVATE hinfcon::hinfcon hinfcon::analysis hinfcon::reports
+                      CLI11::CLI11 nlohmann_json::nlohmann_json hinfcon_warnings)

@@ -1,0 +1,11 @@
+#pragma once
+// Each subcommand lives in its own cmd_<name>.cpp and registers itself on the root app here.
+// A subcommand's callback throws hinfcon::ConfigError / NumericalError on failure; main() turns
+// them into one line on stderr and a non-zero exit.
+#include <CLI/CLI.hpp>
+
+namespace hinfcon::cli {
+
+void register_simulate(CLI::App& app);
+
+}  // namespace hinfcon::cli

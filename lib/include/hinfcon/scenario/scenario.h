@@ -1,0 +1,113 @@
+#pragma once
+// A scenario: robot, constraint, task, start, actuators, controller settings and numerics, as read
+// from a human-written TOML file (scenario_file.h) or a built-in one. SI units, angles in rad.
+// Every field is validated when the file is read; the structs below hold checked values only.
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "hinfcon/constraint/constraint.h"
+#include "hinfcon/constraint/reduced_model.h"
+#include "hinfcon/robot/planar2.h"
+
+namespace hinfcon {
+
+struct RobotSpec {
+  std::string type = "planar2";  // the only built-in type for now
+  Planar2Params planar2;
+};
+
+struct ConstraintSpec {
+  std::string type;  // "line" | "circle"
+  Eigen::Vector2d point = Eigen::Vector2d::Zero();   // line: a point on it
+  Eigen::Vector2d normal = Eigen::Vector2d::UnitX(); // line: normal (normalised when built)
+  Eigen::Vector2d centre = Eigen::Vector2d::Zero();  // circle
+  double radius = 0.0;                               // circle
+  std::optional<Partition> partition;                // none: best-conditioned J2 at the start
+};
+
+// Desired path along the constraint curve: path parameter s(t) = offset + amplitude sin(ω t + phase)
+// (a distance along the line from `point`, in m, or an angle on the circle, in rad), turned into
+// θ_d(t) by inverse kinematics on the elbow branch sign(θ2) = elbow.
+struct PathSpec {
+  double offset = 0.0, amplitude = 0.0, omega = 0.0, phase = 0.0;
+  int elbow = 1;
+};
+
+// λ_d(t) is piecewise constant: value[k] from time[k] until time[k+1]; time[0] = 0.
+struct LambdaSchedule {
+  std::vector<double> time;
+  std::vector<VecC> value;
+};
+
+struct TaskSpec {
+  PathSpec path;
+  LambdaSchedule lambda_d;
+};
+
+struct StartSpec {
+  std::optional<double> path_parameter;  // start on the constraint at this s (m or rad)
+  std::optional<Vec> theta;              // or at these joint angles
+  Vec theta_dot;                         // θ̇(0) before it is made consistent with Jθ̇ = 0
+  bool project = false;  // put an off-manifold θ(0) onto Ψ = 0 instead of refusing it
+};
+
+struct DeadzoneSpec {  // (47), per joint
+  std::vector<double> m_r, b_r, m_l, b_l;
+};
+struct BacklashSpec {  // (51), per joint
+  std::vector<double> m, b_r, b_l;
+};
+struct ActuatorSpec {
+  std::optional<DeadzoneSpec> deadzone;
+  std::optional<BacklashSpec> backlash;
+};
+
+// A lower/upper box given as multiples of a reference vector or as absolute numbers.
+struct BoxSpec {
+  Eigen::VectorXd lower, upper;
+};
+
+struct ControllerSpec {
+  double Lambda = 5.0, kappa = 20.0, alpha = 1.0;
+  Eigen::MatrixXd K, K_R;           // n×n, symmetric positive definite
+  Eigen::VectorXd gamma_hinf1;      // Section VI: γ1 (f̃), γ2 (Φ̃1), γ3 (d)
+  Eigen::VectorXd gamma_hinf2;      // Section VII: γ1 (Φ̃1), γ2 (d)
+  Eigen::MatrixXd Gamma1, Gamma2;   // adaptation gains, p×p and (4n or 3n) square
+  double e0 = 0.2;                  // tanh width of the smooth inverses (54)
+  Eigen::VectorXd phi1_hat0;        // Φ̂1(0), absolute
+  BoxSpec phi1_box;                 // Φ1 projection box, absolute
+  double slope_hat0 = 1.0;          // m̂(0) for every slope
+  double mb_hat0 = 0.0;             // (m b)^(0) for every breakpoint product
+  Eigen::Vector2d slope_box{0.5, 2.0};
+  Eigen::Vector2d mb_r_box{0.0, 5.0}, mb_l_box{-5.0, 0.0};
+  // computed-torque baseline: θ̈¹ = θ̈¹_d − kd ė − kp e, τ ∋ −f_d + kf f̃
+  double ct_kp = 100.0, ct_kd = 20.0, ct_kf = 0.5;
+};
+
+struct NumericsSpec {
+  double T = 20.0;            // horizon, s
+  double rtol = 1e-8, atol = 1e-10;
+  double output_rate = 100.0; // samples per second
+};
+
+struct Scenario {
+  std::string name;    // built-in name or file stem
+  std::string source;  // file path, or "builtin:<name>"
+  std::string text;    // the exact TOML text (hashed into every output)
+  RobotSpec robot;
+  ConstraintSpec constraint;
+  TaskSpec task;
+  StartSpec start;
+  ActuatorSpec actuator;
+  ControllerSpec controller;
+  NumericsSpec numerics;
+
+  // FNV-1a 64-bit hash of `text`, as 16 hex digits.
+  std::string hash() const;
+};
+
+}  // namespace hinfcon

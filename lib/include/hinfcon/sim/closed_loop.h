@@ -1,0 +1,53 @@
+#pragma once
+// What drives the constrained plant: a law that maps the measurement (θ, θ̇ and the measured
+// constraint force f = Jᵀλ) and its own states z (controller estimates, filters, actuator memory,
+// running integrals) to the joint torque τ, and gives ż.
+//
+// τ may depend on λ: the contact force and the controller form an algebraic loop
+// (paper/NOTES.md). The simulator solves that loop exactly at every evaluation, calling torque()
+// for trial values of λ; a law must therefore make torque() a pure function of its arguments.
+#include <string>
+#include <vector>
+
+#include "hinfcon/constraint/constraint.h"
+#include "hinfcon/constraint/reduced_model.h"
+
+namespace hinfcon {
+
+// Everything known at one instant without the force: time, state on the manifold, the
+// constraint geometry (Ψ, J, J̇ — the controller knows the surface) and L, L̇ (15).
+struct Measurement {
+  double t = 0.0;
+  Vec q, qd;
+  ConstraintEval c;
+  Mat L, L_dot;       // n×(n−m)
+  const double* z = nullptr;  // the law's states (num_states() of them)
+};
+
+class ClosedLoopLaw {
+ public:
+  virtual ~ClosedLoopLaw() = default;
+  virtual std::string name() const = 0;
+  virtual int num_states() const = 0;
+  virtual void initial_states(const Measurement& m0, double* z0) const = 0;
+  // False when τ does not depend on λ: the simulator then computes λ in closed form.
+  virtual bool torque_depends_on_force() const = 0;
+  // The joint torque for multiplier λ (measured force f = Jᵀλ).
+  virtual void torque(const Measurement& m, const VecC& lambda, Vec& tau) const = 0;
+  // ż at the solved loop; qdd is the plant's acceleration.
+  virtual void state_derivative(const Measurement& m, const VecC& lambda, const Vec& tau,
+                                const Vec& qdd, double* zdot) const = 0;
+  // Extra columns for the trajectory, and their values at a solved instant.
+  virtual std::vector<std::string> signal_names() const { return {}; }
+  virtual void signals(const Measurement& /*m*/, const VecC& /*lambda*/, const Vec& /*tau*/,
+                       const Vec& /*qdd*/, double* /*out*/) const {}
+  // Times in (0, T) where the law's inputs jump (λ_d steps): integration restarts there.
+  virtual std::vector<double> breakpoints(double /*T*/) const { return {}; }
+  // Event functions g_k (zero at a non-smooth point, e.g. a dead-zone breakpoint): the simulator
+  // locates each zero crossing and restarts the integrator there instead of stepping over it.
+  virtual int num_events() const { return 0; }
+  virtual void events(const Measurement& /*m*/, const VecC& /*lambda*/, const Vec& /*tau*/,
+                      double* /*g*/) const {}
+};
+
+}  // namespace hinfcon

@@ -1,0 +1,109 @@
+#pragma once
+// Exact simulation of the constrained manipulator (1)–(5) under a closed-loop law, on CVODES.
+//
+// Formulation: coordinate partitioning. The integrated state is y = [θ¹, θ̇¹, z]; at every
+// evaluation θ² is solved from Ψ(θ¹, θ²) = 0 by Newton (to 1e-13) and θ̇² = −J2⁻¹J1θ̇¹ (13), so the
+// position and velocity constraints hold to round-off by construction (no drift, no Baumgarte
+// terms). The accelerations and the multiplier come from the full constrained equations
+//   M θ̈ = τ(λ) + Jᵀλ − Cθ̇ − G,   J θ̈ + J̇ θ̇ = 0,
+// i.e. the loop equation F(λ) = (J M⁻¹ Jᵀ) λ + J̇θ̇ + J M⁻¹ (τ(λ) − Cθ̇ − G) = 0, solved by Newton
+// started from the last accepted root (continuation). When τ does not depend on λ this is one
+// linear solve. dF/dλ = J M⁻¹ (I + ∂τ/∂f) Jᵀ must stay nonsingular with positive determinant on the
+// physical root (NOTES: Theorem 1, condition 3); a loop with no root (a fold) stops the run with a
+// NumericalError naming the time and the state.
+#include <chrono>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "hinfcon/constraint/constraint.h"
+#include "hinfcon/constraint/reduced_model.h"
+#include "hinfcon/robot/robot_model.h"
+#include "hinfcon/sim/closed_loop.h"
+
+namespace hinfcon {
+
+struct Plant {
+  std::shared_ptr<const RobotModel> robot;
+  std::shared_ptr<const Constraint> constraint;
+  Partition partition;
+};
+
+struct SimOptions {
+  double t0 = 0.0, T = 20.0;
+  double rtol = 1e-8, atol = 1e-10;
+  double output_rate = 100.0;     // samples per second (t0 and T always included)
+  std::string method = "adams";   // "adams" (fixed-point iteration) or "bdf" (Newton, dense)
+  long max_steps = 10000000;
+  double loop_tol = 1e-12;        // |F(λ)| at the solved loop, scaled by 1 + |J M⁻¹ Jᵀ λ|
+  double on_manifold_tol = 1e-9;  // |Ψ(θ(0))| accepted without projection
+  bool project_start = false;     // put θ(0) on Ψ = 0 (θ¹ kept) instead of refusing it
+  // Errors that stop the run are returned in the trajectory (stopped_early, message) instead of
+  // thrown, so the part that was computed can still be written.
+  bool keep_partial_on_failure = true;
+};
+
+struct SolverStats {
+  std::string method;
+  long steps = 0, rhs_evals = 0, error_test_failures = 0, nonlinear_iterations = 0,
+       nonlinear_failures = 0;
+  long events = 0, restarts = 0;
+  long loop_solves = 0, loop_iterations = 0;
+  double last_step = 0.0;
+};
+
+struct Trajectory {
+  std::vector<std::string> names;
+  std::vector<std::vector<double>> rows;  // one per sample, in `names` order
+  SolverStats stats;
+  double wall_time_s = 0.0;               // in-process wall time of the integration
+  std::string start_note;                 // e.g. "theta(0) projected onto Psi = 0 (|dtheta2| = …)"
+  bool stopped_early = false;
+  double stop_time = 0.0;
+  std::string stop_message;
+
+  int column(const std::string& name) const;  // throws ConfigError for an unknown name
+  std::vector<double> series(const std::string& name) const;
+  double max_abs(const std::string& name) const;
+};
+
+class Simulator {
+ public:
+  Simulator(Plant plant, const ClosedLoopLaw& law, SimOptions options);
+  ~Simulator();
+  Simulator(const Simulator&) = delete;
+  Simulator& operator=(const Simulator&) = delete;
+
+  // Runs from θ(0), θ̇(0). θ(0) must satisfy |Ψ| ≤ on_manifold_tol unless project_start is set;
+  // θ̇(0) is made consistent through θ̇² = −J2⁻¹J1θ̇¹ and the change reported in start_note.
+  Trajectory run(const Vec& q0, const Vec& qd0);
+
+  // Evaluates the solved instant at (t, y) without integrating (for tests and analyses):
+  // θ, θ̇ on the manifold, λ, τ and θ̈.
+  struct Instant {
+    Measurement m;
+    VecC lambda;
+    Vec tau, qdd;
+    double loop_residual = 0.0;
+    int loop_iterations = 0;
+    double loop_slope = 0.0;  // det dF/dλ at the root
+  };
+  void solve_instant(double t, const double* y, Instant& out);
+  // Sets the configuration whose θ² starts the Newton solve of solve_instant (the branch).
+  void set_continuation(const Vec& q);
+  int state_size() const;
+
+  const Plant& plant() const { return plant_; }
+
+ private:
+  struct Impl;
+  Plant plant_;
+  const ClosedLoopLaw& law_;
+  SimOptions opt_;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace hinfcon

@@ -1,0 +1,474 @@
+#include "hinfcon/sim/simulator.h"
+
+#include <cvodes/cvodes.h>
+#include <nvector/nvector_serial.h>
+#include <sundials/sundials_context.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_dense.h>
+#include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
+
+#include <Eigen/Cholesky>
+#include <Eigen/LU>
+#include <algorithm>
+#include <cmath>
+#include <exception>
+
+#include "hinfcon/common/error.h"
+
+namespace hinfcon {
+
+namespace {
+
+// Turns a SUNDIALS return flag into a NumericalError in one place.
+void check_flag(int flag, const char* call, double t, const std::string& state) {
+  if (flag < 0)
+    throw NumericalError(std::string("CVODES ") + call + " failed", t, state,
+                         std::string("flag ") + CVodeGetReturnFlagName(flag));
+}
+
+}  // namespace
+
+int Trajectory::column(const std::string& name) const {
+  for (size_t i = 0; i < names.size(); ++i)
+    if (names[i] == name) return static_cast<int>(i);
+  throw ConfigError("trajectory has no column '" + name + "'");
+}
+
+std::vector<double> Trajectory::series(const std::string& name) const {
+  const int c = column(name);
+  std::vector<double> s;
+  s.reserve(rows.size());
+  for (const auto& r : rows) s.push_back(r[c]);
+  return s;
+}
+
+double Trajectory::max_abs(const std::string& name) const {
+  const int c = column(name);
+  double m = 0.0;
+  for (const auto& r : rows) m = std::max(m, std::abs(r[c]));
+  return m;
+}
+
+// RAII owner of the CVODES objects; callbacks catch every exception and park it here, because
+// an exception must not cross the C library.
+struct Simulator::Impl {
+  SUNContext ctx = nullptr;
+  void* mem = nullptr;
+  N_Vector y = nullptr;
+  N_Vector ytmp = nullptr;
+  SUNNonlinearSolver nls = nullptr;
+  SUNMatrix A = nullptr;
+  SUNLinearSolver LS = nullptr;
+  std::exception_ptr pending;
+
+  // continuation: the last solved θ² and λ
+  Vec q_guess;
+  VecC lambda_guess;
+  bool have_lambda = false;
+  Instant scratch;
+  long loop_solves = 0, loop_iterations = 0;
+  Simulator* self = nullptr;
+
+  static int rhs(sunrealtype t, N_Vector yv, N_Vector ydot, void* user);
+  static int roots(sunrealtype t, N_Vector yv, sunrealtype* g, void* user);
+
+  ~Impl() {
+    if (LS) SUNLinSolFree(LS);
+    if (A) SUNMatDestroy(A);
+    if (nls) SUNNonlinSolFree(nls);
+    if (mem) CVodeFree(&mem);
+    if (ytmp) N_VDestroy(ytmp);
+    if (y) N_VDestroy(y);
+    if (ctx) SUNContext_Free(&ctx);
+  }
+};
+
+Simulator::Simulator(Plant plant, const ClosedLoopLaw& law, SimOptions options)
+    : plant_(std::move(plant)), law_(law), opt_(std::move(options)), impl_(new Impl) {
+  if (!plant_.robot || !plant_.constraint) throw ConfigError("simulator: plant is incomplete");
+  check_size("simulator: constraint joints vs robot joints", plant_.robot->dof(),
+             plant_.constraint->dof());
+  plant_.partition.validate(plant_.robot->dof(), plant_.constraint->num_constraints());
+  if (!(opt_.T > opt_.t0)) throw ConfigError("simulator: horizon T must exceed t0");
+  if (!(opt_.rtol > 0.0) || !(opt_.atol > 0.0))
+    throw ConfigError("simulator: rtol and atol must be positive");
+  if (!(opt_.output_rate > 0.0)) throw ConfigError("simulator: output rate must be positive");
+  if (opt_.method != "adams" && opt_.method != "bdf")
+    throw ConfigError("simulator: method must be adams or bdf, got " + opt_.method);
+}
+
+Simulator::~Simulator() = default;
+
+int Simulator::state_size() const {
+  const int r = plant_.robot->dof() - plant_.constraint->num_constraints();
+  return 2 * r + law_.num_states();
+}
+
+void Simulator::set_continuation(const Vec& q) {
+  check_size("simulator: continuation theta", plant_.robot->dof(), q.size());
+  impl_->q_guess = q;
+  impl_->have_lambda = false;
+}
+
+void Simulator::solve_instant(double t, const double* y, Instant& out) {
+  if (impl_->q_guess.size() != plant_.robot->dof())
+    throw ConfigError("simulator: solve_instant needs set_continuation(theta) or run() first");
+  const RobotModel& robot = *plant_.robot;
+  const Constraint& con = *plant_.constraint;
+  const Partition& P = plant_.partition;
+  const int n = robot.dof(), m = con.num_constraints(), r = n - m;
+  Measurement& ms = out.m;
+  ms.t = t;
+  ms.q = impl_->q_guess;
+  ms.qd.setZero(n);
+  for (int j = 0; j < r; ++j) {
+    ms.q[P.independent[j]] = y[j];
+    ms.qd[P.independent[j]] = y[r + j];
+  }
+  solve_dependent(con, P, ms.q);
+  impl_->q_guess = ms.q;
+  {
+    VecC psi;
+    MatCN J;
+    con.value_and_jacobian(ms.q, psi, J);
+    dependent_velocity(P, J, ms.qd);
+  }
+  con.evaluate(ms.q, ms.qd, ms.c);
+  lagrangian_basis(P, ms.c, ms.L, ms.L_dot);
+  ms.z = y + 2 * r;
+
+  Mat M, C;
+  Vec G;
+  robot.mass_matrix(ms.q, M);
+  robot.coriolis(ms.q, ms.qd, C);
+  robot.gravity(ms.q, G);
+  const Vec h = C * ms.qd + G;
+  const Eigen::LLT<Mat> chol(M);
+  if (chol.info() != Eigen::Success)
+    throw NumericalError("mass matrix is not positive definite", t, format_vector(ms.q), "");
+  const MatNC JT = ms.c.J.transpose();
+  const MatNC MinvJT = chol.solve(JT);
+  const MatC A = ms.c.J * MinvJT;  // J M⁻¹ Jᵀ
+  const Eigen::PartialPivLU<MatC> Alu(A);
+  const VecC Jdqd = ms.c.J_dot * ms.qd;
+  // λ produced by the plant for torque τ: A λ = −J̇θ̇ − J M⁻¹(τ − h)
+  auto plant_lambda = [&](const Vec& tau) -> VecC {
+    return Alu.solve(-Jdqd - MinvJT.transpose() * (tau - h));
+  };
+
+  VecC& lam = out.lambda;
+  out.tau.resize(n);
+  out.loop_iterations = 0;
+  if (!law_.torque_depends_on_force()) {
+    lam = VecC::Zero(m);
+    law_.torque(ms, lam, out.tau);
+    lam = plant_lambda(out.tau);
+    out.loop_slope = A.determinant();
+  } else {
+    // Newton on G(λ) = λ − λ_plant(τ(λ)) (= A⁻¹F); Jacobian by forward differences of τ.
+    lam = impl_->have_lambda ? impl_->lambda_guess : plant_lambda(Vec::Zero(n));
+    Vec tau_h(n);
+    MatC D(m, m);
+    bool converged = false;
+    double res = 0.0;
+    for (int it = 0; it < 60; ++it) {
+      law_.torque(ms, lam, out.tau);
+      const VecC g = lam - plant_lambda(out.tau);
+      res = g.lpNorm<Eigen::Infinity>();
+      if (res <= opt_.loop_tol * (1.0 + lam.lpNorm<Eigen::Infinity>())) {
+        converged = true;
+        out.loop_iterations = it;
+        break;
+      }
+      for (int j = 0; j < m; ++j) {
+        VecC lp = lam;
+        const double dl = 1e-7 * (1.0 + std::abs(lam[j]));
+        lp[j] += dl;
+        law_.torque(ms, lp, tau_h);
+        // ∂λ_plant/∂λ_j = −A⁻¹ J M⁻¹ ∂τ/∂λ_j
+        D.col(j) = VecC::Unit(m, j) + Alu.solve(MinvJT.transpose() * ((tau_h - out.tau) / dl));
+      }
+      const VecC step = D.partialPivLu().solve(g);
+      if (!step.allFinite()) break;
+      lam -= step;
+    }
+    if (!converged)
+      throw NumericalError(
+          "force loop has no solution (the controller-contact loop folded: the physical root "
+          "merged with a spurious one or vanished); |lambda - lambda_plant| = " +
+              std::to_string(res) + " N after 60 Newton steps",
+          t, "theta = " + format_vector(ms.q) + ", theta_dot = " + format_vector(ms.qd) +
+                 ", lambda = " + format_vector(lam),
+          "loop solve");
+    // slope of the loop function at the root: det(I + A⁻¹ J M⁻¹ ∂τ/∂λ) > 0 on the physical branch
+    for (int j = 0; j < m; ++j) {
+      VecC lp = lam;
+      const double dl = 1e-7 * (1.0 + std::abs(lam[j]));
+      lp[j] += dl;
+      law_.torque(ms, lp, tau_h);
+      D.col(j) = VecC::Unit(m, j) + Alu.solve(MinvJT.transpose() * ((tau_h - out.tau) / dl));
+    }
+    out.loop_slope = D.determinant();
+    if (!(out.loop_slope > 0.0))
+      throw NumericalError(
+          "force loop root has non-positive slope det(dF/dlambda) = " +
+              std::to_string(out.loop_slope) +
+              " (continuation left the physical branch: a fold of the controller-contact loop)",
+          t, "theta = " + format_vector(ms.q) + ", theta_dot = " + format_vector(ms.qd) +
+                 ", lambda = " + format_vector(lam),
+          "loop solve");
+    law_.torque(ms, lam, out.tau);
+    impl_->lambda_guess = lam;
+    impl_->have_lambda = true;
+  }
+  out.loop_residual = (lam - plant_lambda(out.tau)).lpNorm<Eigen::Infinity>();
+  out.qdd = chol.solve(out.tau + JT * lam - h);
+  ++impl_->loop_solves;
+  impl_->loop_iterations += out.loop_iterations;
+}
+
+
+int Simulator::Impl::rhs(sunrealtype t, N_Vector yv, N_Vector ydot, void* user) {
+  auto* impl = static_cast<Impl*>(user);
+  try {
+    Simulator& s = *impl->self;
+    Instant& in = impl->scratch;
+    const double* y = N_VGetArrayPointer(yv);
+    double* yd = N_VGetArrayPointer(ydot);
+    s.solve_instant(t, y, in);
+    const Partition& P = s.plant_.partition;
+    const int r = static_cast<int>(P.independent.size());
+    for (int j = 0; j < r; ++j) {
+      yd[j] = in.m.qd[P.independent[j]];
+      yd[r + j] = in.qdd[P.independent[j]];
+    }
+    s.law_.state_derivative(in.m, in.lambda, in.tau, in.qdd, yd + 2 * r);
+    return 0;
+  } catch (...) {
+    impl->pending = std::current_exception();
+    return -1;  // unrecoverable: CVode returns CV_RHSFUNC_FAIL and the exception is rethrown
+  }
+}
+
+int Simulator::Impl::roots(sunrealtype t, N_Vector yv, sunrealtype* g, void* user) {
+  auto* impl = static_cast<Impl*>(user);
+  try {
+    Simulator& s = *impl->self;
+    Instant& in = impl->scratch;
+    s.solve_instant(t, N_VGetArrayPointer(yv), in);
+    s.law_.events(in.m, in.lambda, in.tau, g);
+    return 0;
+  } catch (...) {
+    impl->pending = std::current_exception();
+    return -1;
+  }
+}
+
+Trajectory Simulator::run(const Vec& q0_in, const Vec& qd0_in) {
+  const RobotModel& robot = *plant_.robot;
+  const Constraint& con = *plant_.constraint;
+  const Partition& P = plant_.partition;
+  const int n = robot.dof(), m = con.num_constraints(), r = n - m;
+  check_size("simulate: theta(0)", n, q0_in.size());
+  check_size("simulate: theta_dot(0)", n, qd0_in.size());
+  Trajectory traj;
+  impl_.reset(new Impl);
+
+  // Start on the manifold.
+  Vec q0 = q0_in, qd0 = qd0_in;
+  {
+    VecC psi;
+    MatCN J;
+    con.value_and_jacobian(q0, psi, J);
+    const double off = psi.lpNorm<Eigen::Infinity>();
+    if (off > opt_.on_manifold_tol) {
+      if (!opt_.project_start)
+        throw ConfigError("start: theta(0) = " + format_vector(q0) +
+                          " is off the constraint (|psi| = " + std::to_string(off) +
+                          " > " + std::to_string(opt_.on_manifold_tol) +
+                          "); fix theta(0) or set start.project = true");
+      const Vec before = q0;
+      solve_dependent(con, P, q0);
+      traj.start_note = "theta(0) projected onto psi = 0 with theta1 kept: |delta theta2| = " +
+                        std::to_string((q0 - before).lpNorm<Eigen::Infinity>()) + " rad";
+    }
+    solve_dependent(con, P, q0);
+    con.value_and_jacobian(q0, psi, J);
+    const Vec before = qd0;
+    dependent_velocity(P, J, qd0);
+    const double dv = (qd0 - before).lpNorm<Eigen::Infinity>();
+    if (dv > opt_.on_manifold_tol) {
+      if (!traj.start_note.empty()) traj.start_note += "; ";
+      traj.start_note += "theta_dot(0) made tangent (J theta_dot = 0) with theta_dot1 kept: "
+                         "|delta theta_dot2| = " + std::to_string(dv) + " rad/s";
+    }
+  }
+  impl_->q_guess = q0;
+  impl_->have_lambda = false;
+  impl_->self = this;
+
+  const int N = state_size();
+  const int nz = law_.num_states();
+  Eigen::VectorXd y0(N);
+  for (int j = 0; j < r; ++j) {
+    y0[j] = q0[P.independent[j]];
+    y0[r + j] = qd0[P.independent[j]];
+  }
+  {
+    Measurement m0;
+    m0.t = opt_.t0;
+    m0.q = q0;
+    m0.qd = qd0;
+    con.evaluate(q0, qd0, m0.c);
+    lagrangian_basis(P, m0.c, m0.L, m0.L_dot);
+    if (nz > 0) law_.initial_states(m0, y0.data() + 2 * r);
+  }
+
+  // Columns.
+  auto add = [&](const std::string& base, int count) {
+    for (int i = 0; i < count; ++i) traj.names.push_back(base + std::to_string(i + 1));
+  };
+  traj.names.push_back("t");
+  add("theta", n);
+  add("theta_dot", n);
+  add("theta_ddot", n);
+  add("lambda", m);
+  add("f", n);
+  add("tau", n);
+  add("psi", m);
+  add("psi_dot", m);
+  traj.names.push_back("loop_residual");
+  traj.names.push_back("loop_iterations");
+  traj.names.push_back("loop_slope");
+  const auto law_names = law_.signal_names();
+  traj.names.insert(traj.names.end(), law_names.begin(), law_names.end());
+
+  Instant rec;
+  auto record = [&](double t, const double* y) {
+    solve_instant(t, y, rec);
+    std::vector<double> row;
+    row.reserve(traj.names.size());
+    row.push_back(t);
+    for (int i = 0; i < n; ++i) row.push_back(rec.m.q[i]);
+    for (int i = 0; i < n; ++i) row.push_back(rec.m.qd[i]);
+    for (int i = 0; i < n; ++i) row.push_back(rec.qdd[i]);
+    for (int i = 0; i < m; ++i) row.push_back(rec.lambda[i]);
+    const Vec f = rec.m.c.J.transpose() * rec.lambda;  // (4)
+    for (int i = 0; i < n; ++i) row.push_back(f[i]);
+    for (int i = 0; i < n; ++i) row.push_back(rec.tau[i]);
+    for (int i = 0; i < m; ++i) row.push_back(rec.m.c.psi[i]);
+    const VecC pd = rec.m.c.J * rec.m.qd;
+    for (int i = 0; i < m; ++i) row.push_back(pd[i]);
+    row.push_back(rec.loop_residual);
+    row.push_back(rec.loop_iterations);
+    row.push_back(rec.loop_slope);
+    const size_t base = row.size();
+    row.resize(base + law_names.size(), std::nan(""));
+    law_.signals(rec.m, rec.lambda, rec.tau, rec.qdd, row.data() + base);
+    traj.rows.push_back(std::move(row));
+  };
+
+  // CVODES set-up.
+  Impl& I = *impl_;
+  auto state_str = [&](const double* y) {
+    return "y = " + format_vector(Eigen::Map<const Eigen::VectorXd>(y, N));
+  };
+  check_flag(SUNContext_Create(nullptr, &I.ctx), "SUNContext_Create", opt_.t0, "");
+  I.y = N_VNew_Serial(N, I.ctx);
+  I.ytmp = N_VNew_Serial(N, I.ctx);
+  std::copy(y0.data(), y0.data() + N, N_VGetArrayPointer(I.y));
+  const bool adams = opt_.method == "adams";
+  I.mem = CVodeCreate(adams ? CV_ADAMS : CV_BDF, I.ctx);
+  if (!I.mem) throw NumericalError("CVodeCreate failed", opt_.t0, "", "");
+  check_flag(CVodeInit(I.mem, &Impl::rhs, opt_.t0, I.y), "CVodeInit", opt_.t0, "");
+  check_flag(CVodeSetUserData(I.mem, &I), "CVodeSetUserData", opt_.t0, "");
+  check_flag(CVodeSStolerances(I.mem, opt_.rtol, opt_.atol), "CVodeSStolerances", opt_.t0, "");
+  check_flag(CVodeSetMaxNumSteps(I.mem, opt_.max_steps), "CVodeSetMaxNumSteps", opt_.t0, "");
+  if (adams) {
+    I.nls = SUNNonlinSol_FixedPoint(I.y, 0, I.ctx);
+    check_flag(CVodeSetNonlinearSolver(I.mem, I.nls), "CVodeSetNonlinearSolver", opt_.t0, "");
+  } else {
+    I.A = SUNDenseMatrix(N, N, I.ctx);
+    I.LS = SUNLinSol_Dense(I.y, I.A, I.ctx);
+    check_flag(CVodeSetLinearSolver(I.mem, I.LS, I.A), "CVodeSetLinearSolver", opt_.t0, "");
+  }
+  const int nev = law_.num_events();
+  if (nev > 0) check_flag(CVodeRootInit(I.mem, nev, &Impl::roots), "CVodeRootInit", opt_.t0, "");
+  traj.stats.method = adams ? "CVODES Adams-Moulton, fixed-point iteration"
+                            : "CVODES BDF, Newton with dense direct solver";
+
+  auto accumulate_stats = [&]() {
+    long v = 0;
+    CVodeGetNumSteps(I.mem, &v);
+    traj.stats.steps += v;
+    CVodeGetNumRhsEvals(I.mem, &v);
+    traj.stats.rhs_evals += v;
+    CVodeGetNumErrTestFails(I.mem, &v);
+    traj.stats.error_test_failures += v;
+    CVodeGetNumNonlinSolvIters(I.mem, &v);
+    traj.stats.nonlinear_iterations += v;
+    CVodeGetNumNonlinSolvConvFails(I.mem, &v);
+    traj.stats.nonlinear_failures += v;
+    CVodeGetLastStep(I.mem, &traj.stats.last_step);
+  };
+
+  // Stops: λ_d jumps and the horizon; outputs on a uniform grid.
+  std::vector<double> stops = law_.breakpoints(opt_.T);
+  stops.push_back(opt_.T);
+  std::sort(stops.begin(), stops.end());
+  const double dt_out = 1.0 / opt_.output_rate;
+  const long n_out = static_cast<long>(std::floor((opt_.T - opt_.t0) / dt_out + 1e-9));
+  auto out_time = [&](long k) { return k >= n_out ? opt_.T : opt_.t0 + k * dt_out; };
+  const long last_out = (out_time(n_out) < opt_.T - 1e-12) ? n_out + 1 : n_out;
+  auto out_time2 = [&](long k) { return k > n_out ? opt_.T : out_time(k); };
+
+  const auto wall0 = std::chrono::steady_clock::now();
+  long next = 0;
+  double t = opt_.t0;
+  try {
+    record(t, y0.data());
+    next = 1;
+    size_t istop = 0;
+    while (next <= last_out) {
+      while (istop < stops.size() && stops[istop] <= t + 1e-14) ++istop;
+      const double tstop = stops[std::min(istop, stops.size() - 1)];
+      check_flag(CVodeSetStopTime(I.mem, tstop), "CVodeSetStopTime", t, "");
+      const int flag = CVode(I.mem, tstop, I.y, &t, CV_ONE_STEP);
+      if (flag < 0) {
+        if (I.pending) std::rethrow_exception(I.pending);
+        check_flag(flag, "CVode", t, state_str(N_VGetArrayPointer(I.y)));
+      }
+      while (next <= last_out && out_time2(next) <= t + 1e-13) {
+        const double to = std::min(out_time2(next), t);
+        check_flag(CVodeGetDky(I.mem, to, 0, I.ytmp), "CVodeGetDky", to, "");
+        record(to, N_VGetArrayPointer(I.ytmp));
+        ++next;
+      }
+      if (flag == CV_ROOT_RETURN || flag == CV_TSTOP_RETURN) {
+        if (flag == CV_ROOT_RETURN) ++traj.stats.events;
+        if (t >= opt_.T - 1e-13) break;
+        accumulate_stats();
+        check_flag(CVodeReInit(I.mem, t, I.y), "CVodeReInit", t, "");
+        ++traj.stats.restarts;
+      }
+    }
+  } catch (const NumericalError& e) {
+    if (!opt_.keep_partial_on_failure) throw;
+    traj.stopped_early = true;
+    traj.stop_time = e.time();
+    traj.stop_message = e.what();
+  } catch (const ConfigError& e) {
+    if (!opt_.keep_partial_on_failure) throw;
+    traj.stopped_early = true;
+    traj.stop_time = t;
+    traj.stop_message = std::string("numerical failure: ") + e.what();
+  }
+  traj.wall_time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  accumulate_stats();
+  traj.stats.loop_solves = I.loop_solves;
+  traj.stats.loop_iterations = I.loop_iterations;
+  return traj;
+}
+
+}  // namespace hinfcon

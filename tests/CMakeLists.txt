@@ -1,0 +1,17 @@
+# One Boost.Test executable per tests/<concept>/test_<name>.cpp, registered with CTest as
+# <concept>.<name>. Shared helpers live in tests/common.
+file(GLOB_RECURSE HINFCON_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*/test_*.cpp)
+foreach(src ${HINFCON_TEST_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  get_filename_component(dir ${src} DIRECTORY)
+  get_filename_component(concept ${dir} NAME)
+  string(REGEX REPLACE "^test_" "" short ${name})
+  set(target test_${concept}_${short})
+  add_executable(${target} ${src})
+  target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(${target} PRIVATE hinfcon::hinfcon hinfcon::analysis hinfcon::reports
+                        Boost::unit_test_framework hinfcon_warnings)
+  target_compile_definitions(${target} PRIVATE
+    HINFCON_SOURCE_DIR="${PROJECT_SOURCE_DIR}" HINFCON_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  add_test(NAME ${concept}.${short} COMMAND ${target})
+endforeach()
