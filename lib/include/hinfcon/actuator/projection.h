@@ -25,8 +25,10 @@ struct ProjectionOptions {
   double layer = 1e-2;  // kSmooth: width of the boundary layer as a fraction of (upper − lower)
 };
 
-// Pr{rate} at θ̂, for rate = Γ y already multiplied by the (diagonal, positive) gain.
-Eigen::VectorXd project(const Box& box, const Eigen::VectorXd& theta_hat,
-                        const Eigen::VectorXd& rate, const ProjectionOptions& opt = {});
+// out = Pr{rate} at θ̂, for rate = Γ y already multiplied by the (diagonal, positive) gain.
+// Allocation-free (it runs inside right-hand-side evaluations); out may alias rate.
+void project(const Box& box, const Eigen::Ref<const Eigen::VectorXd>& theta_hat,
+             const Eigen::Ref<const Eigen::VectorXd>& rate, Eigen::Ref<Eigen::VectorXd> out,
+             const ProjectionOptions& opt = {});
 
 }  // namespace hinfcon
