@@ -5,6 +5,8 @@
 // the direction of change of the desired torque, χ(τ̇_d) (paper/NOTES.md correction of (59)).
 #include <Eigen/Core>
 
+#include "hinfcon/actuator/projection.h"
+
 namespace hinfcon {
 
 struct BacklashParams {
@@ -25,6 +27,10 @@ double backlash_step(const BacklashParams& p, double tau_prev, double u);
 //   τ̇ = (clamp(τ, m(u − b_r), m(u − b_l)) − τ) / relax,
 // a first-order relaxation onto the play operator's band with time constant `relax` (s). Along
 // any input, |τ − BL(u)| ≤ relax · m · sup|u̇| (tested); relax → 0 recovers (51).
+// Why it holds: the band's edges move at speed m|u̇|, and τ approaches an edge it lags behind at
+// rate (distance)/relax, so the lag never exceeds relax · m · sup|u̇|; inside the band τ̇ = 0,
+// exactly as (51) keeps τ(t−). On a ramp the lag tends to relax · m · |u̇|, so the bound is sharp.
+// The right-hand side is Lipschitz in (τ, u) (no events to locate); relax must be positive.
 double backlash_relaxed_rate(const BacklashParams& p, double tau, double u, double relax);
 
 // (52): exact inverse for a desired torque path: given the previous command u_prev and the new
@@ -38,5 +44,29 @@ double smooth_backlash_inverse(const Eigen::Vector3d& phi_hat, double tau_d, dou
                                double e0);
 // (62): ω2i = [u, χ_r(τ̇_d), χ_l(τ̇_d)].
 Eigen::Vector3d backlash_regressor(double u, double tau_d_dot, double e0);
+
+// The play operator step for any scalar type T (double or ceres::Jet, for identification): the
+// same clamp as backlash_step(p, tau_prev, u) with the parameters as scalars.
+template <class T>
+T backlash_step(const T& m, const T& b_r, const T& b_l, const T& tau_prev, const T& u) {
+  const T lo = m * (u - b_r), hi = m * (u - b_l);
+  if (tau_prev < lo) return lo;
+  if (tau_prev > hi) return hi;
+  return tau_prev;
+}
+
+// The residual d_i of (69) for one joint, computable when the true actuator p is known
+// (simulation): d = τ − τ_d − ω2ᵀ(φ2 − φ̂2) with ω2 = ω2(u, τ̇_d) (62), where τ is the actuator's
+// actual output (its state) and u the command applied. With u the smooth inverse of τ_d, (60)
+// holds exactly (ε = 0) and d = τ − φ2ᵀω2, (64) with the true φ2 (paper/NOTES.md).
+double backlash_disturbance(const BacklashParams& p, const Eigen::Vector3d& phi_hat, double tau,
+                            double u, double tau_d, double tau_d_dot, double e0);
+
+// The projection box for Φ̂2 = [φ̂21; …; φ̂2n] (68) of `joints` backlash joints, in the
+// coordinates of (61): every slope m̂ in `slope`, every (m b_r)^ in `mb_r`, every (m b_l)^ in
+// `mb_l`, so the components −(m b)^ get the negated, swapped range. Throws ConfigError unless the
+// slope range is strictly positive (65) and every range has lower < upper.
+Box backlash_phi2_box(int joints, const Eigen::Vector2d& slope, const Eigen::Vector2d& mb_r,
+                      const Eigen::Vector2d& mb_l);
 
 }  // namespace hinfcon

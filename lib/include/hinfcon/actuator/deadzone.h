@@ -4,6 +4,8 @@
 // τ_d = φ̂2iᵀ ω2i + ε_i (55) with ω2i = [u χ_r, χ_r, u χ_l, χ_l] (57).
 #include <Eigen/Core>
 
+#include "hinfcon/actuator/projection.h"
+
 namespace hinfcon {
 
 struct DeadzoneParams {
@@ -17,7 +19,8 @@ struct DeadzoneParams {
 
 // (47) τ = DZ(u).
 double deadzone(const DeadzoneParams& p, double u);
-// (48) exact inverse, u = DZ⁻¹(τ): (τ + m_r b_r)/m_r for τ > 0, (τ + m_l b_l)/m_l for τ < 0, 0 at 0.
+// (48) exact inverse, u = DZ⁻¹(τ): (τ + m_r b_r)/m_r for τ > 0, (τ + m_l b_l)/m_l for τ < 0, 0 at
+// 0.
 double deadzone_inverse(const DeadzoneParams& p, double tau);
 
 // (54) χ_r(τ) = ½(1 + tanh(τ/e0)), χ_l(τ) = ½(1 − tanh(τ/e0)).
@@ -31,5 +34,29 @@ double smooth_deadzone_inverse(const Eigen::Vector4d& phi_hat, double tau_d, dou
 Eigen::Vector4d deadzone_regressor(double u, double tau_d, double e0);
 // (55): ε_i = τ_d − φ̂2iᵀ ω2i at u = smooth_deadzone_inverse(φ̂, τ_d).
 double deadzone_inverse_residual(const Eigen::Vector4d& phi_hat, double tau_d, double e0);
+
+// (47) for any scalar type T (double or ceres::Jet, for identification): the same branches as
+// deadzone(p, u) with the parameters as scalars.
+template <class T>
+T deadzone(const T& m_r, const T& b_r, const T& m_l, const T& b_l, const T& u) {
+  if (u >= b_r) return m_r * (u - b_r);
+  if (u <= b_l) return m_l * (u - b_l);
+  return T(0.0);
+}
+
+// The residual d_i of (69) for one joint, computable when the true actuator p is known
+// (simulation): d = τ − τ_d − ω2ᵀ(φ2 − φ̂2) with τ = DZ(u) and ω2 = ω2(u, τ_d) (57). Equal to
+// (64) with the true φ2 (paper/NOTES.md): d = DZ(u) − φ2ᵀω2 − ε. `u` is the command actually
+// applied (the smooth inverse of τ_d in continuous time, a held value in a sampled loop).
+double deadzone_disturbance(const DeadzoneParams& p, const Eigen::Vector4d& phi_hat, double u,
+                            double tau_d, double e0);
+
+// The projection box for Φ̂2 = [φ̂21; …; φ̂2n] (68) of `joints` dead-zone joints, in the
+// coordinates of (56): every slope m̂ in `slope`, every (m_r b_r)^ in `mb_r`, every (m_l b_l)^ in
+// `mb_l` (each a [lower, upper] pair), so the components −(m b)^ get the negated, swapped range.
+// Throws ConfigError unless the slope range is strictly positive (65) and every range has
+// lower < upper.
+Box deadzone_phi2_box(int joints, const Eigen::Vector2d& slope, const Eigen::Vector2d& mb_r,
+                      const Eigen::Vector2d& mb_l);
 
 }  // namespace hinfcon
