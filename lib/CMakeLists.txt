@@ -8,6 +8,9 @@ target_compile_definitions(hinfcon PUBLIC HINFCON_VERSION="${PROJECT_VERSION}")
 target_link_libraries(hinfcon
   PUBLIC Eigen3::Eigen Ceres::ceres
   PRIVATE hinfcon_warnings SUNDIALS::cvodes tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
+# URDF import of serial chains (src/robot/urdf_chain.cpp).
+find_package(urdfdom REQUIRED)
+target_link_libraries(hinfcon PRIVATE urdfdom::urdfdom_model)
 
 # Built-in scenarios: every lib/scenarios/*.toml is embedded verbatim, selectable by file stem.
 file(GLOB HINFCON_BUILTIN_SCENARIOS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/*.toml)
