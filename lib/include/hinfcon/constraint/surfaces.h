@@ -40,4 +40,34 @@ std::shared_ptr<Constraint> make_line_constraint(std::shared_ptr<const RobotMode
 std::shared_ptr<Constraint> make_circle_constraint(std::shared_ptr<const RobotModel> robot,
                                                    const Eigen::Vector2d& centre, double radius);
 
+// Surfaces for spatial arms (task_dim 3), on the robot's end-effector point (for a SerialChain,
+// the tool point in the last link frame).
+// A plane: Ψ = n·(p − p0), |n| = 1.
+struct PlaneSurface {
+  double px, py, pz, nx, ny, nz;  // point on the plane and unit normal
+  template <class T>
+  void operator()(const T* p, T* psi) const {
+    psi[0] = lift<T>(nx) * (p[0] - lift<T>(px)) + lift<T>(ny) * (p[1] - lift<T>(py)) +
+             lift<T>(nz) * (p[2] - lift<T>(pz));
+  }
+};
+
+// A sphere: Ψ = |p − c| − r (outward normal).
+struct SphereSurface {
+  double cx, cy, cz, r;
+  template <class T>
+  void operator()(const T* p, T* psi) const {
+    using std::sqrt;
+    const T dx = p[0] - lift<T>(cx), dy = p[1] - lift<T>(cy), dz = p[2] - lift<T>(cz);
+    psi[0] = sqrt(dx * dx + dy * dy + dz * dz) - lift<T>(r);
+  }
+};
+
+// Factories as above; the robot must have a 3-D task space.
+std::shared_ptr<Constraint> make_plane_constraint(std::shared_ptr<const RobotModel> robot,
+                                                  const Eigen::Vector3d& point,
+                                                  const Eigen::Vector3d& normal);
+std::shared_ptr<Constraint> make_sphere_constraint(std::shared_ptr<const RobotModel> robot,
+                                                   const Eigen::Vector3d& centre, double radius);
+
 }  // namespace hinfcon
