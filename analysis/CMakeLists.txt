@@ -9,6 +9,10 @@ add_library(hinfcon::analysis ALIAS hinfcon_analysis)
 if(HINFCON_ANALYSIS_SOURCES)
   target_include_directories(hinfcon_analysis PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
   target_link_libraries(hinfcon_analysis PUBLIC hinfcon::hinfcon NLopt::nlopt PRIVATE hinfcon_warnings)
+  # fit/report.cpp: JSON, and figures through gnuplot-iostream.
+  target_link_libraries(hinfcon_analysis PRIVATE nlohmann_json::nlohmann_json Boost::iostreams
+                        Boost::filesystem)
+  target_compile_definitions(hinfcon_analysis PRIVATE HINFCON_GNUPLOT="${GNUPLOT_EXECUTABLE}")
 else()
   target_include_directories(hinfcon_analysis INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
   target_link_libraries(hinfcon_analysis INTERFACE hinfcon::hinfcon)
