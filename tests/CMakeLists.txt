@@ -15,3 +15,17 @@ foreach(src ${HINFCON_TEST_SOURCES})
     HINFCON_SOURCE_DIR="${PROJECT_SOURCE_DIR}" HINFCON_BINARY_DIR="${PROJECT_BINARY_DIR}")
   add_test(NAME ${concept}.${short} COMMAND ${target})
 endforeach()
+
+# The Orocos KDL cross-check of the serial-chain dynamics (KDL is used by this test only).
+if(TARGET test_robot_kdl_crosscheck)
+  find_package(orocos_kdl REQUIRED)
+  target_include_directories(test_robot_kdl_crosscheck SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS})
+  target_link_libraries(test_robot_kdl_crosscheck PRIVATE ${orocos_kdl_LIBRARIES})
+endif()
+
+# Google Benchmark programs (run by hand, not registered with CTest).
+if(HINFCON_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_executable(bench_robot bench/bench_robot.cpp)
+  target_link_libraries(bench_robot PRIVATE hinfcon::hinfcon benchmark::benchmark hinfcon_warnings)
+endif()

@@ -23,10 +23,12 @@
 //   C_ij = Σ_k ½ (∂M_ij/∂θ_k + ∂M_ik/∂θ_j − ∂M_jk/∂θ_i) θ̇_k,
 // so Ṁ − 2C is skew (Property 2), and C b comes without forming C.
 //
-// The regressor follows from f_i = Y_i φ_i with
-//   Y_i = Y_I(A_i − ½ V_i × W_i) + ½ (V_i ×*) Y_I(W_i) + ½ (W_i ×*) Y_I(V_i):
-// τ_j = Σ_{i≥j} (J_i e_j)ᵀ Y_i φ_i, J_i e_j = X_{i←j} S_j being the body Jacobian column, so the
-// rows 10i..10i+9 of Ω1 are Y_iᵀ J_i.
+// The regressor: link i adds (J_i e_k)ᵀ f_i to τ_k, J_i e_k = X_{i←k} S_k being the body Jacobian
+// column, and with V ×* = −(V ×)ᵀ,
+//   (J_i e_k)ᵀ f_i = xᵀ I_i A'_i − ½ (V_i × x)ᵀ I_i W_i − ½ (W_i × x)ᵀ I_i V_i,
+//   x = J_i e_k,  A'_i = A_i − ½ V_i × W_i,
+// each term a form yᵀ I z = β(y, z)ᵀ φ_i linear in link i's parameters (spatial.h). So rows
+// 10i..10i+9, column k of Ω1 are β(x, A'_i) − ½ β(V_i × x, W_i) − ½ β(W_i × x, V_i) for k ≤ i.
 #include <Eigen/Core>
 #include <array>
 #include <cmath>
@@ -216,13 +218,12 @@ void chain_regressor(const ChainModel<T>& m, const PoseArray<T>& X, const T* qd,
     A = spatial::motion_to_child(X[i], A) + m.S[i] * a[i] + spatial::cross_motion(V, Sb);
     for (int k = 0; k < i; ++k) J[k] = spatial::motion_to_child(X[i], J[k]);
     J[i] = m.S[i];
-    spatial::M6x10<T> Y = spatial::inertia_regressor<T>(A - T(0.5) * spatial::cross_motion(V, W));
-    const spatial::M6x10<T> YW = spatial::inertia_regressor<T>(W);
-    const spatial::M6x10<T> YV = spatial::inertia_regressor<T>(V);
-    for (int c = 0; c < 10; ++c)
-      Y.col(c) +=
-          T(0.5) * (spatial::cross_force<T>(V, YW.col(c)) + spatial::cross_force<T>(W, YV.col(c)));
-    for (int k = 0; k <= i; ++k) Omega1.template block<10, 1>(10 * i, k) = Y.transpose() * J[k];
+    const V6<T> Ap = A - T(0.5) * spatial::cross_motion(V, W);
+    for (int k = 0; k <= i; ++k)
+      Omega1.template block<10, 1>(10 * i, k) =
+          spatial::inertia_bilinear(J[k], Ap) -
+          T(0.5) * (spatial::inertia_bilinear(spatial::cross_motion(V, J[k]), W) +
+                    spatial::inertia_bilinear(spatial::cross_motion(W, J[k]), V));
     for (int k = i + 1; k < m.n; ++k) Omega1.template block<10, 1>(10 * i, k).setConstant(T(0.0));
   }
 }

@@ -12,7 +12,8 @@
 // where c is the centre of mass and I = I_c + m (cᵀc 𝟙 − c cᵀ) the inertia tensor about the origin
 // (I_xy is the tensor entry, −∫xy dm); its momentum for motion V is
 //   I V = (I ω + h × v;  m v − h × ω),
-// which is linear in φ: I V = Y_I(V) φ (inertia_regressor).
+// and the kinetic-energy form xᵀ I y of two motion vectors is linear in φ: xᵀ I y = β(x, y)ᵀ φ
+// (inertia_bilinear).
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
@@ -26,8 +27,6 @@ template <class T>
 using V6 = Eigen::Matrix<T, 6, 1>;
 template <class T>
 using V10 = Eigen::Matrix<T, 10, 1>;
-template <class T>
-using M6x10 = Eigen::Matrix<T, 6, 10>;
 
 // Frame b seen from frame a: x_a = R x_b + p.
 template <class T>
@@ -129,29 +128,22 @@ struct RigidBodyInertia {
   }
 };
 
-// Y_I(V) with I(φ) V = Y_I(V) φ for the parameter order of φ above.
+// β(x, y) with xᵀ I(φ) y = β(x, y)ᵀ φ for x = (ω_x; v_x), y = (ω_y; v_y):
+//   xᵀ I y = m v_x·v_y + h·(v_y × ω_x + v_x × ω_y) + ω_xᵀ I ω_y.
 template <class T>
-M6x10<T> inertia_regressor(const V6<T>& V) {
-  const T& wx = V[0];
-  const T& wy = V[1];
-  const T& wz = V[2];
-  const T zero(0.0);
-  M6x10<T> Y;
-  Y.setConstant(zero);
-  Y.template block<3, 3>(0, 1) = -skew<T>(V.template tail<3>());
-  Y.template block<3, 3>(3, 1) = skew<T>(V.template head<3>());
-  Y.template block<3, 1>(3, 0) = V.template tail<3>();
-  // I ω with I = [Ixx Ixy Ixz; Ixy Iyy Iyz; Ixz Iyz Izz].
-  Y(0, 4) = wx;
-  Y(0, 5) = wy;
-  Y(0, 6) = wz;
-  Y(1, 5) = wx;
-  Y(1, 7) = wy;
-  Y(1, 8) = wz;
-  Y(2, 6) = wx;
-  Y(2, 8) = wy;
-  Y(2, 9) = wz;
-  return Y;
+V10<T> inertia_bilinear(const V6<T>& x, const V6<T>& y) {
+  const V3<T> wx = x.template head<3>(), vx = x.template tail<3>();
+  const V3<T> wy = y.template head<3>(), vy = y.template tail<3>();
+  V10<T> b;
+  b[0] = vx.dot(vy);
+  b.template segment<3>(1) = vy.cross(wx) + vx.cross(wy);
+  b[4] = wx[0] * wy[0];
+  b[5] = wx[0] * wy[1] + wx[1] * wy[0];
+  b[6] = wx[0] * wy[2] + wx[2] * wy[0];
+  b[7] = wx[1] * wy[1];
+  b[8] = wx[1] * wy[2] + wx[2] * wy[1];
+  b[9] = wx[2] * wy[2];
+  return b;
 }
 
 }  // namespace hinfcon::spatial
