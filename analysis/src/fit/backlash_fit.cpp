@@ -84,6 +84,7 @@ std::vector<double> simulate_backlash(const BacklashParams& p, const std::vector
 }
 
 BacklashFit fit_backlash(const BacklashSeries& data, const FitOptions& opt) {
+  const auto start = std::chrono::steady_clock::now();
   const std::string what = "backlash fit";
   const std::vector<std::string> names = backlash_parameter_names();
   const std::size_t n = data.t.size();
@@ -158,6 +159,7 @@ BacklashFit fit_backlash(const BacklashSeries& data, const FitOptions& opt) {
                       std::to_string(left) + " sample(s): b_l cannot be identified");
   detail::add_covariance(p, theta, out.summary, what);
   detail::check_slope(out.summary, 0, what, "slope");
+  out.summary.time_s = detail::seconds_since(start);
   return out;
 }
 

@@ -54,6 +54,7 @@ Eigen::Vector2d side_guess(const DeadzoneSamples& d, double sign) {
 std::vector<std::string> deadzone_parameter_names() { return {"m_r", "b_r", "m_l", "b_l"}; }
 
 DeadzoneFit fit_deadzone(const DeadzoneSamples& data, const FitOptions& opt) {
+  const auto start = std::chrono::steady_clock::now();
   const std::string what = "dead-zone fit, joint " + std::to_string(data.joint);
   const std::vector<std::string> names = deadzone_parameter_names();
   if (data.u.size() != data.tau.size())
@@ -110,6 +111,7 @@ DeadzoneFit fit_deadzone(const DeadzoneSamples& data, const FitOptions& opt) {
   detail::add_covariance(p, theta, out.summary, what);
   detail::check_slope(out.summary, 0, what, "right slope");
   detail::check_slope(out.summary, 2, what, "left slope");
+  out.summary.time_s = detail::seconds_since(start);
   return out;
 }
 

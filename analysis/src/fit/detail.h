@@ -5,6 +5,7 @@
 #include <ceres/ceres.h>
 
 #include <Eigen/Core>
+#include <chrono>
 #include <memory>
 #include <random>
 #include <string>
@@ -13,6 +14,9 @@
 #include "hinfcon/analysis/fit/fit_options.h"
 
 namespace hinfcon::fit::detail {
+
+// Wall time since `start`, in s.
+double seconds_since(std::chrono::steady_clock::time_point start);
 
 // A number with full precision, for messages.
 std::string num(double x);

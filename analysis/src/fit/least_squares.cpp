@@ -200,7 +200,6 @@ const char* termination_name(ceres::TerminationType t) {
 FitSummary solve(Problem& p, double* params, const std::vector<std::string>& names,
                  const Eigen::VectorXd& lower, const Eigen::VectorXd& upper,
                  const FitOptions& opt) {
-  const auto start = std::chrono::steady_clock::now();
   init_logging();
   const int n = static_cast<int>(names.size());
   for (int i = 0; i < n; ++i) {
@@ -261,13 +260,10 @@ FitSummary solve(Problem& p, double* params, const std::vector<std::string>& nam
         std::abs(out.estimate[i] - lower[i]) <= tol || std::abs(out.estimate[i] - upper[i]) <= tol;
   }
 
-  out.solve_time_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return out;
 }
 
 void add_covariance(Problem& p, double* params, FitSummary& out, const std::string& what) {
-  const auto start = std::chrono::steady_clock::now();
   const int n = static_cast<int>(out.names.size());
   // (JᵀJ)⁻¹ on the unweighted residuals, then the M-estimator factor (fit_options.h).
   ceres::Covariance::Options co;
@@ -297,8 +293,10 @@ void add_covariance(Problem& p, double* params, FitSummary& out, const std::stri
   const double factor = (sum_psi2 / (samples - n)) / std::pow(sum_dpsi / samples, 2);
   out.covariance *= factor;
   out.std_error = out.covariance.diagonal().cwiseSqrt();
-  out.solve_time_s +=
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
 void check_slope(const FitSummary& s, int i, const std::string& what, const std::string& label) {

@@ -56,7 +56,7 @@ json summary_json(const FitSummary& s, const Eigen::VectorXd* truth) {
             {"iterations", s.iterations},
             {"initial_cost", s.initial_cost},
             {"final_cost", s.final_cost},
-            {"time_s", s.solve_time_s},
+            {"time_s", s.time_s},
             {"brief_report", s.brief_report},
             {"full_report", s.full_report}}}};
 }

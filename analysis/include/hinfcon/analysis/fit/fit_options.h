@@ -58,7 +58,7 @@ struct FitSummary {
   std::string brief_report, full_report;
   int iterations = 0;                           // all solves (preliminary ones included)
   double initial_cost = 0.0, final_cost = 0.0;  // ½ Σ ρ(r²) of the final solve
-  double solve_time_s = 0.0;                    // wall time of the whole fit, covariance included
+  double time_s = 0.0;  // wall time of the whole fit: set-up, solves, checks, covariance
 
   int samples() const { return static_cast<int>(residuals.size()); }
 };
