@@ -1,6 +1,7 @@
 #define BOOST_TEST_MODULE spatial_surfaces
 // Plane and sphere constraints on a spatial arm's end-effector point (surfaces.h): Ψ is the
-// signed distance, J and J̇ agree with central differences of Ψ and J.
+// signed distance, J and J̇ agree with central differences of Ψ and J; the planar surfaces work
+// on a planar serial chain.
 #include <boost/test/unit_test.hpp>
 #include <memory>
 
@@ -83,6 +84,14 @@ BOOST_AUTO_TEST_CASE(sphere_on_a_spatial_arm) {
     BOOST_TEST(std::abs(e.psi[0] - ((k.p - centre).norm() - 0.25)) <= kRoundoff);
   }
   check_derivatives(*sphere, 6);
+}
+
+BOOST_AUTO_TEST_CASE(line_on_a_planar_chain) {
+  // A planar SerialChain has a 2-D task space, so the foundation's line and circle apply to it.
+  const auto arm = make_builtin_robot("planar3");
+  const auto line = make_line_constraint(arm, Eigen::Vector2d(1.2, 0.0), Eigen::Vector2d(1.0, 0.5));
+  check_derivatives(*line, 3);
+  check_derivatives(*make_circle_constraint(arm, Eigen::Vector2d(0.5, 0.5), 1.0), 3);
 }
 
 BOOST_AUTO_TEST_CASE(invalid_spatial_surfaces) {

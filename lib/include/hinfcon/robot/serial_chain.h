@@ -31,7 +31,7 @@ struct LinkInertia {
 Eigen::Matrix<double, 10, 1> inertial_parameters(const LinkInertia& link);
 // The inverse of inertial_parameters (mass must be positive).
 LinkInertia link_inertia_from_parameters(const Eigen::Matrix<double, 10, 1>& phi);
-// The same body described in frame a, given b_link in a as a_T_b.
+// The same body described in frame a instead of its own frame b, a_T_b being the pose of b in a.
 LinkInertia transform_inertia(const LinkInertia& link, const Eigen::Isometry3d& a_T_b);
 
 // Throws ConfigError naming `where` unless the body is physically consistent: finite values,
