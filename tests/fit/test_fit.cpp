@@ -246,11 +246,11 @@ BOOST_AUTO_TEST_CASE(bad_data_is_refused_with_a_clear_message) {
 BOOST_AUTO_TEST_CASE(too_few_samples_are_refused) {
   const DeadzoneSamples three{1, {-3.0, 0.0, 3.0}, {-1.0, 0.0, 1.0}};
   BOOST_CHECK_EXCEPTION(fit_deadzone(three), ConfigError, [](const ConfigError& e) {
-    return message_contains(e, "3 samples, fewer than the 4 parameters");
+    return message_contains(e, "3 samples for 4 parameters");
   });
-  const BacklashSeries two{{0.0, 1.0}, {0.0, 1.0}, {0.0, 0.0}};
-  BOOST_CHECK_EXCEPTION(fit_backlash(two), ConfigError, [](const ConfigError& e) {
-    return message_contains(e, "2 samples, fewer than the 3 parameters");
+  const BacklashSeries three_bl{{0.0, 1.0, 2.0}, {0.0, 1.0, 0.0}, {0.0, 0.0, 0.0}};
+  BOOST_CHECK_EXCEPTION(fit_backlash(three_bl), ConfigError, [](const ConfigError& e) {
+    return message_contains(e, "3 samples for 3 parameters");
   });
 }
 
@@ -282,6 +282,13 @@ BOOST_AUTO_TEST_CASE(unidentifiable_slopes_are_named) {
     return message_contains(e, "the left slope m_l cannot be identified");
   });
   BOOST_CHECK_EXCEPTION(fit_deadzone(band), ConfigError, [](const ConfigError& e) {
+    return message_contains(e, "the right slope m_r cannot be identified");
+  });
+  // A right branch that falls instead of rising: m_r is driven onto its positive lower bound.
+  DeadzoneSamples falling = all;
+  for (std::size_t k = 0; k < falling.u.size(); ++k)
+    if (falling.u[k] > kDeadzone.b_r) falling.tau[k] = -0.5 * (falling.u[k] - kDeadzone.b_r);
+  BOOST_CHECK_EXCEPTION(fit_deadzone(falling), ConfigError, [](const ConfigError& e) {
     return message_contains(e, "the right slope m_r cannot be identified");
   });
   // A backlash record that never falls, and one whose fall is shorter than the gap b_r − b_l

@@ -91,9 +91,10 @@ BacklashFit fit_backlash(const BacklashSeries& data, const FitOptions& opt) {
   if (data.u.size() != n || data.tau.size() != n)
     throw ConfigError(what + ": columns of different lengths: t " + std::to_string(n) + ", u " +
                       std::to_string(data.u.size()) + ", tau " + std::to_string(data.tau.size()));
-  if (n < kParams)
-    throw ConfigError(what + ": " + std::to_string(n) + " samples, fewer than the " +
-                      std::to_string(kParams) + " parameters (m, b_r, b_l)");
+  if (n <= kParams)
+    throw ConfigError(what + ": " + std::to_string(n) + " samples for " + std::to_string(kParams) +
+                      " parameters (m, b_r, b_l): at least one more sample than parameters is "
+                      "needed");
   detail::check_finite(data.t, what + ", column t");
   detail::check_finite(data.u, what + ", column u");
   detail::check_finite(data.tau, what + ", column tau");
@@ -157,8 +158,9 @@ BacklashFit fit_backlash(const BacklashSeries& data, const FitOptions& opt) {
   if (left < 2)
     throw ConfigError(what + ": the fitted play is on the left (falling) branch at " +
                       std::to_string(left) + " sample(s): b_l cannot be identified");
+  detail::check_slope_off_bound(out.summary, 0, what, "slope");
   detail::add_covariance(p, theta, out.summary, what);
-  detail::check_slope(out.summary, 0, what, "slope");
+  detail::check_slope_significant(out.summary, 0, what, "slope");
   out.summary.time_s = detail::seconds_since(start);
   return out;
 }

@@ -60,9 +60,11 @@ DeadzoneFit fit_deadzone(const DeadzoneSamples& data, const FitOptions& opt) {
   if (data.u.size() != data.tau.size())
     throw ConfigError(what + ": " + std::to_string(data.u.size()) + " values of u but " +
                       std::to_string(data.tau.size()) + " of tau");
-  if (data.u.size() < kParams)
-    throw ConfigError(what + ": " + std::to_string(data.u.size()) + " samples, fewer than the " +
-                      std::to_string(kParams) + " parameters (m_r, b_r, m_l, b_l)");
+  if (data.u.size() <= kParams)
+    throw ConfigError(what + ": " + std::to_string(data.u.size()) + " samples for " +
+                      std::to_string(kParams) +
+                      " parameters (m_r, b_r, m_l, b_l): at least one more sample than "
+                      "parameters is needed");
   detail::check_finite(data.u, what + ", column u");
   detail::check_finite(data.tau, what + ", column tau");
   const auto beyond = [&](double sign, double breakpoint) {
@@ -108,9 +110,11 @@ DeadzoneFit fit_deadzone(const DeadzoneSamples& data, const FitOptions& opt) {
     throw ConfigError(what + ": only " + std::to_string(left_count) +
                       " sample(s) beyond the fitted left breakpoint b_l = " + num(out.params.b_l) +
                       ": the left slope m_l cannot be identified");
+  detail::check_slope_off_bound(out.summary, 0, what, "right slope");
+  detail::check_slope_off_bound(out.summary, 2, what, "left slope");
   detail::add_covariance(p, theta, out.summary, what);
-  detail::check_slope(out.summary, 0, what, "right slope");
-  detail::check_slope(out.summary, 2, what, "left slope");
+  detail::check_slope_significant(out.summary, 0, what, "right slope");
+  detail::check_slope_significant(out.summary, 2, what, "left slope");
   out.summary.time_s = detail::seconds_since(start);
   return out;
 }

@@ -41,9 +41,13 @@ FitSummary solve(Problem& p, double* params, const std::vector<std::string>& nam
 // with `what` naming the data, when the covariance is rank deficient (the data do not determine
 // the parameters).
 void add_covariance(Problem& p, double* params, FitSummary& summary, const std::string& what);
-// Throws ConfigError unless the slope with index i is distinguishable from zero: off its lower
-// bound and more than 3 standard errors above 0. `label` names it ("right slope").
-void check_slope(const FitSummary& s, int i, const std::string& what, const std::string& label);
+// Throw ConfigError naming the slope with index i (`label`, e.g. "right slope") as
+// unidentifiable when the fit drives it onto its bound (before the covariance), or when it is
+// within 3 standard errors of zero (after it).
+void check_slope_off_bound(const FitSummary& s, int i, const std::string& what,
+                           const std::string& label);
+void check_slope_significant(const FitSummary& s, int i, const std::string& what,
+                             const std::string& label);
 
 // On entry the fit's automatic initial guess and default bounds; on exit the options' values
 // where given. Validates the options against `names`.

@@ -1,6 +1,7 @@
 #include <glog/logging.h>
 
 #include <algorithm>
+#include <cassert>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -285,7 +286,8 @@ void add_covariance(Problem& p, double* params, FitSummary& out, const std::stri
     sum_dpsi += rho[1] + 2.0 * s * rho[2];  // ψ' = ρ'(r²) + 2 r² ρ''(r²)
   }
   const double samples = static_cast<double>(out.residuals.size());
-  if (!(sum_dpsi > 0.0) || samples <= n)
+  assert(samples > n);  // the fits refuse fewer samples than parameters + 1
+  if (!(sum_dpsi > 0.0))
     throw ConfigError(what +
                       ": no standard errors: the robust loss rejects nearly every sample "
                       "(scale " +
@@ -299,10 +301,19 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
-void check_slope(const FitSummary& s, int i, const std::string& what, const std::string& label) {
+void check_slope_off_bound(const FitSummary& s, int i, const std::string& what,
+                           const std::string& label) {
+  const std::string& name = s.names[static_cast<std::size_t>(i)];
+  if (s.at_bound[static_cast<std::size_t>(i)])
+    throw ConfigError(what + ": the " + label + " " + name + " cannot be identified: the fit " +
+                      "drives it onto its bound " + name + " = " + num(s.estimate[i]));
+}
+
+void check_slope_significant(const FitSummary& s, int i, const std::string& what,
+                             const std::string& label) {
   const std::string& name = s.names[static_cast<std::size_t>(i)];
   const double m = s.estimate[i], se = s.std_error[i];
-  if (s.at_bound[static_cast<std::size_t>(i)] || !(m > 3.0 * se))
+  if (!(m > 3.0 * se))
     throw ConfigError(what + ": the " + label + " " + name + " cannot be identified: " + name +
                       " = " + num(m) + " +- " + num(se) +
                       " is not distinguishable from zero (the samples it rests on are noise)");

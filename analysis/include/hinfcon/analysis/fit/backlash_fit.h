@@ -28,10 +28,10 @@ std::vector<double> simulate_backlash(const BacklashParams& p, const std::vector
 
 // Default bounds: m ≥ 1e-6, b_r ≥ 0, b_l ≤ 0. Automatic initial guess: m from a straight line
 // through all samples, b_r and b_l the medians of u − τ/m over the samples where u rises and
-// falls. Throws ConfigError, and fits nothing, for fewer samples than parameters, non-finite
-// values, time stamps that do not increase strictly, a u series that never rises or never
-// falls, or a fitted play engaged on a branch at fewer than two samples (the message names
-// b_r or b_l as unidentifiable).
+// falls. Throws ConfigError, and returns no fit, for no more samples than parameters,
+// non-finite values, time stamps that do not increase strictly, a u series that never rises or
+// never falls, a fitted play engaged on a branch at fewer than two samples (the message names
+// b_r or b_l as unidentifiable), or a slope m on its bound or within 3 standard errors of zero.
 BacklashFit fit_backlash(const BacklashSeries& data, const FitOptions& opt = {});
 
 // A reversing sinusoid u = A sin(2π t / 2 s) with A = 2 (b_r − b_l), three periods sampled

@@ -21,9 +21,11 @@ std::vector<std::string> deadzone_parameter_names();
 
 // Default bounds: m_r, m_l ≥ 1e-6, b_r ≥ 0, b_l ≤ 0. Automatic initial guess: a straight line
 // through the outer half of the samples on each side (u > 0 and u < 0), slope clamped positive.
-// Throws ConfigError, and fits nothing, when the data cannot determine the parameters: fewer
-// samples than parameters, non-finite values, no sample with u > 0 (or u < 0), or fewer than
-// two samples beyond a fitted breakpoint; the message names the slope that is unidentifiable.
+// Throws ConfigError, and returns no fit, when the data cannot determine the parameters: no
+// more samples than parameters (the standard errors need one degree of freedom), non-finite
+// values, no sample with u > 0 (or u < 0), fewer than two samples beyond a fitted breakpoint,
+// or a slope driven onto its bound or within 3 standard errors of zero; the message names the
+// slope that is unidentifiable.
 DeadzoneFit fit_deadzone(const DeadzoneSamples& data, const FitOptions& opt = {});
 
 // Samples with u uniform on [b_l − w, b_r + w], w = b_r − b_l, τ = DZ(u) + N(0, noise²); a
