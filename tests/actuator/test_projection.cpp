@@ -1,7 +1,9 @@
 #define BOOST_TEST_MODULE projection
+#include <boost/numeric/odeint.hpp>
 #include <boost/test/unit_test.hpp>
 #include <cmath>
 #include <string>
+#include <vector>
 
 #include "common/test_utils.h"
 #include "hinfcon/actuator/projection.h"
@@ -173,6 +175,35 @@ BOOST_AUTO_TEST_CASE(smooth_projection_keeps_an_integrated_estimate_inside) {
     const double face = push[i] > 0 ? box.upper[i] : box.lower[i];
     BOOST_TEST(std::abs(theta[i] - face) <= 0.1 * opt.layer * (box.upper[i] - box.lower[i]));
   }
+}
+
+BOOST_AUTO_TEST_CASE(adaptive_integration_keeps_the_smooth_kind_inside) {
+  // Why kSmooth is the default: an estimate pushed back and forth against the faces of
+  // [−0.1, 0.1] (rate sin t), integrated by an adaptive Dormand–Prince 5(4) pair at tolerance
+  // 1e-6. With the smooth kind every accepted state lies in the box; the switching kind's right-
+  // hand side jumps on the face, the step that crosses it is accepted within the error tolerance,
+  // and the estimate ends up outside by about that tolerance.
+  namespace ode = boost::numeric::odeint;
+  Box box{Eigen::VectorXd::Constant(1, -0.1), Eigen::VectorXd::Constant(1, 0.1)};
+  auto run = [&](ProjectionKind kind) {
+    const ProjectionOptions opt{kind, 0.01};
+    auto rhs = [&](const std::vector<double>& x, std::vector<double>& dx, double t) {
+      Eigen::VectorXd out(1);
+      project(box, Eigen::VectorXd::Constant(1, x[0]), Eigen::VectorXd::Constant(1, std::sin(t)),
+              out, opt);
+      dx[0] = out[0];
+    };
+    double worst_excursion = -1.0;  // max over accepted states of the distance outside the box
+    std::vector<double> x{0.0};
+    ode::integrate_adaptive(
+        ode::make_controlled(1e-6, 1e-6, ode::runge_kutta_dopri5<std::vector<double>>()), rhs, x,
+        0.0, 100.0, 0.01, [&](const std::vector<double>& s, double) {
+          worst_excursion = std::max(worst_excursion, std::abs(s[0]) - 0.1);
+        });
+    return worst_excursion;
+  };
+  BOOST_TEST(run(ProjectionKind::kSmooth) < 0.0);
+  BOOST_TEST(run(ProjectionKind::kSwitching) > 0.0);
 }
 
 BOOST_AUTO_TEST_CASE(output_may_alias_the_rate) {

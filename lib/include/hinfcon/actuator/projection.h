@@ -27,9 +27,10 @@ struct ProjectionOptions {
 // kSmooth is the default: the switching projection makes the adaptive law discontinuous on every
 // face, where a variable-step integrator either chatters (the estimate steps across the face and
 // back) or, with a difference-quotient Jacobian, freezes the component (../shared/TOOLCHAIN.md).
-// The smooth factor is s(x) = x²(3 − 2x) of the relative distance x ∈ [0, 1] into the layer, so
-// Pr{·} is C¹ in θ̂; it is exactly zero on the face, so the box stays invariant. Its price: the
-// projection property holds only for true values at least one layer inside the box
+// The smooth factor is s(x) = x²(3 − 2x) of x = (distance to the face)/(layer width) ∈ [0, 1],
+// so Pr{·} is C¹ in θ̂ and needs no event location; it is exactly zero on the face, so the box
+// stays invariant (an estimate approaching a face slows down like 1/t and never reaches it). Its
+// price: the projection property holds only for true values at least one layer inside the box
 // (property_box); a true value inside the layer can make (θ̂ − θ)ᵀΓ⁻¹Pr{Γy} exceed (θ̂ − θ)ᵀy.
 
 // out = Pr{rate} at θ̂, for rate = Γ y already multiplied by the (diagonal, positive) gain.
