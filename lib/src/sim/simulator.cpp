@@ -71,6 +71,11 @@ struct Simulator::Impl {
 
   static int rhs(sunrealtype t, N_Vector yv, N_Vector ydot, void* user);
   static int roots(sunrealtype t, N_Vector yv, sunrealtype* g, void* user);
+  // CVODES messages are kept (the last one goes into the error we throw), not printed.
+  std::string last_message;
+  static void message(int, const char* module, const char* function, char* msg, void* user) {
+    static_cast<Impl*>(user)->last_message = std::string(module) + " " + function + ": " + msg;
+  }
 
   ~Impl() {
     if (LS) SUNLinSolFree(LS);
@@ -134,6 +139,20 @@ void Simulator::solve_instant(double t, const double* y, Instant& out) {
     dependent_velocity(P, J, ms.qd);
   }
   con.evaluate(ms.q, ms.qd, ms.c);
+  {
+    // Theorem 1, condition 2: J2 must stay invertible along the motion.
+    MatCN J1;
+    MatC J2;
+    split_jacobian(P, ms.c.J, J1, J2);
+    const double scale = std::max(1.0, ms.c.J.cwiseAbs().maxCoeff());
+    if (!(std::abs(J2.determinant()) > opt_.singular_tol * std::pow(scale, m)))
+      throw NumericalError(
+          "J2 = dpsi/dtheta2 became singular (|det J2| = " +
+              std::to_string(std::abs(J2.determinant())) +
+              "): the partition theta1/theta2 is invalid here (Theorem 1, condition 2)",
+          t, "theta = " + format_vector(ms.q) + ", theta_dot = " + format_vector(ms.qd),
+          "constraint partition");
+  }
   lagrangian_basis(P, ms.c, ms.L, ms.L_dot);
   ms.z = y + 2 * r;
 
@@ -382,8 +401,10 @@ Trajectory Simulator::run(const Vec& q0_in, const Vec& qd0_in) {
   if (!I.mem) throw NumericalError("CVodeCreate failed", opt_.t0, "", "");
   check_flag(CVodeInit(I.mem, &Impl::rhs, opt_.t0, I.y), "CVodeInit", opt_.t0, "");
   check_flag(CVodeSetUserData(I.mem, &I), "CVodeSetUserData", opt_.t0, "");
+  check_flag(CVodeSetErrHandlerFn(I.mem, &Impl::message, &I), "CVodeSetErrHandlerFn", opt_.t0, "");
   check_flag(CVodeSStolerances(I.mem, opt_.rtol, opt_.atol), "CVodeSStolerances", opt_.t0, "");
   check_flag(CVodeSetMaxNumSteps(I.mem, opt_.max_steps), "CVodeSetMaxNumSteps", opt_.t0, "");
+  check_flag(CVodeSetMaxHnilWarns(I.mem, -1), "CVodeSetMaxHnilWarns", opt_.t0, "");
   if (adams) {
     I.nls = SUNNonlinSol_FixedPoint(I.y, 0, I.ctx);
     check_flag(CVodeSetNonlinearSolver(I.mem, I.nls), "CVodeSetNonlinearSolver", opt_.t0, "");
@@ -436,7 +457,8 @@ Trajectory Simulator::run(const Vec& q0_in, const Vec& qd0_in) {
       const int flag = CVode(I.mem, tstop, I.y, &t, CV_ONE_STEP);
       if (flag < 0) {
         if (I.pending) std::rethrow_exception(I.pending);
-        check_flag(flag, "CVode", t, state_str(N_VGetArrayPointer(I.y)));
+        check_flag(flag, ("CVode (" + I.last_message + ")").c_str(), t,
+                   state_str(N_VGetArrayPointer(I.y)));
       }
       while (next <= last_out && out_time2(next) <= t + 1e-13) {
         const double to = std::min(out_time2(next), t);

@@ -37,7 +37,8 @@ struct SimOptions {
   double rtol = 1e-8, atol = 1e-10;
   double output_rate = 100.0;     // samples per second (t0 and T always included)
   std::string method = "adams";   // "adams" (fixed-point iteration) or "bdf" (Newton, dense)
-  long max_steps = 10000000;
+  long max_steps = 500000;        // per interval between restarts
+  double singular_tol = 1e-6;     // |det J2| below this (relative to max(1, |J|)^m) stops the run
   double loop_tol = 1e-12;        // |F(λ)| at the solved loop, scaled by 1 + |J M⁻¹ Jᵀ λ|
   double on_manifold_tol = 1e-9;  // |Ψ(θ(0))| accepted without projection
   bool project_start = false;     // put θ(0) on Ψ = 0 (θ¹ kept) instead of refusing it

@@ -1,0 +1,19 @@
+#pragma once
+// summary.json of a run: provenance (version, scenario name and hash, solver settings), solver
+// statistics, wall time and metrics.
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "hinfcon/scenario/build.h"
+#include "hinfcon/scenario/scenario.h"
+#include "hinfcon/sim/closed_loop.h"
+#include "hinfcon/sim/simulator.h"
+
+namespace hinfcon::cli {
+
+nlohmann::json run_summary(const Scenario& sc, const ScenarioSetup& setup,
+                           const ClosedLoopLaw& law, const Trajectory& traj);
+// A few human-readable lines for the terminal.
+std::string summary_text(const nlohmann::json& summary);
+
+}  // namespace hinfcon::cli
