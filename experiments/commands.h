@@ -7,5 +7,6 @@
 namespace hinfcon::cli {
 
 void register_simulate(CLI::App& app);
+void register_fit(CLI::App& app);
 
 }  // namespace hinfcon::cli
