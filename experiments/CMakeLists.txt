@@ -5,3 +5,8 @@ set_target_properties(hinfcon_cli PROPERTIES OUTPUT_NAME hinfcon
                       RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 target_link_libraries(hinfcon_cli PRIVATE hinfcon::hinfcon hinfcon::analysis hinfcon::reports
                       CLI11::CLI11 nlohmann_json::nlohmann_json hinfcon_warnings)
+# hinfcon bench runs Google Benchmark in-process and prints the build type.
+find_package(benchmark REQUIRED)
+target_link_libraries(hinfcon_cli PRIVATE benchmark::benchmark)
+set_property(SOURCE ${CMAKE_CURRENT_SOURCE_DIR}/cmd_bench.cpp APPEND PROPERTY
+             COMPILE_DEFINITIONS HINFCON_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
