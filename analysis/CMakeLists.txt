@@ -13,6 +13,8 @@ if(HINFCON_ANALYSIS_SOURCES)
   target_link_libraries(hinfcon_analysis PRIVATE nlohmann_json::nlohmann_json Boost::iostreams
                         Boost::filesystem)
   target_compile_definitions(hinfcon_analysis PRIVATE HINFCON_GNUPLOT="${GNUPLOT_EXECUTABLE}")
+  # gain/linear_system.cpp: linear-system files (TOML).
+  target_link_libraries(hinfcon_analysis PRIVATE tomlplusplus::tomlplusplus)
 else()
   target_include_directories(hinfcon_analysis INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
   target_link_libraries(hinfcon_analysis INTERFACE hinfcon::hinfcon)

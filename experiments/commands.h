@@ -7,6 +7,8 @@
 namespace hinfcon::cli {
 
 void register_simulate(CLI::App& app);
+void register_worstcase(CLI::App& app);
+void register_hinf_norm(CLI::App& app);
 void register_fit(CLI::App& app);
 
 }  // namespace hinfcon::cli

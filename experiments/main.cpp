@@ -14,6 +14,8 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.set_help_all_flag("--help-all", "Print help for every subcommand");
   hinfcon::cli::register_simulate(app);
+  hinfcon::cli::register_worstcase(app);
+  hinfcon::cli::register_hinf_norm(app);
   hinfcon::cli::register_fit(app);
   try {
     app.parse(argc, argv);
