@@ -6,7 +6,7 @@
 #include "commands.h"
 #include "hinfcon/common/error.h"
 #include "hinfcon/common/io.h"
-#include "hinfcon/control/computed_torque.h"
+#include "hinfcon/control/factory.h"
 #include "hinfcon/scenario/build.h"
 #include "hinfcon/scenario/scenario_file.h"
 #include "hinfcon/sim/trajectory_io.h"
@@ -18,7 +18,9 @@ namespace {
 
 struct SimulateArgs {
   std::string scenario = "planar2-wall";
-  std::string controller = "computed-torque";
+  std::string controller = "hinf2";
+  std::string actuator = "deadzone";
+  bool allow_violation = false;
   std::string out = "out/simulate";
   double T = 0.0;
   std::string method = "adams";
@@ -29,19 +31,14 @@ void run_simulate(const SimulateArgs& a) {
   ScenarioSetup setup = build_setup(sc);
   if (a.T > 0.0) setup.options.T = a.T;
   setup.options.method = a.method;
-  std::unique_ptr<ClosedLoopLaw> law;
-  if (a.controller == "computed-torque") {
-    const ControllerSpec& c = sc.controller;
-    law = std::make_unique<ComputedTorque>(setup.robot, setup.desired, setup.partition,
-                                           ComputedTorqueGains{c.ct_kp, c.ct_kd, c.ct_kf});
-  } else {
-    throw ConfigError("--controller: unknown controller '" + a.controller +
-                      "' (known: computed-torque)");
-  }
+  const std::unique_ptr<ClosedLoopLaw> law =
+      make_controller(sc, setup, ControllerRequest{a.controller, a.actuator, a.allow_violation});
   ensure_directory(a.out);
   Simulator sim(setup.plant(), *law, setup.options);
   const Trajectory traj = sim.run(setup.q0, setup.qd0);
   nlohmann::json summary = run_summary(sc, setup, *law, traj);
+  summary["actuator"] = a.actuator;
+  summary["allow_violation"] = a.allow_violation;
   write_file_atomic(a.out + "/trajectory.csv", trajectory_csv(traj));
   write_file_atomic(a.out + "/summary.json", summary.dump(2) + "\n");
   std::printf("%s", summary_text(summary).c_str());
@@ -61,8 +58,19 @@ void register_simulate(CLI::App& app) {
   cmd->add_option("--scenario", args->scenario,
                   "Built-in scenario name (planar2-wall, planar2-wall-vertical) or a TOML file")
       ->capture_default_str();
-  cmd->add_option("--controller", args->controller, "Controller: computed-torque")
-      ->capture_default_str();
+  cmd->add_option("--controller", args->controller,
+                  "computed-torque (baseline, true model), adaptive (Section III), "
+                  "adaptive-inverse (Section V), hinf1 (Section VI), hinf2 (Section VII)")
+      ->capture_default_str()
+      ->check(CLI::IsMember(controller_names()));
+  cmd->add_option("--actuator", args->actuator,
+                  "Plant actuator: ideal (tau = u), deadzone (47) or backlash (51), with the "
+                  "scenario's true parameters")
+      ->capture_default_str()
+      ->check(CLI::IsMember(actuator_names()));
+  cmd->add_flag("--allow-violation", args->allow_violation,
+                "Run hinf1 even when gamma1^2 <= (1 + alpha)/2, i.e. (91) is violated (the run "
+                "is marked in summary.json)");
   cmd->add_option("--out", args->out, "Output directory (created if missing)")
       ->capture_default_str();
   cmd->add_option("--T", args->T, "Horizon in s (default: the scenario's numerics.T)");

@@ -9,6 +9,7 @@ namespace hinfcon::cli {
 void register_simulate(CLI::App& app);
 void register_worstcase(CLI::App& app);
 void register_hinf_norm(CLI::App& app);
+void register_bench(CLI::App& app);
 void register_fit(CLI::App& app);
 
 }  // namespace hinfcon::cli

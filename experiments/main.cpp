@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   hinfcon::cli::register_simulate(app);
   hinfcon::cli::register_worstcase(app);
   hinfcon::cli::register_hinf_norm(app);
+  hinfcon::cli::register_bench(app);
   hinfcon::cli::register_fit(app);
   try {
     app.parse(argc, argv);

@@ -1,5 +1,6 @@
 #include "run_summary.h"
 
+#include <cmath>
 #include <cstdio>
 
 namespace hinfcon::cli {
@@ -45,7 +46,63 @@ nlohmann::json run_summary(const Scenario& sc, const ScenarioSetup& setup,
   met["constraint_residual_max"] = psi;
   met["velocity_constraint_residual_max"] = psid;
   met["loop_residual_max"] = traj.max_abs("loop_residual");
+  met["loop_roots_max"] = traj.rows.empty() ? 0.0 : traj.max_abs("loop_roots");
   met["samples"] = traj.rows.size();
+  // Tail: the last quarter of the horizon.
+  const double t_tail = o.t0 + 0.75 * (o.T - o.t0);
+  const int n = setup.robot->dof();
+  auto has = [&](const std::string& c) {
+    for (const auto& x : traj.names)
+      if (x == c) return true;
+    return false;
+  };
+  if (has("theta_err1") && has("lambda_d1")) {
+    double se = 0.0, me = 0.0, sl = 0.0, ml = 0.0;
+    long cnt = 0;
+    for (const auto& r : traj.rows) {
+      if (r[0] < t_tail) continue;
+      double e2 = 0.0;
+      for (int i = 0; i < n; ++i) e2 += std::pow(r[traj.column("theta_err" + std::to_string(i + 1))], 2);
+      double l2 = 0.0;
+      for (int i = 0; i < m; ++i) {
+        const std::string k = std::to_string(i + 1);
+        l2 += std::pow(r[traj.column("lambda" + k)] - r[traj.column("lambda_d" + k)], 2);
+      }
+      se += e2;
+      sl += l2;
+      me = std::max(me, std::sqrt(e2));
+      ml = std::max(ml, std::sqrt(l2));
+      ++cnt;
+    }
+    if (cnt > 0) {
+      met["theta_error_rms_tail"] = std::sqrt(se / cnt);
+      met["theta_error_max_tail"] = me;
+      met["lambda_error_rms_tail"] = std::sqrt(sl / cnt);
+      met["lambda_error_max_tail"] = ml;
+    }
+  }
+  if (has("dissipation_residual") && !traj.rows.empty()) {
+    double dmax = -INFINITY;
+    for (double v : traj.series("dissipation_residual")) dmax = std::max(dmax, v);
+    met["dissipation_residual_max"] = dmax;
+    met["energy_balance_max_abs"] = traj.max_abs("energy_balance");
+    auto final_of = [&](const std::string& base) {
+      std::vector<double> v;
+      for (int i = 1; has(base + std::to_string(i)); ++i)
+        v.push_back(traj.rows.back()[traj.column(base + std::to_string(i))]);
+      return v;
+    };
+    met["phi1_hat_final"] = final_of("phi1_hat");
+    met["phi2_hat_final"] = final_of("phi2_hat");
+    const auto& last = traj.rows.back();
+    met["int_f_err2"] = last[traj.column("int_f_err2")];
+    met["int_phi1_err2"] = last[traj.column("int_phi1_err2")];
+    met["int_d2"] = last[traj.column("int_d2")];
+    met["int_z2"] = last[traj.column("int_z2")];
+  }
+  met["fold"] = traj.stopped_early && traj.stop_message.find("force loop") != std::string::npos
+                    ? nlohmann::json(traj.stop_time)
+                    : nlohmann::json(nullptr);
   j["metrics"] = met;
   return j;
 }

@@ -75,7 +75,62 @@ Vec row_vec(const Trajectory& tr, size_t k, const std::string& base, int n) {
   return v;
 }
 
+// A law whose force loop is quadratic by construction: τ = −M Jᵀ (J Jᵀ)⁻¹ (J M⁻¹ Jᵀ) q(λ) makes
+// the plant answer λ_plant = λ_free + q(λ) with q = λ² + c, so g(λ) = λ − λ_free − λ² − c has
+// roots iff 1/4 ≥ c + λ_free; the physical one (dg/dλ > 0) is the smaller.
+class QuadraticLoop final : public ClosedLoopLaw {
+ public:
+  QuadraticLoop(std::shared_ptr<const RobotModel> robot, double c) : robot_(robot), c_(c) {}
+  std::string name() const override { return "quadratic-loop"; }
+  int num_states() const override { return 0; }
+  void initial_states(const Measurement&, double*) const override {}
+  bool torque_depends_on_force() const override { return true; }
+  bool multiplier_guess(const Measurement&, VecC& lambda) const override {
+    lambda = VecC::Constant(1, -3.0);
+    return true;
+  }
+  void torque(const Measurement& m, const VecC& lambda, Vec& tau) const override {
+    Mat M;
+    robot_->mass_matrix(m.q, M);
+    const MatNC JT = m.c.J.transpose();
+    const double A = (m.c.J * M.llt().solve(JT))(0, 0);
+    const double q = lambda[0] * lambda[0] + c_;
+    tau = -(M * JT) * (A * q / (m.c.J * JT)(0, 0));
+  }
+  void state_derivative(const Measurement&, const VecC&, const Vec&, const Vec&,
+                        double*) const override {}
+
+ private:
+  std::shared_ptr<const RobotModel> robot_;
+  double c_;
+};
+
 }  // namespace
+
+BOOST_AUTO_TEST_CASE(quadratic_loop_takes_the_physical_root_or_reports_the_fold) {
+  const Wall w(0.0);
+  SimOptions opt;
+  opt.T = 0.5;
+  {
+    // At rest λ_free = 0: c = −2 gives roots −1 (physical, slope 3) and 2 (spurious, slope −3).
+    const QuadraticLoop law(w.robot, -2.0);
+    Simulator sim(w.plant(), law, opt);
+    const Trajectory tr = sim.run(w.start(0.0), Vec(Vec::Zero(2)));
+    BOOST_TEST(std::abs(tr.rows.front()[tr.column("lambda1")] - (-1.0)) < 1e-10);
+    BOOST_TEST(std::abs(tr.rows.front()[tr.column("loop_slope")] - 3.0) < 1e-5);
+    BOOST_TEST(tr.rows.front()[tr.column("loop_roots")] == 2.0);
+  }
+  {
+    // c = 1 > 1/4: no root; the run stops at once and says why and when.
+    const QuadraticLoop law(w.robot, 1.0);
+    Simulator sim(w.plant(), law, opt);
+    const Trajectory tr = sim.run(w.start(0.0), Vec(Vec::Zero(2)));
+    BOOST_TEST(tr.stopped_early);
+    BOOST_TEST(tr.stop_time == 0.0);
+    BOOST_TEST(tr.stop_message.find("force loop has no solution") != std::string::npos,
+               tr.stop_message);
+  }
+}
 
 BOOST_AUTO_TEST_CASE(unforced_motion_conserves_energy_and_stays_on_the_constraint) {
   // Two motions that stay clear of J2 = 0 for 10 s: a slow slide along the wall in the horizontal

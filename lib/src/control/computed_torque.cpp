@@ -33,7 +33,7 @@ void ComputedTorque::torque(const Measurement& m, const VecC& lambda, Vec& tau) 
   robot_->mass_matrix(m.q, M);
   robot_->coriolis(m.q, m.qd, C);
   robot_->gravity(m.q, G);
-  const VecC lambda_d = desired_->lambda_d(m.t);
+  const VecC lambda_d = desired_->lambda_d(m.input_time);
   const Vec f_d = m.c.J.transpose() * lambda_d;
   const Vec f_err = m.c.J.transpose() * (lambda - lambda_d);
   tau.resize(n);
@@ -56,7 +56,7 @@ void ComputedTorque::signals(const Measurement& m, const VecC& /*lambda*/, const
   desired_->evaluate(m.t, d);
   for (int i = 0; i < n; ++i) out[i] = d.theta[i];
   for (int i = 0; i < n; ++i) out[n + i] = m.q[i] - d.theta[i];
-  out[2 * n] = desired_->lambda_d(m.t)[0];
+  out[2 * n] = desired_->lambda_d(m.input_time)[0];
 }
 
 }  // namespace hinfcon

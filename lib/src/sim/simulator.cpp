@@ -65,6 +65,7 @@ struct Simulator::Impl {
   Vec q_guess;
   VecC lambda_guess;
   bool have_lambda = false;
+  double segment_start = 0.0;
   Instant scratch;
   long loop_solves = 0, loop_iterations = 0;
   Simulator* self = nullptr;
@@ -124,6 +125,7 @@ void Simulator::solve_instant(double t, const double* y, Instant& out) {
   const int n = robot.dof(), m = con.num_constraints(), r = n - m;
   Measurement& ms = out.m;
   ms.t = t;
+  ms.input_time = impl_->segment_start;
   ms.q = impl_->q_guess;
   ms.qd.setZero(n);
   for (int j = 0; j < r; ++j) {
@@ -185,7 +187,11 @@ void Simulator::solve_instant(double t, const double* y, Instant& out) {
     out.loop_slope = A.determinant();
   } else {
     // Newton on G(λ) = λ − λ_plant(τ(λ)) (= A⁻¹F); Jacobian by forward differences of τ.
-    lam = impl_->have_lambda ? impl_->lambda_guess : plant_lambda(Vec::Zero(n));
+    if (impl_->have_lambda) {
+      lam = impl_->lambda_guess;
+    } else if (!law_.multiplier_guess(ms, lam)) {
+      lam = plant_lambda(Vec::Zero(n));
+    }
     Vec tau_h(n);
     MatC D(m, m);
     bool converged = false;
@@ -241,6 +247,24 @@ void Simulator::solve_instant(double t, const double* y, Instant& out) {
     impl_->have_lambda = true;
   }
   out.loop_residual = (lam - plant_lambda(out.tau)).lpNorm<Eigen::Infinity>();
+  out.loop_roots = 1;
+  if (count_roots_ && m == 1 && law_.torque_depends_on_force()) {
+    // Sign changes of g(λ) = λ − λ_plant(τ(λ)) on a grid around the root found.
+    const double W = 20.0 + 2.0 * std::abs(lam[0]);
+    const int N = 400;
+    Vec tau_s(n);
+    VecC ls(1);
+    double g_prev = 0.0;
+    int changes = 0;
+    for (int k = 0; k <= N; ++k) {
+      ls[0] = lam[0] - W + 2.0 * W * k / N;
+      law_.torque(ms, ls, tau_s);
+      const double g = ls[0] - plant_lambda(tau_s)[0];
+      if (k > 0 && ((g > 0.0) != (g_prev > 0.0))) ++changes;
+      g_prev = g;
+    }
+    out.loop_roots = changes;
+  }
   out.qdd = chol.solve(out.tau + JT * lam - h);
   ++impl_->loop_solves;
   impl_->loop_iterations += out.loop_iterations;
@@ -324,6 +348,7 @@ Trajectory Simulator::run(const Vec& q0_in, const Vec& qd0_in) {
   }
   impl_->q_guess = q0;
   impl_->have_lambda = false;
+  impl_->segment_start = opt_.t0;
   impl_->self = this;
 
   const int N = state_size();
@@ -336,6 +361,7 @@ Trajectory Simulator::run(const Vec& q0_in, const Vec& qd0_in) {
   {
     Measurement m0;
     m0.t = opt_.t0;
+    m0.input_time = opt_.t0;
     m0.q = q0;
     m0.qd = qd0;
     con.evaluate(q0, qd0, m0.c);
@@ -359,12 +385,17 @@ Trajectory Simulator::run(const Vec& q0_in, const Vec& qd0_in) {
   traj.names.push_back("loop_residual");
   traj.names.push_back("loop_iterations");
   traj.names.push_back("loop_slope");
+  traj.names.push_back("loop_roots");
   const auto law_names = law_.signal_names();
   traj.names.insert(traj.names.end(), law_names.begin(), law_names.end());
 
   Instant rec;
+  long n_recorded = 0;
   auto record = [&](double t, const double* y) {
+    count_roots_ = opt_.root_count_every > 0 && n_recorded % opt_.root_count_every == 0;
+    ++n_recorded;
     solve_instant(t, y, rec);
+    count_roots_ = false;
     std::vector<double> row;
     row.reserve(traj.names.size());
     row.push_back(t);
@@ -381,6 +412,7 @@ Trajectory Simulator::run(const Vec& q0_in, const Vec& qd0_in) {
     row.push_back(rec.loop_residual);
     row.push_back(rec.loop_iterations);
     row.push_back(rec.loop_slope);
+    row.push_back(rec.loop_roots);
     const size_t base = row.size();
     row.resize(base + law_names.size(), std::nan(""));
     law_.signals(rec.m, rec.lambda, rec.tau, rec.qdd, row.data() + base);
@@ -460,6 +492,12 @@ Trajectory Simulator::run(const Vec& q0_in, const Vec& qd0_in) {
         check_flag(flag, ("CVode (" + I.last_message + ")").c_str(), t,
                    state_str(N_VGetArrayPointer(I.y)));
       }
+      // At a jump of the law's inputs (λ_d) the loop equation itself jumps: its root is not
+      // continued in time across it but started afresh from the law's guess, as at t = 0.
+      if (flag == CV_TSTOP_RETURN) {
+        impl_->have_lambda = false;
+        impl_->segment_start = t;
+      }
       while (next <= last_out && out_time2(next) <= t + 1e-13) {
         const double to = std::min(out_time2(next), t);
         check_flag(CVodeGetDky(I.mem, to, 0, I.ytmp), "CVodeGetDky", to, "");
@@ -469,6 +507,7 @@ Trajectory Simulator::run(const Vec& q0_in, const Vec& qd0_in) {
       if (flag == CV_ROOT_RETURN || flag == CV_TSTOP_RETURN) {
         if (flag == CV_ROOT_RETURN) ++traj.stats.events;
         if (t >= opt_.T - 1e-13) break;
+
         accumulate_stats();
         check_flag(CVodeReInit(I.mem, t, I.y), "CVodeReInit", t, "");
         ++traj.stats.restarts;

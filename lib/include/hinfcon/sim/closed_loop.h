@@ -18,6 +18,9 @@ namespace hinfcon {
 // constraint geometry (Ψ, J, J̇ — the controller knows the surface) and L, L̇ (15).
 struct Measurement {
   double t = 0.0;
+  // Piecewise-constant inputs (λ_d) are read at this time: the start of the integration segment,
+  // so an evaluation at the very end of a segment (t = a breakpoint) still sees the segment's value.
+  double input_time = 0.0;
   Vec q, qd;
   ConstraintEval c;
   Mat L, L_dot;       // n×(n−m)
@@ -32,6 +35,10 @@ class ClosedLoopLaw {
   virtual void initial_states(const Measurement& m0, double* z0) const = 0;
   // False when τ does not depend on λ: the simulator then computes λ in closed form.
   virtual bool torque_depends_on_force() const = 0;
+  // Where the loop solve starts when there is no previous root to continue from (t = 0): a law
+  // whose torque is affine in λ at f̃ = 0 returns λ_d, the root of its affine part. False: the
+  // simulator starts from the multiplier of zero torque.
+  virtual bool multiplier_guess(const Measurement& /*m*/, VecC& /*lambda*/) const { return false; }
   // The joint torque for multiplier λ (measured force f = Jᵀλ).
   virtual void torque(const Measurement& m, const VecC& lambda, Vec& tau) const = 0;
   // ż at the solved loop; qdd is the plant's acceleration.

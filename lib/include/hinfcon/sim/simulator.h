@@ -45,6 +45,9 @@ struct SimOptions {
   // Errors that stop the run are returned in the trajectory (stopped_early, message) instead of
   // thrown, so the part that was computed can still be written.
   bool keep_partial_on_failure = true;
+  // Every k-th recorded sample (0: never), count the roots of a single-constraint loop by sign
+  // changes of λ − λ_plant(τ(λ)) on 401 points over [λ* − W, λ* + W], W = 20 N + 2|λ*|.
+  int root_count_every = 10;
 };
 
 struct SolverStats {
@@ -91,6 +94,7 @@ class Simulator {
     double loop_residual = 0.0;
     int loop_iterations = 0;
     double loop_slope = 0.0;  // det dF/dλ at the root
+    int loop_roots = 1;       // roots of the loop found by a grid scan (recorded samples only)
   };
   void solve_instant(double t, const double* y, Instant& out);
   // Sets the configuration whose θ² starts the Newton solve of solve_instant (the branch).
@@ -105,6 +109,7 @@ class Simulator {
   const ClosedLoopLaw& law_;
   SimOptions opt_;
   std::unique_ptr<Impl> impl_;
+  bool count_roots_ = false;
 };
 
 }  // namespace hinfcon

@@ -1,0 +1,144 @@
+#pragma once
+// The paper's four controllers in closed loop with the plant's actuator, as one ClosedLoopLaw.
+//
+// Shared signals, Section III-B (with the NOTES corrections):
+//   θ̃ = θ − θ_d (23)–(24),  θ̇_r¹ = θ̇_d¹ − Λ θ̃¹ (25),  θ̇_r = L θ̇_r¹ (26),
+//   s = θ̇¹ − θ̇_r¹ (27),  f̃ = f − f_d with f = Jᵀλ, f_d = Jᵀλ_d (28),
+//   μ̇ = −κ μ − κ f̃ (29),  σ = L s + μ (30),  ν = θ̇_r − μ (31),
+//   ν̇ = L θ̈_r¹ + L̇ θ̇_r¹ + κ(μ + f̃) (33), θ̈_r¹ = θ̈_d¹ − Λ(θ̇¹ − θ̇_d¹),
+//   Ω1 = Ω1(θ, θ̇, ν̇, ν) (36),
+//   τ_d = −f_d + α f̃ + Ω1ᵀ Φ̂1 + v (35)/(72), u = τ_d (III, or an ideal actuator) or
+//   u = N̂⁻¹(τ_d) (53)/(59), Φ̂̇1 = −Γ1 Ω1 σ (37) or Pr{−Γ1 Ω1 σ} (76), Φ̂̇2 = Pr{Γ2 Ω2 σ} (77).
+// What differs between Sections III, V, VI and VII (v, R, q, storage, dissipation inequality) is a
+// ControllerDesign (one file each under src/control/).
+//
+// Accounting, integrated as part of the state (paper/NOTES.md):
+//   closed loop  M σ̇ + C σ = (1+α) f̃ + Ω1ᵀ Φ̃1 + v + (τ − τ_d),
+//   V0 = ½ σᵀMσ + (1+α)/(2κ) ‖μ‖² (40), storage S = V0 (+ ½Φ̃1ᵀΓ1⁻¹Φ̃1) (+ ½Φ̃2ᵀΓ2⁻¹Φ̃2),
+//   predicted rate Ṡ = (1+α)(σ−μ)ᵀf̃ + σᵀΩ1ᵀΦ̃1 + σᵀv + σᵀ(τ−τ_d) − (1+α)‖μ‖²
+//                     (+ Φ̃1ᵀΓ1⁻¹Φ̂̇1) (+ Φ̃2ᵀΓ2⁻¹Φ̂̇2),
+//   energy balance E(t) = S(t) − S(0) − ∫Ṡ (an equality: integration-error level),
+//   dissipation residual D(t) = S(t) − S(0) + ∫ w, with w the design's supply deficit, ≤ 0.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "hinfcon/actuator/backlash.h"
+#include "hinfcon/actuator/deadzone.h"
+#include "hinfcon/actuator/projection.h"
+#include "hinfcon/robot/robot_model.h"
+#include "hinfcon/scenario/desired.h"
+#include "hinfcon/sim/closed_loop.h"
+
+namespace hinfcon {
+
+enum class ActuatorKind { kIdeal, kDeadzone, kBacklash };
+
+// Per-instant signals of the controller (sizes: n joints, r = n − m, p, n2 = |Φ2|).
+struct ControllerSignals {
+  DesiredState d;
+  VecC lambda_d;
+  Vec theta_err, s, sigma, mu, nu, nu_dot, f_d, f_err;
+  Regressor Omega1;
+  Vec v, tau_d, u, tau, dist;  // dist = d of (69) (τ − τ_d for an uncompensated actuator)
+  Mat Rinv;                    // R⁻¹ of the design (K for III and V)
+  double q = 0.0, vRv = 0.0;   // q(x) and vᵀRv (VI, VII)
+};
+
+// What differs between the sections.
+class ControllerDesign {
+ public:
+  virtual ~ControllerDesign() = default;
+  virtual std::string name() const = 0;
+  // Section III drives the actuator with u = τ (uncompensated); V–VII use the inverse N̂⁻¹.
+  virtual bool uses_inverse() const = 0;
+  // Section III uses (37) without projection; V–VII use (76).
+  virtual bool projects_phi1() const = 0;
+  // The storage includes ½Φ̃1ᵀΓ1⁻¹Φ̃1 (V1, V2) or not (V3 (80)).
+  virtual bool storage_has_phi1() const = 0;
+  // v, R⁻¹, q and vᵀRv from σ, μ and Ω1.
+  virtual void stabilizer(ControllerSignals& s) const = 0;
+  // Supply deficit w of the design's dissipation inequality, S(t) − S(0) + ∫w ≤ 0, given
+  // ‖f̃‖², ‖Φ̃1‖², ‖d‖².
+  virtual double supply_deficit(const ControllerSignals& s, double f2, double phi2,
+                                double d2) const = 0;
+  // Equation of the inequality, for summaries: "(42)", "(79)", "(96)", "(107)".
+  virtual std::string inequality() const = 0;
+};
+
+struct ControllerGains {
+  double Lambda = 5.0, kappa = 20.0, alpha = 1.0;
+  Eigen::MatrixXd K, K_R;
+  Eigen::VectorXd gamma;  // the design's γ's
+};
+
+struct AdaptationSettings {
+  Eigen::MatrixXd Gamma1, Gamma2;  // diagonal, positive
+  ParamVec phi1_hat0;
+  Box phi1_box;
+  Eigen::VectorXd phi2_hat0;
+  Box phi2_box;
+  ProjectionOptions projection;
+  double e0 = 0.2;             // tanh width of the smooth inverses (54)
+  double tau_d_filter = 0.01;  // s, first-order filter giving τ̇_d for the backlash inverse
+};
+
+struct ActuatorModel {
+  ActuatorKind kind = ActuatorKind::kIdeal;
+  std::vector<DeadzoneParams> deadzone;  // true parameters, per joint
+  std::vector<BacklashParams> backlash;
+  double backlash_relax = 1e-3;          // s, time constant of the continuous play operator
+};
+
+class AdaptiveController final : public ClosedLoopLaw {
+ public:
+  AdaptiveController(std::unique_ptr<ControllerDesign> design,
+                     std::shared_ptr<const RobotModel> robot,
+                     std::shared_ptr<const DesiredTrajectory> desired, Partition partition,
+                     ControllerGains gains, AdaptationSettings adaptation, ActuatorModel actuator);
+
+  std::string name() const override { return design_->name(); }
+  const ControllerDesign& design() const { return *design_; }
+  int num_states() const override { return n_states_; }
+  void initial_states(const Measurement& m0, double* z0) const override;
+  bool torque_depends_on_force() const override { return act_.kind != ActuatorKind::kBacklash; }
+  void torque(const Measurement& m, const VecC& lambda, Vec& tau) const override;
+  bool multiplier_guess(const Measurement& m, VecC& lambda) const override {
+    lambda = desired_->lambda_d(m.input_time);
+    return true;
+  }
+  void state_derivative(const Measurement& m, const VecC& lambda, const Vec& tau, const Vec& qdd,
+                        double* zdot) const override;
+  std::vector<std::string> signal_names() const override;
+  void signals(const Measurement& m, const VecC& lambda, const Vec& tau, const Vec& qdd,
+               double* out) const override;
+  std::vector<double> breakpoints(double T) const override { return desired_->breakpoints(T); }
+  int num_events() const override;
+  void events(const Measurement& m, const VecC& lambda, const Vec& tau, double* g) const override;
+
+  // Everything at one instant (for analyses and tests).
+  void compute(const Measurement& m, const VecC& lambda, ControllerSignals& s) const;
+  // Storage S of the design at an instant.
+  double storage(const Measurement& m, const ControllerSignals& s) const;
+  int num_phi2() const { return n2_; }
+
+ private:
+  void rates(const Measurement& m, const ControllerSignals& s, double* zdot) const;
+
+  std::unique_ptr<ControllerDesign> design_;
+  std::shared_ptr<const RobotModel> robot_;  // the controller uses only its structure (regressor);
+                                             // the true M enters the accounting only
+  std::shared_ptr<const DesiredTrajectory> desired_;
+  Partition P_;
+  ControllerGains g_;
+  AdaptationSettings a_;
+  ActuatorModel act_;
+  bool inverse_ = false;
+  int n_ = 0, r_ = 0, p_ = 0, n2_ = 0;
+  // state layout
+  int i_mu_ = 0, i_phi1_ = 0, i_phi2_ = 0, i_bl_ = 0, i_filt_ = 0, i_acc_ = 0, n_states_ = 0;
+  ParamVec phi1_true_;
+  Eigen::VectorXd phi2_true_;
+};
+
+}  // namespace hinfcon

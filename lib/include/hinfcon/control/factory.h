@@ -1,0 +1,26 @@
+#pragma once
+// Builds the closed-loop law a run asks for from a scenario: controller × actuator.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "hinfcon/scenario/build.h"
+#include "hinfcon/sim/closed_loop.h"
+
+namespace hinfcon {
+
+struct ControllerRequest {
+  std::string controller = "hinf2";  // computed-torque | adaptive | adaptive-inverse | hinf1 | hinf2
+  std::string actuator = "deadzone"; // ideal | deadzone | backlash
+  bool allow_violation = false;      // run hinf1 with γ1² ≤ (1+α)/2 (91)
+};
+
+std::vector<std::string> controller_names();
+std::vector<std::string> actuator_names();
+
+// Throws ConfigError for an unknown name, a scenario without the actuator's parameters, or
+// settings a controller cannot use.
+std::unique_ptr<ClosedLoopLaw> make_controller(const Scenario& sc, const ScenarioSetup& setup,
+                                               const ControllerRequest& req);
+
+}  // namespace hinfcon

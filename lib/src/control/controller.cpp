@@ -1,0 +1,355 @@
+#include "hinfcon/control/controller.h"
+
+#include <Eigen/Cholesky>
+#include <cmath>
+
+#include "hinfcon/common/error.h"
+
+namespace hinfcon {
+
+namespace {
+
+constexpr int kAccounting = 6;  // E integral, D integral, ∫‖f̃‖², ∫‖Φ̃1‖², ∫‖d‖², ∫(q + vᵀRv)
+
+void check_diagonal_positive(const Eigen::MatrixXd& G, long size, const char* what) {
+  check_size(what, size, G.rows());
+  check_size(what, size, G.cols());
+  for (long i = 0; i < size; ++i)
+    for (long j = 0; j < size; ++j) {
+      if (i != j && G(i, j) != 0.0)
+        throw ConfigError(std::string(what) +
+                          ": the projection needs a diagonal adaptation gain (entry (" +
+                          std::to_string(i + 1) + "," + std::to_string(j + 1) + ") is not 0)");
+      if (i == j && !(G(i, i) > 0.0))
+        throw ConfigError(std::string(what) + ": diagonal entries must be positive");
+    }
+}
+
+}  // namespace
+
+AdaptiveController::AdaptiveController(std::unique_ptr<ControllerDesign> design,
+                                       std::shared_ptr<const RobotModel> robot,
+                                       std::shared_ptr<const DesiredTrajectory> desired,
+                                       Partition partition, ControllerGains gains,
+                                       AdaptationSettings adaptation, ActuatorModel actuator)
+    : design_(std::move(design)), robot_(std::move(robot)), desired_(std::move(desired)),
+      P_(std::move(partition)), g_(std::move(gains)), a_(std::move(adaptation)),
+      act_(std::move(actuator)) {
+  n_ = robot_->dof();
+  r_ = static_cast<int>(P_.independent.size());
+  p_ = robot_->num_params();
+  if (!(g_.Lambda > 0.0) || !(g_.kappa > 0.0) || !(g_.alpha > 0.0))
+    throw ConfigError(name() + ": Lambda, kappa and alpha must be positive");
+  check_diagonal_positive(a_.Gamma1, p_, "controller.Gamma1");
+  check_size("controller.phi1_hat0", p_, a_.phi1_hat0.size());
+  phi1_true_ = robot_->parameters();
+  if (design_->projects_phi1()) {
+    a_.phi1_box.validate("controller.phi1_box");
+    check_size("controller.phi1_box", p_, a_.phi1_box.lower.size());
+    if (!a_.phi1_box.contains(a_.phi1_hat0))
+      throw ConfigError(name() + ": the Phi1 projection box does not contain Phi1_hat(0)");
+    validate(a_.projection, "controller.projection");
+  }
+  if (act_.kind == ActuatorKind::kDeadzone) {
+    check_size("actuator.deadzone joints", n_, act_.deadzone.size());
+    for (const auto& d : act_.deadzone) d.validate("actuator.deadzone");
+  }
+  if (act_.kind == ActuatorKind::kBacklash) {
+    check_size("actuator.backlash joints", n_, act_.backlash.size());
+    for (const auto& b : act_.backlash) b.validate("actuator.backlash");
+    if (!(act_.backlash_relax > 0.0))
+      throw ConfigError("actuator.backlash: relaxation time constant must be positive");
+  }
+  inverse_ = design_->uses_inverse() && act_.kind != ActuatorKind::kIdeal;
+  if (inverse_) {
+    if (!(a_.e0 > 0.0)) throw ConfigError("controller.e0: must be positive (54)");
+    const int per = act_.kind == ActuatorKind::kDeadzone ? 4 : 3;
+    n2_ = per * n_;
+    check_diagonal_positive(a_.Gamma2, n2_, "controller.Gamma2");
+    check_size("controller.phi2_hat0", n2_, a_.phi2_hat0.size());
+    a_.phi2_box.validate("controller.phi2_box");
+    check_size("controller.phi2_box", n2_, a_.phi2_box.lower.size());
+    if (!a_.phi2_box.contains(a_.phi2_hat0))
+      throw ConfigError(name() + ": the Phi2 projection box does not contain Phi2_hat(0)");
+    phi2_true_.resize(n2_);
+    for (int i = 0; i < n_; ++i) {
+      if (act_.kind == ActuatorKind::kDeadzone)
+        phi2_true_.segment<4>(4 * i) = act_.deadzone[i].phi();
+      else
+        phi2_true_.segment<3>(3 * i) = act_.backlash[i].phi();
+    }
+    if (act_.kind == ActuatorKind::kBacklash && !(a_.tau_d_filter > 0.0))
+      throw ConfigError("controller: the tau_d derivative filter time constant must be positive");
+  }
+  // state layout
+  i_mu_ = 0;
+  i_phi1_ = i_mu_ + n_;
+  i_phi2_ = i_phi1_ + p_;
+  i_bl_ = i_phi2_ + n2_;
+  i_filt_ = i_bl_ + (act_.kind == ActuatorKind::kBacklash ? n_ : 0);
+  i_acc_ = i_filt_ + (inverse_ && act_.kind == ActuatorKind::kBacklash ? n_ : 0);
+  n_states_ = i_acc_ + kAccounting;
+}
+
+void AdaptiveController::compute(const Measurement& m, const VecC& lambda,
+                                 ControllerSignals& s) const {
+  const double* z = m.z;
+  desired_->evaluate(m.t, s.d);
+  s.lambda_d = desired_->lambda_d(m.input_time);
+  const Eigen::Map<const Eigen::VectorXd> mu(z + i_mu_, n_);
+  const Eigen::Map<const Eigen::VectorXd> phi1(z + i_phi1_, p_);
+  s.theta_err = m.q - s.d.theta;  // (23), (24)
+  Vec qr1(r_), ar1(r_);
+  s.s.resize(r_);
+  for (int j = 0; j < r_; ++j) {
+    const int k = P_.independent[j];
+    qr1[j] = s.d.theta_dot[k] - g_.Lambda * s.theta_err[k];                   // (25)
+    ar1[j] = s.d.theta_ddot[k] - g_.Lambda * (m.qd[k] - s.d.theta_dot[k]);    // NOTES (33)
+    s.s[j] = m.qd[k] - qr1[j];                                                 // (27)
+  }
+  s.f_d = m.c.J.transpose() * s.lambda_d;
+  s.f_err = m.c.J.transpose() * lambda - s.f_d;   // (28)
+  s.mu = mu;
+  s.sigma = m.L * s.s + s.mu;                      // (30)
+  s.nu = m.L * qr1 - s.mu;                         // (31), (26)
+  s.nu_dot = m.L * ar1 + m.L_dot * qr1 + g_.kappa * (s.mu + s.f_err);  // (33)
+  robot_->regressor(m.q, m.qd, s.nu_dot, s.nu, s.Omega1);              // (36)
+  design_->stabilizer(s);
+  s.tau_d = -s.f_d + g_.alpha * s.f_err + s.Omega1.transpose() * phi1 + s.v;  // (35), (72)
+  s.u.resize(n_);
+  s.tau.resize(n_);
+  s.dist.resize(n_);
+  if (!inverse_) {
+    s.u = s.tau_d;  // Section III, or an ideal actuator
+  } else if (act_.kind == ActuatorKind::kDeadzone) {
+    for (int i = 0; i < n_; ++i)
+      s.u[i] = smooth_deadzone_inverse(Eigen::Vector4d(Eigen::Map<const Eigen::Vector4d>(
+                                           z + i_phi2_ + 4 * i)),
+                                       s.tau_d[i], a_.e0);  // (53)
+  } else {
+    for (int i = 0; i < n_; ++i) {
+      const double tdd = (s.tau_d[i] - z[i_filt_ + i]) / a_.tau_d_filter;  // filtered τ̇_d
+      s.u[i] = smooth_backlash_inverse(
+          Eigen::Vector3d(Eigen::Map<const Eigen::Vector3d>(z + i_phi2_ + 3 * i)), s.tau_d[i],
+          tdd, a_.e0);  // (59), NOTES
+    }
+  }
+  for (int i = 0; i < n_; ++i) {
+    switch (act_.kind) {
+      case ActuatorKind::kIdeal: s.tau[i] = s.u[i]; break;
+      case ActuatorKind::kDeadzone: s.tau[i] = deadzone(act_.deadzone[i], s.u[i]); break;  // (47)
+      case ActuatorKind::kBacklash: s.tau[i] = z[i_bl_ + i]; break;  // the play's output memory
+    }
+  }
+  if (!inverse_) {
+    s.dist = s.tau - s.tau_d;
+  } else {
+    for (int i = 0; i < n_; ++i) {
+      if (act_.kind == ActuatorKind::kDeadzone) {
+        s.dist[i] = deadzone_disturbance(
+            act_.deadzone[i], Eigen::Map<const Eigen::Vector4d>(z + i_phi2_ + 4 * i), s.u[i],
+            s.tau_d[i], a_.e0);  // (69)
+      } else {
+        const double tdd = (s.tau_d[i] - z[i_filt_ + i]) / a_.tau_d_filter;
+        s.dist[i] = backlash_disturbance(
+            act_.backlash[i], Eigen::Map<const Eigen::Vector3d>(z + i_phi2_ + 3 * i), s.tau[i],
+            s.u[i], s.tau_d[i], tdd, a_.e0);  // (69)
+      }
+    }
+  }
+}
+
+double AdaptiveController::storage(const Measurement& m, const ControllerSignals& s) const {
+  Mat M;
+  robot_->mass_matrix(m.q, M);
+  double S = 0.5 * s.sigma.dot(M * s.sigma) +
+             (1.0 + g_.alpha) / (2.0 * g_.kappa) * s.mu.squaredNorm();  // V0 (40)
+  if (design_->storage_has_phi1()) {
+    const Eigen::VectorXd e = Eigen::Map<const Eigen::VectorXd>(m.z + i_phi1_, p_) - phi1_true_;
+    S += 0.5 * e.dot(a_.Gamma1.diagonal().cwiseInverse().cwiseProduct(e));  // (41)
+  }
+  if (inverse_) {
+    const Eigen::VectorXd e = Eigen::Map<const Eigen::VectorXd>(m.z + i_phi2_, n2_) - phi2_true_;
+    S += 0.5 * e.dot(a_.Gamma2.diagonal().cwiseInverse().cwiseProduct(e));  // (73), (80)
+  }
+  return S;
+}
+
+void AdaptiveController::initial_states(const Measurement& m0, double* z0) const {
+  for (int i = 0; i < n_states_; ++i) z0[i] = 0.0;  // μ(0) = 0 (scenario)
+  for (int k = 0; k < p_; ++k) z0[i_phi1_ + k] = a_.phi1_hat0[k];
+  for (int k = 0; k < n2_; ++k) z0[i_phi2_ + k] = a_.phi2_hat0[k];
+  Measurement m = m0;
+  m.z = z0;
+  if (act_.kind == ActuatorKind::kBacklash) {
+    // The τ_d filter starts at τ_d(0) (τ̇_d estimate 0; τ_d does not depend on the filter), and the
+    // play starts unloaded: its memory is 0 clamped into the band of the first command u(0).
+    // λ at t = 0 is taken as λ_d (no torque has acted yet).
+    ControllerSignals s;
+    const VecC lambda0 = desired_->lambda_d(m0.input_time);
+    compute(m, lambda0, s);
+    if (inverse_)
+      for (int i = 0; i < n_; ++i) z0[i_filt_ + i] = s.tau_d[i];
+    compute(m, lambda0, s);
+    for (int i = 0; i < n_; ++i) z0[i_bl_ + i] = backlash_step(act_.backlash[i], 0.0, s.u[i]);
+  }
+  ControllerSignals s;
+  compute(m, desired_->lambda_d(m0.input_time), s);
+  const double S0 = storage(m, s);
+  z0[i_acc_ + 0] = S0;   // E = S(t) − ∫Ṡ with the integral started at S(0)
+  z0[i_acc_ + 1] = -S0;  // D = S(t) + ∫w with the integral started at −S(0)
+}
+
+void AdaptiveController::torque(const Measurement& m, const VecC& lambda, Vec& tau) const {
+  ControllerSignals s;
+  compute(m, lambda, s);
+  tau = s.tau;
+}
+
+void AdaptiveController::rates(const Measurement& m, const ControllerSignals& s,
+                               double* zdot) const {
+  const double* z = m.z;
+  Eigen::Map<Eigen::VectorXd> mu_dot(zdot + i_mu_, n_);
+  mu_dot = -g_.kappa * s.mu - g_.kappa * s.f_err;  // (29)
+  const Eigen::Map<const Eigen::VectorXd> phi1(z + i_phi1_, p_);
+  Eigen::Map<Eigen::VectorXd> phi1_dot(zdot + i_phi1_, p_);
+  phi1_dot = -(a_.Gamma1.diagonal().asDiagonal() * (s.Omega1 * s.sigma));  // (37)
+  if (design_->projects_phi1()) project(a_.phi1_box, phi1, phi1_dot, phi1_dot, a_.projection);  // (76)
+  double phi2_term = 0.0;
+  if (inverse_) {
+    const int per = n2_ / n_;
+    const Eigen::Map<const Eigen::VectorXd> phi2(z + i_phi2_, n2_);
+    Eigen::Map<Eigen::VectorXd> phi2_dot(zdot + i_phi2_, n2_);
+    for (int i = 0; i < n_; ++i) {
+      double tdd = 0.0;
+      Eigen::Vector4d w = Eigen::Vector4d::Zero();
+      if (act_.kind == ActuatorKind::kDeadzone) {
+        w = deadzone_regressor(s.u[i], s.tau_d[i], a_.e0);  // (57)
+      } else {
+        tdd = (s.tau_d[i] - z[i_filt_ + i]) / a_.tau_d_filter;
+        w.head<3>() = backlash_regressor(s.u[i], tdd, a_.e0);  // (62)
+        zdot[i_filt_ + i] = tdd;
+      }
+      for (int k = 0; k < per; ++k)  // Γ2 Ω2 σ, Ω2 = blockdiag(ω2i) (67)
+        phi2_dot[per * i + k] = a_.Gamma2(per * i + k, per * i + k) * w[k] * s.sigma[i];
+    }
+    project(a_.phi2_box, phi2, phi2_dot, phi2_dot, a_.projection);  // (77)
+    const Eigen::VectorXd e2 = phi2 - phi2_true_;
+    phi2_term = e2.dot(a_.Gamma2.diagonal().cwiseInverse().cwiseProduct(phi2_dot));
+  }
+  if (act_.kind == ActuatorKind::kBacklash)
+    for (int i = 0; i < n_; ++i)
+      zdot[i_bl_ + i] = backlash_relaxed_rate(act_.backlash[i], z[i_bl_ + i], s.u[i],
+                                              act_.backlash_relax);
+  // accounting
+  const Eigen::VectorXd e1 = phi1 - phi1_true_;
+  const double ap1 = 1.0 + g_.alpha;
+  double S_dot = ap1 * (s.sigma - s.mu).dot(s.f_err) + s.sigma.dot(s.Omega1.transpose() * e1) +
+                 s.sigma.dot(s.v) + s.sigma.dot(s.tau - s.tau_d) - ap1 * s.mu.squaredNorm();
+  if (design_->storage_has_phi1())
+    S_dot += e1.dot(a_.Gamma1.diagonal().cwiseInverse().cwiseProduct(phi1_dot));
+  S_dot += phi2_term;
+  const double f2 = s.f_err.squaredNorm(), p2 = e1.squaredNorm(), d2 = s.dist.squaredNorm();
+  double* acc = zdot + i_acc_;
+  acc[0] = S_dot;
+  acc[1] = design_->supply_deficit(s, f2, p2, d2);
+  acc[2] = f2;
+  acc[3] = p2;
+  acc[4] = d2;
+  acc[5] = s.q + s.vRv;
+}
+
+void AdaptiveController::state_derivative(const Measurement& m, const VecC& lambda,
+                                          const Vec& /*tau*/, const Vec& /*qdd*/,
+                                          double* zdot) const {
+  ControllerSignals s;
+  compute(m, lambda, s);
+  rates(m, s, zdot);
+}
+
+int AdaptiveController::num_events() const {
+  return act_.kind == ActuatorKind::kDeadzone ? 2 * n_ : 0;
+}
+
+void AdaptiveController::events(const Measurement& m, const VecC& lambda, const Vec& /*tau*/,
+                                double* g) const {
+  // The dead-zone's kinks (47): u_i = b_ri and u_i = b_li.
+  ControllerSignals s;
+  compute(m, lambda, s);
+  for (int i = 0; i < n_; ++i) {
+    g[2 * i] = s.u[i] - act_.deadzone[i].b_r;
+    g[2 * i + 1] = s.u[i] - act_.deadzone[i].b_l;
+  }
+}
+
+std::vector<std::string> AdaptiveController::signal_names() const {
+  std::vector<std::string> c;
+  auto add = [&](const std::string& b, int k) {
+    for (int i = 0; i < k; ++i) c.push_back(b + std::to_string(i + 1));
+  };
+  add("theta_d", n_);
+  add("theta_err", n_);
+  add("s", r_);
+  add("sigma", n_);
+  add("mu", n_);
+  add("lambda_d", static_cast<int>(P_.dependent.size()));
+  add("f_err", n_);
+  add("u", n_);
+  add("tau_d", n_);
+  add("v", n_);
+  add("d", n_);
+  add("phi1_hat", p_);
+  add("phi1_err", p_);
+  add("phi2_hat", n2_);
+  add("phi2_err", n2_);
+  for (const char* s : {"V0", "storage", "q", "vRv", "int_f_err2", "int_phi1_err2", "int_d2",
+                        "int_z2", "energy_balance", "dissipation_residual"})
+    c.push_back(s);
+  return c;
+}
+
+void AdaptiveController::signals(const Measurement& m, const VecC& lambda, const Vec& /*tau*/,
+                                 const Vec& /*qdd*/, double* out) const {
+  ControllerSignals s;
+  compute(m, lambda, s);
+  const double* z = m.z;
+  int k = 0;
+  auto put = [&](const Eigen::Ref<const Eigen::VectorXd>& v) {
+    for (Eigen::Index i = 0; i < v.size(); ++i) out[k++] = v[i];
+  };
+  put(s.d.theta);
+  put(s.theta_err);
+  put(s.s);
+  put(s.sigma);
+  put(s.mu);
+  put(s.lambda_d);
+  put(s.f_err);
+  put(s.u);
+  put(s.tau_d);
+  put(s.v);
+  put(s.dist);
+  const Eigen::Map<const Eigen::VectorXd> phi1(z + i_phi1_, p_);
+  put(phi1);
+  put(phi1 - phi1_true_);
+  if (n2_ > 0) {
+    const Eigen::Map<const Eigen::VectorXd> phi2(z + i_phi2_, n2_);
+    put(phi2);
+    put(phi2 - phi2_true_);
+  }
+  Mat M;
+  robot_->mass_matrix(m.q, M);
+  const double S = storage(m, s);
+  out[k++] = 0.5 * s.sigma.dot(M * s.sigma) + (1.0 + g_.alpha) / (2.0 * g_.kappa) * s.mu.squaredNorm();
+  out[k++] = S;
+  out[k++] = s.q;
+  out[k++] = s.vRv;
+  const double* acc = z + i_acc_;
+  out[k++] = acc[2];
+  out[k++] = acc[3];
+  out[k++] = acc[4];
+  out[k++] = acc[5];
+  out[k++] = S - acc[0];  // energy balance E(t)
+  out[k++] = S + acc[1];  // dissipation residual D(t)
+}
+
+}  // namespace hinfcon

@@ -1,0 +1,154 @@
+#define BOOST_TEST_MODULE controllers
+// Acceptance of issue 5 on the reference scenario planar2-wall (continuous mode, rtol 1e-8,
+// atol 1e-10, T = 20 s), and the controllers' own identities at single instants.
+#include <boost/test/unit_test.hpp>
+#include <cmath>
+#include <map>
+#include <memory>
+
+#include "common/test_utils.h"
+#include "hinfcon/common/error.h"
+#include "hinfcon/control/controller.h"
+#include "hinfcon/control/factory.h"
+#include "hinfcon/scenario/build.h"
+#include "hinfcon/scenario/scenario_file.h"
+#include "hinfcon/sim/simulator.h"
+
+using namespace hinfcon;
+
+namespace {
+
+struct RunResult {
+  Trajectory traj;
+  double tail_theta_rms = 0.0, tail_lambda_rms = 0.0;
+};
+
+RunResult run(const std::string& controller, const std::string& actuator, double T = 20.0,
+              double tol_scale = 1.0, double y0 = 0.10) {
+  Scenario sc = load_scenario("planar2-wall");
+  sc.start.path_parameter = y0;
+  ScenarioSetup st = build_setup(sc);
+  st.options.T = T;
+  st.options.rtol *= tol_scale;
+  st.options.atol *= tol_scale;
+  const auto law = make_controller(sc, st, ControllerRequest{controller, actuator, false});
+  Simulator sim(st.plant(), *law, st.options);
+  RunResult r;
+  r.traj = sim.run(st.q0, st.qd0);
+  const Trajectory& tr = r.traj;
+  double se = 0.0, sl = 0.0;
+  long cnt = 0;
+  for (const auto& row : tr.rows) {
+    if (row[0] < 0.75 * T) continue;
+    se += std::pow(row[tr.column("theta_err1")], 2) + std::pow(row[tr.column("theta_err2")], 2);
+    sl += std::pow(row[tr.column("lambda1")] - row[tr.column("lambda_d1")], 2);
+    ++cnt;
+  }
+  if (cnt) {
+    r.tail_theta_rms = std::sqrt(se / cnt);
+    r.tail_lambda_rms = std::sqrt(sl / cnt);
+  }
+  return r;
+}
+
+double max_of(const Trajectory& tr, const std::string& c) {
+  double m = -INFINITY;
+  for (double v : tr.series(c)) m = std::max(m, v);
+  return m;
+}
+
+// One run per (controller, actuator), shared by the test cases.
+const RunResult& cached(const std::string& c, const std::string& a) {
+  static std::map<std::string, RunResult> cache;
+  const std::string key = c + "/" + a;
+  auto it = cache.find(key);
+  if (it == cache.end()) it = cache.emplace(key, run(c, a)).first;
+  return it->second;
+}
+
+}  // namespace
+
+// The energy balance is an identity, so E(t) is integration error: measured at rtol 1e-8 it is
+// 2.3e-9 (adaptive, ideal) to 1.24e-8 (adaptive, dead-zone), and it falls to about 2e-9 at
+// rtol 1e-9 (the test below). 2e-8 is the bound for rtol 1e-8 with that spread.
+constexpr double kEnergyBalanceTol = 2e-8;
+
+BOOST_AUTO_TEST_CASE(energy_balance_is_at_integration_error_level) {
+  for (const auto& [c, a] : std::vector<std::pair<std::string, std::string>>{
+           {"adaptive", "ideal"}, {"adaptive", "deadzone"}, {"adaptive-inverse", "deadzone"},
+           {"hinf1", "deadzone"}, {"hinf2", "deadzone"}}) {
+    const Trajectory& tr = cached(c, a).traj;
+    BOOST_TEST_CONTEXT(c << " on " << a) {
+      BOOST_TEST(!tr.stopped_early, tr.stop_message);
+      BOOST_TEST(tr.max_abs("energy_balance") <= kEnergyBalanceTol);
+      BOOST_TEST(tr.max_abs("psi1") <= 1e-9);
+      BOOST_TEST(tr.max_abs("loop_residual") <= 1e-10);
+    }
+  }
+}
+
+BOOST_AUTO_TEST_CASE(dissipation_inequalities_hold) {
+  // (42) adaptive on the ideal actuator; (79), (96), (107) with the dead-zone.
+  for (const auto& [c, a] : std::vector<std::pair<std::string, std::string>>{
+           {"adaptive", "ideal"}, {"adaptive-inverse", "deadzone"}, {"hinf1", "deadzone"},
+           {"hinf2", "deadzone"}}) {
+    BOOST_TEST_CONTEXT(c << " on " << a) {
+      BOOST_TEST(max_of(cached(c, a).traj, "dissipation_residual") <= 1e-8);
+    }
+  }
+}
+
+BOOST_AUTO_TEST_CASE(uncompensated_deadzone_breaks_42_and_compensation_matters) {
+  // Section III on a dead-zone: σᵀ(τ − τ_d) enters V̇1, so (42) fails (a result, not a bug), and the
+  // adaptive inverse tracks the force clearly better.
+  const RunResult& plain = cached("adaptive", "deadzone");
+  const RunResult& comp = cached("adaptive-inverse", "deadzone");
+  BOOST_TEST(max_of(plain.traj, "dissipation_residual") > 1e-3);
+  BOOST_TEST(comp.tail_lambda_rms < 0.5 * plain.tail_lambda_rms,
+             "lambda tail rms: inverse " << comp.tail_lambda_rms << " vs plain "
+                                         << plain.tail_lambda_rms);
+}
+
+BOOST_AUTO_TEST_CASE(halving_tolerances_moves_tail_metrics_by_less_than_one_percent) {
+  const RunResult& a = cached("hinf2", "deadzone");
+  const RunResult b = run("hinf2", "deadzone", 20.0, 0.5);
+  BOOST_TEST(std::abs(a.tail_theta_rms - b.tail_theta_rms) <= 0.01 * a.tail_theta_rms);
+  BOOST_TEST(std::abs(a.tail_lambda_rms - b.tail_lambda_rms) <= 0.01 * a.tail_lambda_rms);
+}
+
+BOOST_AUTO_TEST_CASE(hinf1_refuses_violated_91) {
+  Scenario sc = load_scenario("planar2-wall");
+  sc.controller.gamma_hinf1[0] = 0.9;  // γ1² = 0.81 ≤ (1 + α)/2 = 1
+  const ScenarioSetup st = build_setup(sc);
+  BOOST_CHECK_EXCEPTION(make_controller(sc, st, ControllerRequest{"hinf1", "deadzone", false}),
+                        ConfigError, [](const ConfigError& e) {
+                          return std::string(e.what()).find("(91)") != std::string::npos;
+                        });
+  BOOST_CHECK_NO_THROW(make_controller(sc, st, ControllerRequest{"hinf1", "deadzone", true}));
+}
+
+BOOST_AUTO_TEST_CASE(energy_balance_error_shrinks_with_the_tolerance) {
+  // Integration error, not a modelling error: ten times tighter tolerances, about five times
+  // smaller E (measured 1.24e-8 → 2.1e-9 for adaptive on the dead-zone).
+  const RunResult tight = run("adaptive", "deadzone", 20.0, 0.1);
+  BOOST_TEST(tight.traj.max_abs("energy_balance") <= 5e-9);
+}
+
+BOOST_AUTO_TEST_CASE(large_initial_error_keeps_the_physical_root_here) {
+  // paper/NOTES.md expects the continuous-time loop of the H∞ laws to fold at t ≈ 0.02 s from
+  // y(0) = 0.20. Here it does not: the loop has a second (spurious) root at t = 0, and the
+  // physical root's slope det dF/dλ dips to about 2.7 near t = 0.05 s and recovers. This test
+  // records that finding; the fold detector itself is tested in sim/test_simulator.cpp.
+  for (const char* c : {"hinf1", "hinf2"}) {
+    const RunResult r = run(c, "deadzone", 1.0, 1.0, 0.20);
+    const Trajectory& tr = r.traj;
+    BOOST_TEST_CONTEXT(c) {
+      BOOST_TEST(!tr.stopped_early, tr.stop_message);
+      BOOST_TEST(tr.rows.front()[tr.column("loop_roots")] == 2.0);
+      double slope_min = INFINITY;
+      for (double v : tr.series("loop_slope")) slope_min = std::min(slope_min, v);
+      BOOST_TEST(slope_min > 1.0);
+      BOOST_TEST(slope_min < 4.0);
+    }
+  }
+}
