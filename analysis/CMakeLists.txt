@@ -15,6 +15,10 @@ if(HINFCON_ANALYSIS_SOURCES)
   target_compile_definitions(hinfcon_analysis PRIVATE HINFCON_GNUPLOT="${GNUPLOT_EXECUTABLE}")
   # gain/linear_system.cpp: linear-system files (TOML).
   target_link_libraries(hinfcon_analysis PRIVATE tomlplusplus::tomlplusplus)
+  # conditions/expression_constraint.cpp: user constraints parsed and differentiated by GiNaC.
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(GINAC REQUIRED IMPORTED_TARGET ginac)
+  target_link_libraries(hinfcon_analysis PRIVATE PkgConfig::GINAC)
 else()
   target_include_directories(hinfcon_analysis INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
   target_link_libraries(hinfcon_analysis INTERFACE hinfcon::hinfcon)

@@ -11,5 +11,6 @@ void register_worstcase(CLI::App& app);
 void register_hinf_norm(CLI::App& app);
 void register_bench(CLI::App& app);
 void register_fit(CLI::App& app);
+void register_check(CLI::App& app);
 
 }  // namespace hinfcon::cli

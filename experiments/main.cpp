@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   hinfcon::cli::register_hinf_norm(app);
   hinfcon::cli::register_bench(app);
   hinfcon::cli::register_fit(app);
+  hinfcon::cli::register_check(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

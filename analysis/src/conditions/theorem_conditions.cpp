@@ -1,0 +1,553 @@
+#include "hinfcon/analysis/conditions/theorem_conditions.h"
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
+#include <Eigen/SVD>
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <limits>
+
+#include "detail.h"
+#include "hinfcon/common/error.h"
+
+namespace hinfcon::conditions {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr int kMaxFreeComponents = 16;
+
+// Whether a and b are the same configuration (periodic joints modulo 2π).
+bool same_point(const ManifoldTrace& t, const Vec& a, const Vec& b) {
+  Vec d = a - b;
+  for (int k = 0; k < d.size(); ++k)
+    if (t.windows[k].periodic) d[k] = std::remainder(d[k], detail::kTwoPi);
+  return d.norm() < 1e-8;
+}
+
+MatCN jacobian(const Constraint& c, const Vec& q) {
+  VecC psi;
+  MatCN J;
+  c.value_and_jacobian(q, psi, J);
+  return J;
+}
+
+// The minimum of f over the trace segments next to point i of a component, refined by
+// golden-section search on each; `value`/`at` hold the sampled minimum on entry. On a segment
+// through a bifurcation point, where Newton cannot follow the curve, that point is the candidate.
+void refine_minimum(const Constraint& c, const ManifoldTrace& trace, int component, std::size_t i,
+                    const std::function<double(const Vec&)>& f, double& value, CurvePoint& at) {
+  const TraceComponent& comp = trace.components[component];
+  for (std::size_t k : {i - 1, i}) {
+    if (k >= comp.points.size() - 1) continue;  // also catches i − 1 for i = 0
+    const TracePoint& from = comp.points[k];
+    const TracePoint& to = comp.points[k + 1];
+    if (const auto b = bifurcation_on_segment(trace, component, from, to)) {
+      const double v = f(b->q);
+      if (v < value) {
+        value = v;
+        at = *b;
+      }
+      continue;
+    }
+    double v;
+    const double s = segment_minimum(c, from, to, f, v);
+    if (v < value) {
+      value = v;
+      at = {component, from.s + s, point_on_segment(c, from, to, s)};
+    }
+  }
+}
+
+// Golden-section refinement of min f(t) on [a, b].
+double golden_in_t(const std::function<double(double)>& f, double a, double b, double& value) {
+  const double r = 0.5 * (std::sqrt(5.0) - 1.0);
+  double x1 = b - r * (b - a), x2 = a + r * (b - a), f1 = f(x1), f2 = f(x2);
+  while (b - a > 1e-12 * (1.0 + std::abs(b))) {
+    if (f1 <= f2) {
+      b = x2;
+      x2 = x1;
+      f2 = f1;
+      x1 = b - r * (b - a);
+      f1 = f(x1);
+    } else {
+      a = x1;
+      x1 = x2;
+      f1 = f2;
+      x2 = a + r * (b - a);
+      f2 = f(x2);
+    }
+  }
+  value = std::min(f1, f2);
+  return f1 <= f2 ? x1 : x2;
+}
+
+double min_lambda_over(const RobotModel& robot, const Vec& q, const std::vector<BoxVertex>& vs,
+                       double alpha, double kappa, int* arg) {
+  double best = kInf;
+  for (std::size_t v = 0; v < vs.size(); ++v) {
+    const double l = condition3_at(robot, q, vs[v].phi, alpha, kappa);
+    if (l < best) {
+      best = l;
+      if (arg) *arg = static_cast<int>(v);
+    }
+  }
+  return best;
+}
+
+std::vector<Branch> branches_of(const ConditionsReport& r, int component,
+                                const std::vector<CurvePoint>& singular) {
+  const TraceComponent& comp = r.trace.components[component];
+  const int j = r.options.partition.independent[0];
+  std::vector<CurvePoint> cuts;
+  for (const CurvePoint& p : singular)
+    if (p.component == component) cuts.push_back(p);
+  std::sort(cuts.begin(), cuts.end(),
+            [](const CurvePoint& a, const CurvePoint& b) { return a.s < b.s; });
+  const double length = comp.points.back().s;
+  const double shift = comp.closed ? comp.points.back().q[j] - comp.points.front().q[j] : 0.0;
+  // A piece [a, b] of pseudo-arclength between singular ends (nullptr: an end of the component);
+  // the last piece of a closed loop runs on through the loop's end (b > length).
+  std::vector<Branch> out;
+  const auto piece = [&](double a, double b, const CurvePoint* ea, const CurvePoint* eb,
+                         const std::string& ka, const std::string& kb) {
+    Branch br{component, a, b, kInf, -kInf, ka, kb};
+    const auto include = [&br](double theta1) {
+      br.theta1_lower = std::min(br.theta1_lower, theta1);
+      br.theta1_upper = std::max(br.theta1_upper, theta1);
+    };
+    if (ea) include(ea->q[j]);  // the singular ends bound θ¹ exactly
+    if (eb) include(eb->q[j] + (b > length ? shift : 0.0));
+    for (const TracePoint& p : comp.points) {
+      if (p.s >= a && p.s <= b) include(p.q[j]);
+      if (b > length && p.s <= b - length) include(p.q[j] + shift);
+    }
+    out.push_back(br);
+  };
+  if (cuts.empty()) {
+    piece(0.0, length, nullptr, nullptr, comp.start_end, comp.finish_end);
+  } else if (comp.closed) {
+    for (std::size_t k = 0; k + 1 < cuts.size(); ++k)
+      piece(cuts[k].s, cuts[k + 1].s, &cuts[k], &cuts[k + 1], "singular", "singular");
+    piece(cuts.back().s, cuts.front().s + length, &cuts.back(), &cuts.front(), "singular",
+          "singular");
+  } else {
+    piece(0.0, cuts.front().s, nullptr, &cuts.front(), comp.start_end, "singular");
+    for (std::size_t k = 0; k + 1 < cuts.size(); ++k)
+      piece(cuts[k].s, cuts[k + 1].s, &cuts[k], &cuts[k + 1], "singular", "singular");
+    piece(cuts.back().s, length, &cuts.back(), nullptr, "singular", comp.finish_end);
+  }
+  return out;
+}
+
+}  // namespace
+
+void ConditionsOptions::validate(const RobotModel& robot, const Constraint& c) const {
+  partition.validate(c.dof(), c.num_constraints());
+  if (!(alpha > 0.0))
+    throw ConfigError("conditions: alpha must be positive (35), got " + detail::num(alpha));
+  if (!(kappa > 0.0))
+    throw ConfigError("conditions: kappa must be positive (29), got " + detail::num(kappa));
+  check_size("conditions: Phi1 box lower end", robot.num_params(), box_lower.size());
+  check_size("conditions: Phi1 box upper end", robot.num_params(), box_upper.size());
+  for (int k = 0; k < box_lower.size(); ++k)
+    if (!(box_lower[k] <= box_upper[k]))
+      throw ConfigError("conditions: Phi1 box component " + std::to_string(k + 1) + " (" +
+                        robot.parameter_names()[k] + "): lower " + detail::num(box_lower[k]) +
+                        " above upper " + detail::num(box_upper[k]));
+  if (phi_true.size() > 0) check_size("conditions: true Phi1", robot.num_params(), phi_true.size());
+  if (phi_hat0.size() > 0)
+    check_size("conditions: Phi1_hat(0)", robot.num_params(), phi_hat0.size());
+  if (!(singular_tol >= 0.0)) throw ConfigError("conditions: singular_tol must be >= 0");
+}
+
+std::vector<Partition> all_partitions(int n, int m) {
+  std::vector<bool> pick(n, false);
+  std::fill(pick.end() - m, pick.end(), true);
+  std::vector<Partition> out;
+  do {
+    Partition P;
+    for (int k = 0; k < n; ++k) (pick[k] ? P.dependent : P.independent).push_back(k);
+    out.push_back(P);
+  } while (std::next_permutation(pick.begin(), pick.end()));
+  return out;
+}
+
+std::string partition_text(const Partition& P) {
+  const auto list = [](const std::vector<int>& v) {
+    std::string s = "[";
+    for (std::size_t i = 0; i < v.size(); ++i) s += (i ? ", q" : "q") + std::to_string(v[i] + 1);
+    return s + "]";
+  };
+  return "theta1 = " + list(P.independent) + ", theta2 = " + list(P.dependent);
+}
+
+Condition2Point condition2_at(const MatCN& J, const Partition& P, double singular_tol) {
+  MatCN J1;
+  MatC J2;
+  split_jacobian(P, J, J1, J2);
+  Condition2Point out;
+  out.det_J2 = J2.rows() == 1 ? J2(0, 0) : Eigen::PartialPivLU<MatC>(J2).determinant();
+  out.margin = Eigen::JacobiSVD<MatC>(J2).singularValues().minCoeff();
+  if (!(out.margin > singular_tol)) {
+    out.norm_X = kInf;
+    return out;
+  }
+  const MatCN X = Eigen::PartialPivLU<MatC>(J2).solve(J1);  // J2⁻¹J1 (13)
+  out.norm_X = Eigen::JacobiSVD<MatCN>(X).singularValues()(0);
+  return out;
+}
+
+double condition1_at(const MatCN& J, const Partition& P, double singular_tol) {
+  MatCN J1;
+  MatC J2;
+  split_jacobian(P, J, J1, J2);
+  if (!(Eigen::JacobiSVD<MatC>(J2).singularValues().minCoeff() > singular_tol))
+    return std::numeric_limits<double>::quiet_NaN();
+  const int n = static_cast<int>(J.cols()), r = static_cast<int>(P.independent.size());
+  const MatCN X = -Eigen::PartialPivLU<MatC>(J2).solve(J1);
+  Mat L = Mat::Zero(n, r);  // (15) in the original joint order
+  for (int j = 0; j < r; ++j) L(P.independent[j], j) = 1.0;
+  for (std::size_t i = 0; i < P.dependent.size(); ++i)
+    L.row(P.dependent[i]) = X.row(static_cast<Eigen::Index>(i));
+  const Mat LtL = L.transpose() * L;
+  const Mat pinv = LtL.ldlt().solve(L.transpose());  // (LᵀL)⁻¹Lᵀ of (43)
+  return Eigen::JacobiSVD<Mat>(pinv).singularValues()(0);
+}
+
+double condition3_at(const RobotModel& robot, const Vec& q, const ParamVec& phi, double alpha,
+                     double kappa) {
+  Mat M;
+  robot.mass_matrix_for(phi, q, M);
+  const int n = static_cast<int>(M.rows());
+  const Mat A = (1.0 + alpha) * Mat::Identity(n, n) + kappa * M;
+  return Eigen::SelfAdjointEigenSolver<Mat>(A, Eigen::EigenvaluesOnly).eigenvalues()(0);
+}
+
+std::vector<BoxVertex> box_vertices(const ParamVec& lower, const ParamVec& upper) {
+  check_size("box vertices: upper end", lower.size(), upper.size());
+  std::vector<int> free;
+  for (int k = 0; k < lower.size(); ++k)
+    if (lower[k] < upper[k]) free.push_back(k);
+  if (free.size() > kMaxFreeComponents)
+    throw ConfigError("conditions: the Phi1 box has " + std::to_string(free.size()) +
+                      " free components; enumerating its 2^" + std::to_string(free.size()) +
+                      " vertices is limited to 2^" + std::to_string(kMaxFreeComponents));
+  std::vector<BoxVertex> out;
+  for (unsigned long bits = 0; bits < (1ul << free.size()); ++bits) {
+    BoxVertex v{std::vector<bool>(lower.size(), false), lower};
+    for (std::size_t i = 0; i < free.size(); ++i)
+      if (bits & (1ul << i)) {
+        v.upper[free[i]] = true;
+        v.phi[free[i]] = upper[free[i]];
+      }
+    out.push_back(v);
+  }
+  return out;
+}
+
+std::string vertex_text(const BoxVertex& v) {
+  std::string s = "[";
+  for (std::size_t k = 0; k < v.upper.size(); ++k)
+    s += (k ? ", " : "") + std::string(v.upper[k] ? "hi" : "lo");
+  return s + "]";
+}
+
+ConditionsReport check_conditions(const RobotModel& robot, const Constraint& c, ManifoldTrace trace,
+                                  const ConditionsOptions& o) {
+  o.validate(robot, c);
+  if (trace.components.empty()) throw ConfigError("conditions: the trace has no points");
+  ConditionsReport r;
+  r.trace = std::move(trace);
+  r.options = o;
+  const std::vector<BoxVertex> vertices = box_vertices(o.box_lower, o.box_upper);
+  Condition2Result& c2 = r.c2;
+  Condition3Result& c3 = r.c3;
+  c2.partition = o.partition;
+  c2.partitions = all_partitions(c.dof(), c.num_constraints());
+  c2.best_length.assign(c2.partitions.size(), 0.0);
+  c2.min_abs_det_J2 = c2.min_margin = c2.min_best_margin = kInf;
+  c2.max_norm_X = 0.0;
+  for (const BoxVertex& v : vertices) c3.vertices.push_back({v, kInf, {}});
+  c3.min_lambda = kInf;
+
+  // Pointwise values, and the sampled extremes with the index where each is attained.
+  struct Arg {
+    int component = -1;
+    std::size_t index = 0;
+  };
+  Arg min_margin, max_norm, min_best, min_lambda;
+  r.points.resize(r.trace.components.size());
+  for (std::size_t ci = 0; ci < r.trace.components.size(); ++ci) {
+    const TraceComponent& comp = r.trace.components[ci];
+    const int comp_id = static_cast<int>(ci);
+    for (std::size_t i = 0; i < comp.points.size(); ++i) {
+      const Vec& q = comp.points[i].q;
+      const MatCN J = jacobian(c, q);
+      PointConditions pc;
+      pc.c2 = condition2_at(J, o.partition, o.singular_tol);
+      pc.c1 = condition1_at(J, o.partition, o.singular_tol);
+      for (std::size_t k = 0; k < c2.partitions.size(); ++k) {
+        const double m = condition2_at(J, c2.partitions[k], o.singular_tol).margin;
+        if (pc.best < 0 || m > pc.best_margin) {
+          pc.best = static_cast<int>(k);
+          pc.best_margin = m;
+        }
+      }
+      pc.lambda = kInf;
+      for (std::size_t v = 0; v < vertices.size(); ++v) {
+        const double l = condition3_at(robot, q, vertices[v].phi, o.alpha, o.kappa);
+        if (l < c3.vertices[v].min_lambda) {
+          c3.vertices[v].min_lambda = l;
+          c3.vertices[v].at = {comp_id, comp.points[i].s, q};
+        }
+        if (l < pc.lambda) {
+          pc.lambda = l;
+          pc.vertex = static_cast<int>(v);
+        }
+      }
+      if (std::isfinite(pc.c1)) {
+        r.c1.max_norm = std::max(r.c1.max_norm, pc.c1);
+        ++r.c1.evaluated;
+      }
+      c2.min_abs_det_J2 = std::min(c2.min_abs_det_J2, std::abs(pc.c2.det_J2));
+      if (pc.c2.margin < c2.min_margin) {
+        c2.min_margin = pc.c2.margin;
+        min_margin = {comp_id, i};
+      }
+      if (pc.c2.norm_X > c2.max_norm_X || max_norm.component < 0) {
+        c2.max_norm_X = pc.c2.norm_X;
+        max_norm = {comp_id, i};
+      }
+      if (pc.best_margin < c2.min_best_margin) {
+        c2.min_best_margin = pc.best_margin;
+        min_best = {comp_id, i};
+      }
+      if (pc.lambda < c3.min_lambda) {
+        c3.min_lambda = pc.lambda;
+        c3.vertex = pc.vertex;
+        min_lambda = {comp_id, i};
+      }
+      r.points[ci].push_back(pc);
+    }
+  }
+
+  // Events between consecutive points: singular points of J2 (sign change of det J2), best
+  // partition switches, and lengths. A point the trace passes twice (a bifurcation point) is
+  // listed once.
+  std::vector<CurvePoint> crossings;  // every passage, for the branches
+  const auto add_singular = [&](const CurvePoint& p) {
+    crossings.push_back(p);
+    for (const CurvePoint& known : c2.singular_points)
+      if (same_point(r.trace, known.q, p.q)) return;
+    c2.singular_points.push_back(p);
+  };
+  for (std::size_t ci = 0; ci < r.trace.components.size(); ++ci) {
+    const TraceComponent& comp = r.trace.components[ci];
+    const std::vector<PointConditions>& pts = r.points[ci];
+    const int comp_id = static_cast<int>(ci);
+    for (std::size_t i = 0; i + 1 < comp.points.size(); ++i) {
+      const TracePoint &from = comp.points[i], &to = comp.points[i + 1];
+      const double h = to.s - from.s;
+      const PointConditions &a = pts[i], &b = pts[i + 1];
+      // At a bifurcation point J = 0: det J2 vanishes and every partition's margin ties there.
+      const std::optional<CurvePoint> bifurcation =
+          bifurcation_on_segment(r.trace, comp_id, from, to);
+      if (a.c2.det_J2 == 0.0) {  // exactly at a sample: once per run of zeros
+        if (i == 0 || pts[i - 1].c2.det_J2 != 0.0) add_singular({comp_id, from.s, from.q});
+      } else if (a.c2.det_J2 * b.c2.det_J2 < 0.0) {
+        if (bifurcation) {
+          add_singular(*bifurcation);
+        } else {
+          const auto g = [&](const Vec& q) {
+            return condition2_at(jacobian(c, q), o.partition, o.singular_tol).det_J2;
+          };
+          const double s = segment_root(c, from, to, g, a.c2.det_J2, b.c2.det_J2);
+          add_singular({comp_id, from.s + s, point_on_segment(c, from, to, s)});
+        }
+      }
+      if (a.c2.margin <= o.singular_tol && b.c2.margin <= o.singular_tol) c2.singular_length += h;
+      if (a.best == b.best) {
+        c2.best_length[a.best] += h;
+      } else {
+        const Partition &Pa = c2.partitions[a.best], &Pb = c2.partitions[b.best];
+        const auto g = [&](const Vec& q) {
+          const MatCN J = jacobian(c, q);
+          return condition2_at(J, Pa, 0.0).margin - condition2_at(J, Pb, 0.0).margin;
+        };
+        const double ga = a.best_margin - condition2_at(jacobian(c, from.q), Pb, 0.0).margin;
+        const double gb = condition2_at(jacobian(c, to.q), Pa, 0.0).margin - b.best_margin;
+        CurvePoint at;
+        if (bifurcation) {
+          at = *bifurcation;
+        } else {
+          const double s = ga * gb < 0.0 ? segment_root(c, from, to, g, ga, gb) : 0.5 * h;
+          at = {comp_id, from.s + s, point_on_segment(c, from, to, s)};
+        }
+        const double s = at.s - from.s;
+        c2.switches.push_back({at, a.best, b.best});
+        c2.best_length[a.best] += s;
+        c2.best_length[b.best] += h - s;
+      }
+      if (a.lambda <= 0.0 && b.lambda <= 0.0) {
+        c3.failing_length += h;
+      } else if (a.lambda <= 0.0 || b.lambda <= 0.0) {
+        c3.failing_length += h * std::max(-a.lambda, -b.lambda) / std::abs(a.lambda - b.lambda);
+      }
+    }
+    // The end of an open component is a point of its own (a closed one repeats its start).
+    if (!comp.closed && pts.back().c2.det_J2 == 0.0)
+      add_singular({comp_id, comp.points.back().s, comp.points.back().q});
+  }
+
+  // Refine the sampled extremes along the trace.
+  const auto at_index = [&](const Arg& a) {
+    const TracePoint& p = r.trace.components[a.component].points[a.index];
+    return CurvePoint{a.component, p.s, p.q};
+  };
+  c2.at_min = at_index(min_margin);
+  c2.at_max = at_index(max_norm);
+  c2.at_min_best = at_index(min_best);
+  c3.at = at_index(min_lambda);
+  c2.unbounded = !c2.singular_points.empty() || !std::isfinite(c2.max_norm_X);
+  if (c2.singular_points.empty() && c2.min_margin > o.singular_tol) {
+    const auto margin = [&](const Vec& q) {
+      return condition2_at(jacobian(c, q), o.partition, o.singular_tol).margin;
+    };
+    refine_minimum(c, r.trace, min_margin.component, min_margin.index, margin, c2.min_margin,
+                   c2.at_min);
+    double neg = -c2.max_norm_X;
+    const auto neg_norm = [&](const Vec& q) {
+      return -condition2_at(jacobian(c, q), o.partition, o.singular_tol).norm_X;
+    };
+    refine_minimum(c, r.trace, max_norm.component, max_norm.index, neg_norm, neg, c2.at_max);
+    c2.max_norm_X = -neg;
+  } else {
+    c2.min_margin = 0.0;
+    c2.min_abs_det_J2 = 0.0;
+    if (!c2.singular_points.empty()) c2.at_min = c2.singular_points.front();
+  }
+  const auto best_margin = [&](const Vec& q) {
+    const MatCN J = jacobian(c, q);
+    double best = 0.0;
+    for (const Partition& P : c2.partitions) best = std::max(best, condition2_at(J, P, 0.0).margin);
+    return best;
+  };
+  refine_minimum(c, r.trace, min_best.component, min_best.index, best_margin, c2.min_best_margin,
+                 c2.at_min_best);
+  const BoxVertex& worst = vertices[c3.vertex];
+  const auto lambda = [&](const Vec& q) {
+    return condition3_at(robot, q, worst.phi, o.alpha, o.kappa);
+  };
+  refine_minimum(c, r.trace, min_lambda.component, min_lambda.index, lambda, c3.min_lambda, c3.at);
+  if (c3.min_lambda < c3.vertices[c3.vertex].min_lambda) {
+    c3.vertices[c3.vertex].min_lambda = c3.min_lambda;
+    c3.vertices[c3.vertex].at = c3.at;
+  }
+  for (const VertexResult& v : c3.vertices) c3.failing_vertices += v.min_lambda <= 0.0;
+  c3.holds = c3.min_lambda > 0.0;
+  const auto min_at = [&](const ParamVec& phi) {
+    double m = kInf;
+    for (const TraceComponent& comp : r.trace.components)
+      for (const TracePoint& p : comp.points)
+        m = std::min(m, condition3_at(robot, p.q, phi, o.alpha, o.kappa));
+    return m;
+  };
+  if (o.phi_true.size() > 0) {
+    c3.at_true = min_at(o.phi_true);
+    c3.box_holds_true = (o.phi_true.array() >= o.box_lower.array()).all() &&
+                        (o.phi_true.array() <= o.box_upper.array()).all();
+  }
+  if (o.phi_hat0.size() > 0) c3.at_hat0 = min_at(o.phi_hat0);
+
+  c2.holds = c2.singular_points.empty() && c2.min_margin > o.singular_tol;
+  for (std::size_t ci = 0; ci < r.trace.components.size(); ++ci) {
+    const std::vector<Branch> b = branches_of(r, static_cast<int>(ci), crossings);
+    c2.branches.insert(c2.branches.end(), b.begin(), b.end());
+  }
+  r.c1.holds = r.c1.max_norm <= 1.0 + 1e-12;
+  r.c1.reason =
+      "L = [I; X] with X = -J2^-1 J1 (15), so L^T L = I + X^T X >= I and "
+      "||(L^T L)^-1 L^T|| = 1/sigma_min(L) <= 1 wherever J2 is invertible";
+  return r;
+}
+
+PathResult check_desired_path(const RobotModel& robot, const Constraint& c,
+                              const DesiredTrajectory& desired, double T,
+                              const ConditionsOptions& o) {
+  o.validate(robot, c);
+  if (!(T > 0.0)) throw ConfigError("desired path: horizon T must be positive");
+  const std::vector<BoxVertex> vertices = box_vertices(o.box_lower, o.box_upper);
+  PathResult r;
+  r.T = T;
+  r.samples = std::max(2001, static_cast<int>(std::ceil(200.0 * T)) + 1);
+  const auto theta = [&](double t) {
+    DesiredState d;
+    desired.evaluate(t, d);
+    return d.theta;
+  };
+  const auto margin = [&](double t) {
+    return condition2_at(jacobian(c, theta(t)), o.partition, o.singular_tol).margin;
+  };
+  const auto neg_norm = [&](double t) {
+    return -condition2_at(jacobian(c, theta(t)), o.partition, o.singular_tol).norm_X;
+  };
+  r.min_margin = r.min_lambda = kInf;
+  int i_margin = 0, i_lambda = 0, i_norm = 0;
+  const double dt = T / (r.samples - 1);
+  VecC psi;
+  MatCN J;
+  for (int i = 0; i < r.samples; ++i) {
+    const Vec q = theta(i * dt);
+    r.theta.push_back(q);
+    c.value_and_jacobian(q, psi, J);
+    r.max_abs_psi = std::max(r.max_abs_psi, psi.lpNorm<Eigen::Infinity>());
+    const Condition2Point p2 = condition2_at(J, o.partition, o.singular_tol);
+    if (p2.margin < r.min_margin) {
+      r.min_margin = p2.margin;
+      i_margin = i;
+    }
+    if (p2.norm_X > r.max_norm_X || i == 0) {
+      r.max_norm_X = p2.norm_X;
+      i_norm = i;
+    }
+    int v = -1;
+    const double l = min_lambda_over(robot, q, vertices, o.alpha, o.kappa, &v);
+    if (l < r.min_lambda) {
+      r.min_lambda = l;
+      i_lambda = i;
+      r.vertex = v;
+    }
+  }
+  r.on_constraint = r.max_abs_psi <= 1e-8;
+  const auto refine = [&](const std::function<double(double)>& f, int i, double& value,
+                          double& t_at) {
+    t_at = i * dt;
+    double v;
+    const double t = golden_in_t(f, std::max(0.0, (i - 1) * dt), std::min(T, (i + 1) * dt), v);
+    if (v < value) {
+      value = v;
+      t_at = t;
+    }
+  };
+  refine(margin, i_margin, r.min_margin, r.t_min_margin);
+  r.q_min_margin = theta(r.t_min_margin);
+  if (std::isfinite(r.max_norm_X)) {
+    double neg = -r.max_norm_X;
+    refine(neg_norm, i_norm, neg, r.t_max_norm_X);
+    r.max_norm_X = -neg;
+  } else {
+    r.t_max_norm_X = i_norm * dt;
+  }
+  const BoxVertex& worst = vertices[r.vertex];
+  const auto lambda_worst = [&](double t) {
+    return condition3_at(robot, theta(t), worst.phi, o.alpha, o.kappa);
+  };
+  refine(lambda_worst, i_lambda, r.min_lambda, r.t_min_lambda);
+  r.good = r.on_constraint && r.min_margin > o.singular_tol && r.min_lambda > 0.0;
+  return r;
+}
+
+}  // namespace hinfcon::conditions

@@ -1,0 +1,111 @@
+// hinfcon check: checks of the paper's assumptions before trusting a controller.
+//   check conditions: Theorem 1's conditions 1)–3) on the scenario's constraint manifold (or on a
+//   constraint typed with --constraint), and along the scenario's desired path; writes
+//   DIR/conditions.json and DIR/conditions.svg and prints a summary.
+// register_check creates the `check` command; further checks attach their own subcommands to
+// app.get_subcommand("check") from a register function called after it.
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include "commands.h"
+#include "hinfcon/analysis/conditions/expression_constraint.h"
+#include "hinfcon/analysis/conditions/manifold_trace.h"
+#include "hinfcon/analysis/conditions/report.h"
+#include "hinfcon/analysis/conditions/theorem_conditions.h"
+#include "hinfcon/common/error.h"
+#include "hinfcon/common/io.h"
+#include "hinfcon/scenario/build.h"
+#include "hinfcon/scenario/scenario_file.h"
+
+namespace hinfcon::cli {
+
+namespace {
+
+struct ConditionsArgs {
+  std::string scenario = "planar2-wall";
+  std::string constraint;
+  std::string region;
+  std::string out = "out/check-conditions";
+};
+
+std::string command_line(const ConditionsArgs& a) {
+  std::string c = "hinfcon check conditions --scenario '" + a.scenario + "'";
+  if (!a.constraint.empty()) c += " --constraint '" + a.constraint + "'";
+  if (!a.region.empty()) c += " --region '" + a.region + "'";
+  return c + " --out '" + a.out + "'";
+}
+
+void run_conditions(const ConditionsArgs& a) {
+  using namespace hinfcon::conditions;
+  const Scenario sc = load_scenario(a.scenario);
+  const ScenarioSetup setup = build_setup(sc);
+  ConditionsProvenance from;
+  from.command = command_line(a);
+  from.scenario = sc.name;
+  from.scenario_source = sc.source;
+  from.scenario_hash = sc.hash();
+  from.parameter_names = setup.robot->parameter_names();
+  std::shared_ptr<const Constraint> constraint = setup.constraint;
+  from.constraint_source = "scenario";
+  if (!a.constraint.empty()) {
+    const auto e = make_expression_constraint(a.constraint, *setup.robot);
+    from.constraint_source = "--constraint";
+    from.psi = e->psi_text();
+    from.jacobian = e->jacobian_text();
+    constraint = e;
+  }
+  from.constraint = constraint->describe();
+
+  TraceOptions trace_options;
+  trace_options.region.joint = setup.partition.independent.front();  // a full turn of θ¹
+  if (!a.region.empty()) trace_options.region = parse_region(a.region, constraint->dof());
+  ensure_directory(a.out);  // before the work, so that a bad --out fails fast
+
+  ConditionsOptions o;
+  o.partition = setup.partition;
+  o.alpha = sc.controller.alpha;
+  o.kappa = sc.controller.kappa;
+  o.box_lower = sc.controller.phi1_box.lower;
+  o.box_upper = sc.controller.phi1_box.upper;
+  o.phi_true = setup.robot->parameters();
+  o.phi_hat0 = sc.controller.phi1_hat0;
+  ConditionsReport report =
+      check_conditions(*setup.robot, *constraint, trace_manifold(*constraint, trace_options), o);
+  report.path = check_desired_path(*setup.robot, *constraint, *setup.desired, sc.numerics.T, o);
+
+  write_file_atomic(a.out + "/conditions.json", conditions_json(report, from));
+  write_conditions_figure(report, from, a.out + "/conditions.svg");
+  std::printf("%swrote %s/conditions.json and %s/conditions.svg\n",
+              conditions_summary(report, from).c_str(), a.out.c_str(), a.out.c_str());
+}
+
+}  // namespace
+
+void register_check(CLI::App& app) {
+  CLI::App* check = app.add_subcommand(
+      "check", "Check the paper's assumptions on a scenario before trusting a controller.");
+  check->require_subcommand(1);
+
+  auto args = std::make_shared<ConditionsArgs>();
+  CLI::App* cmd = check->add_subcommand(
+      "conditions",
+      "Trace the constraint manifold Psi = 0 over a region of joint space and check Theorem 1's "
+      "conditions 1)-3) on it and along the desired path; writes DIR/conditions.json and "
+      "DIR/conditions.svg.");
+  cmd->add_option("--scenario", args->scenario,
+                  "Built-in scenario name (planar2-wall, planar2-wall-vertical) or a TOML file")
+      ->capture_default_str();
+  cmd->add_option("--constraint", args->constraint,
+                  "Constraint Psi as an expression in q1, q2 (or theta1, theta2) and the end "
+                  "effector's x, y, e.g. 'x - 1.2' or '(x - 0.8)^2 + y^2 - 0.25' (default: the "
+                  "scenario's own constraint)");
+  cmd->add_option("--region", args->region,
+                  "Joint interval to trace, JOINT=LOWER:UPPER, e.g. q1=-pi/2:pi/2 (default: a full "
+                  "turn of theta1)");
+  cmd->add_option("--out", args->out, "Output directory (created if missing)")
+      ->capture_default_str();
+  cmd->callback([args]() { run_conditions(*args); });
+}
+
+}  // namespace hinfcon::cli
