@@ -21,6 +21,7 @@ struct SimulateArgs {
   std::string controller = "hinf2";
   std::string actuator = "deadzone";
   bool allow_violation = false;
+  int root_count_every = 10;
   std::string out = "out/simulate";
   double T = 0.0;
   std::string method = "adams";
@@ -31,6 +32,7 @@ void run_simulate(const SimulateArgs& a) {
   ScenarioSetup setup = build_setup(sc);
   if (a.T > 0.0) setup.options.T = a.T;
   setup.options.method = a.method;
+  setup.options.root_count_every = a.root_count_every;
   const std::unique_ptr<ClosedLoopLaw> law =
       make_controller(sc, setup, ControllerRequest{a.controller, a.actuator, a.allow_violation});
   ensure_directory(a.out);
@@ -68,6 +70,11 @@ void register_simulate(CLI::App& app) {
                   "scenario's true parameters")
       ->capture_default_str()
       ->check(CLI::IsMember(actuator_names()));
+  cmd->add_option("--root-count-every", args->root_count_every,
+                  "Count the roots of the force loop (grid scan, single constraint) at every N-th "
+                  "output sample; 0 disables it (the scan is inside the timed integration)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   cmd->add_flag("--allow-violation", args->allow_violation,
                 "Run hinf1 even when gamma1^2 <= (1 + alpha)/2, i.e. (91) is violated (the run "
                 "is marked in summary.json)");

@@ -581,3 +581,23 @@ BOOST_AUTO_TEST_CASE(gamma_sizes_follow_the_parameter_vectors) {
 }
 
 BOOST_AUTO_TEST_SUITE_END()
+
+BOOST_AUTO_TEST_CASE(phi2_hat0_from_a_fit_fragment_is_read_and_sized) {
+  // The key `hinfcon fit … --toml-fragment` writes: 4 values per joint for the dead-zone (56).
+  std::string text = hinfcon::builtin_scenario_text("planar2-wall");
+  const std::string anchor = "[controller]\n";
+  text.replace(text.find(anchor), anchor.size(),
+               anchor + "phi2_hat0 = [1.2, -2.4, 0.9, 1.35, 1.0, -1.0, 1.1, 1.32]\n");
+  const hinfcon::Scenario sc = hinfcon::parse_scenario(text, "frag.toml", "frag");
+  BOOST_TEST(sc.controller.phi2_hat0.size() == 8);
+  BOOST_TEST(sc.controller.phi2_hat0[1] == -2.4);
+  std::string bad = hinfcon::builtin_scenario_text("planar2-wall");
+  bad.replace(bad.find(anchor), anchor.size(), anchor + "phi2_hat0 = [1.0, 2.0]\n");
+  BOOST_CHECK_EXCEPTION(hinfcon::parse_scenario(bad, "frag.toml", "frag"), hinfcon::ConfigError,
+                        [](const hinfcon::ConfigError& e) {
+                          const std::string w = e.what();
+                          return w.find("frag.toml:") == 0 &&
+                                 w.find("controller.phi2_hat0") != std::string::npos &&
+                                 w.find("got 2") != std::string::npos;
+                        });
+}

@@ -80,6 +80,13 @@ std::unique_ptr<ClosedLoopLaw> make_controller(const Scenario& sc, const Scenari
                       join(actuator_names()) + ")");
   }
   const long n2 = ad.phi2_hat0.size();
+  if (n2 > 0 && c.phi2_hat0.size() > 0) {
+    if (c.phi2_hat0.size() != n2)
+      throw ConfigError("controller.phi2_hat0: the " + req.actuator + " inverse needs " +
+                        std::to_string(n2) + " values, the scenario gives " +
+                        std::to_string(c.phi2_hat0.size()));
+    ad.phi2_hat0 = c.phi2_hat0;
+  }
   if (n2 > 0) {
     // Γ2 = γ I sized for the scenario's actuator list: take its leading block (scenario_file.cpp).
     if (c.Gamma2.rows() < n2)

@@ -483,7 +483,7 @@ void read_controller(const Table& t, int n, int gamma2_size, const Eigen::Vector
            "gamma_hinf1",     "gamma_hinf2", "Gamma1",         "Gamma2",   "e0",
            "phi1_hat0_scale", "phi1_hat0",   "phi1_box_scale", "phi1_box", "slope_hat0",
            "mb_hat0",         "slope_box",   "mb_r_box",       "mb_l_box", "ct_kp",
-           "ct_kd",           "ct_kf"});
+           "ct_kd",           "ct_kf",       "phi2_hat0"});
   const int p = static_cast<int>(phi1.size());
   t.positive("Lambda", out.Lambda);
   t.positive("kappa", out.kappa);
@@ -547,6 +547,18 @@ void read_controller(const Table& t, int n, int gamma2_size, const Eigen::Vector
   check_inside(t, "slope_hat0", out.slope_hat0, out.slope_box, "slope_box");
   check_inside(t, "mb_hat0", out.mb_hat0, out.mb_r_box, "mb_r_box");
   check_inside(t, "mb_hat0", out.mb_hat0, out.mb_l_box, "mb_l_box");
+
+  // Φ̂2(0) in regressor coordinates, e.g. from `hinfcon fit … --toml-fragment`: 4 per joint for
+  // the dead-zone (56) or 3 per joint for the backlash (61); overrides slope_hat0 / mb_hat0.
+  if (const toml::node* node = t.find("phi2_hat0")) {
+    const size_t len = node->is_array() ? node->as_array()->size() : 0;
+    const size_t dz = 4 * static_cast<size_t>(n), bl = 3 * static_cast<size_t>(n);
+    if (len != dz && len != bl)
+      t.fail("phi2_hat0", "expected " + std::to_string(dz) + " (dead-zone) or " +
+                              std::to_string(bl) + " (backlash) values, got " +
+                              std::to_string(len));
+    out.phi2_hat0 = t.vector("phi2_hat0", len);
+  }
 
   t.positive("ct_kp", out.ct_kp);
   t.positive("ct_kd", out.ct_kd);

@@ -82,6 +82,7 @@ struct ControllerSpec {
   BoxSpec phi1_box;                 // Φ1 projection box, absolute
   double slope_hat0 = 1.0;          // m̂(0) for every slope
   double mb_hat0 = 0.0;             // (m b)^(0) for every breakpoint product
+  Eigen::VectorXd phi2_hat0;        // Φ̂2(0) given absolutely (4n or 3n); empty: from the above
   Eigen::Vector2d slope_box{0.5, 2.0};
   Eigen::Vector2d mb_r_box{0.0, 5.0}, mb_l_box{-5.0, 0.0};
   // computed-torque baseline: θ̈¹ = θ̈¹_d − kd ė − kp e, τ ∋ −f_d + kf f̃
