@@ -1,6 +1,5 @@
 #include "hinfcon/analysis/conditions/report.h"
 
-#include <gnuplot-iostream.h>
 
 #include <algorithm>
 #include <cmath>
@@ -11,6 +10,7 @@
 #include <sstream>
 
 #include "detail.h"
+#include "hinfcon/analysis/figure.h"
 #include "hinfcon/common/error.h"
 
 namespace hinfcon::conditions {
@@ -64,18 +64,7 @@ std::string window_text(const ManifoldTrace& t) {
   return s;
 }
 
-// A string as a gnuplot single-quoted literal.
-std::string quoted(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("''") : std::string(1, c);
-  return q + "'";
-}
-
-std::string shell_quoted(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
+using figure::quoted;
 
 // Appends a polyline of wrapped points, broken (blank line) where it wraps around and at its end.
 void polyline(std::ostringstream& s, const ManifoldTrace& t, const std::vector<Vec>& q,
@@ -406,30 +395,7 @@ std::string conditions_figure_script(const ConditionsReport& r, const Conditions
 
 void write_conditions_figure(const ConditionsReport& r, const ConditionsProvenance& from,
                              const std::string& path) {
-  const std::string tmp = path + ".tmp.svg", log = path + ".gnuplot.log";
-  std::remove(tmp.c_str());
-  {
-    Gnuplot gp(std::string(HINFCON_GNUPLOT) + " 2>" + shell_quoted(log));
-    gp << "set terminal svg size 1000,800 dynamic enhanced font 'Helvetica,12' background rgb "
-          "'white'\nset output "
-       << quoted(tmp) << "\n"
-       << conditions_figure_script(r, from) << "unset output\n";
-  }  // the Gnuplot destructor waits for gnuplot to exit: the file is complete
-  std::ifstream in(log);
-  std::string first;
-  std::getline(in, first);
-  in.close();
-  std::remove(log.c_str());
-  std::error_code ec;
-  if (!std::filesystem::exists(tmp) || std::filesystem::file_size(tmp, ec) == 0 || ec) {
-    std::remove(tmp.c_str());
-    throw ConfigError("figure " + path + ": gnuplot wrote nothing" +
-                      (first.empty() ? std::string() : ": " + first));
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw ConfigError("figure " + path + ": cannot rename the temporary file into place");
-  }
+  figure::render(path, figure::terminal_for(path, 1000, 800), conditions_figure_script(r, from));
 }
 
 }  // namespace hinfcon::conditions

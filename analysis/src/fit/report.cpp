@@ -1,6 +1,5 @@
 #include "hinfcon/analysis/fit/report.h"
 
-#include <gnuplot-iostream.h>
 
 #include <algorithm>
 #include <cmath>
@@ -11,6 +10,7 @@
 #include <sstream>
 
 #include "detail.h"
+#include "hinfcon/analysis/figure.h"
 #include "hinfcon/common/error.h"
 
 namespace hinfcon::fit {
@@ -110,18 +110,7 @@ std::string fragment(const std::vector<const FitSummary*>& joints, const std::st
   return s;
 }
 
-// A string as a gnuplot single-quoted literal.
-std::string quoted(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("''") : std::string(1, c);
-  return q + "'";
-}
-
-std::string shell_quoted(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
+using figure::quoted;
 
 constexpr std::size_t kMaxDrawn = 4000;
 
@@ -133,46 +122,13 @@ std::size_t stride_for(std::size_t n) {
 // temporary file beside `path` that is renamed into place once gnuplot has exited.
 class Figure {
  public:
-  explicit Figure(const std::string& path) : path_(path) {
-    const std::string ext = std::filesystem::path(path).extension().string();
-    if (ext == ".svg")
-      terminal_ =
-          "set terminal svg size 1200,800 dynamic enhanced font 'Helvetica,12' "
-          "background rgb 'white'";
-    else if (ext == ".png")
-      terminal_ = "set terminal pngcairo size 1200,800 enhanced font 'Helvetica,11'";
-    else
-      throw ConfigError("figure " + path + ": expected a .svg or .png file name");
-    tmp_ = path + ".tmp" + ext;
-    log_ = path + ".gnuplot.log";
-  }
+  explicit Figure(const std::string& path)
+      : path_(path), terminal_(figure::terminal_for(path, 1200, 800)) {}
   std::ostringstream& script() { return script_; }
-  void write() {
-    std::remove(tmp_.c_str());
-    {
-      Gnuplot gp(std::string(HINFCON_GNUPLOT) + " 2>" + shell_quoted(log_));
-      gp << terminal_ << "\nset output " << quoted(tmp_) << "\n" << script_.str();
-      gp << "unset output\n";
-    }  // the Gnuplot destructor waits for gnuplot to exit: the file is complete
-    std::ifstream log(log_);
-    std::string first;
-    std::getline(log, first);
-    log.close();
-    std::remove(log_.c_str());
-    std::error_code ec;
-    if (!std::filesystem::exists(tmp_) || std::filesystem::file_size(tmp_, ec) == 0 || ec) {
-      std::remove(tmp_.c_str());
-      throw ConfigError("figure " + path_ + ": gnuplot wrote nothing" +
-                        (first.empty() ? std::string() : ": " + first));
-    }
-    if (std::rename(tmp_.c_str(), path_.c_str()) != 0) {
-      std::remove(tmp_.c_str());
-      throw ConfigError("figure " + path_ + ": cannot rename the temporary file into place");
-    }
-  }
+  void write() { figure::render(path_, terminal_, script_.str()); }
 
  private:
-  std::string path_, tmp_, log_, terminal_;
+  std::string path_, terminal_;
   std::ostringstream script_;
 };
 

@@ -1,6 +1,5 @@
 #include "hinfcon/analysis/worstcase/report.h"
 
-#include <gnuplot-iostream.h>
 
 #include <algorithm>
 #include <charconv>
@@ -11,6 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "hinfcon/analysis/figure.h"
 #include "hinfcon/common/error.h"
 
 namespace hinfcon::worstcase {
@@ -25,17 +25,7 @@ std::string num(double x) {
   return std::string(buf, std::to_chars(buf, buf + sizeof buf, x).ptr);
 }
 
-std::string quoted(const std::string& s) {  // a gnuplot single-quoted literal
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("''") : std::string(1, c);
-  return q + "'";
-}
-
-std::string shell_quoted(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
+using figure::quoted;
 
 void row(std::string& out, double t, const Eigen::VectorXd& w) {
   out += num(t);
@@ -142,17 +132,7 @@ std::string worst_case_json(const SearchSummary& s, const ReportContext& context
 
 void write_history_figure(const std::string& path, const SearchSummary& s,
                           const ReportContext& context) {
-  const std::string ext = std::filesystem::path(path).extension().string();
-  std::string terminal;
-  if (ext == ".svg")
-    terminal =
-        "set terminal svg size 1000,650 dynamic enhanced font 'Helvetica,12' "
-        "background rgb 'white'";
-  else if (ext == ".png")
-    terminal = "set terminal pngcairo size 1000,650 enhanced font 'Helvetica,11'";
-  else
-    throw ConfigError("figure " + path + ": expected a .svg or .png file name");
-  const std::string tmp = path + ".tmp" + ext, log = path + ".gnuplot.log";
+  const std::string terminal = figure::terminal_for(path, 1000, 650);
   std::ostringstream script;
   script << "set xlabel 'evaluation'\n"
          << "set ylabel 'best L2 gain  sqrt(output energy / disturbance energy)'\n"
@@ -172,26 +152,7 @@ void write_history_figure(const std::string& path, const SearchSummary& s,
     script << ", " << num(*context.bound) << " with lines dt 2 lw 2 title "
            << quoted(context.bound_name.empty() ? "bound" : context.bound_name) << " noenhanced";
   script << "\n" << data.str();
-  std::remove(tmp.c_str());
-  {
-    Gnuplot gp(std::string(HINFCON_GNUPLOT) + " 2>" + shell_quoted(log));
-    gp << terminal << "\nset output " << quoted(tmp) << "\n" << script.str() << "unset output\n";
-  }  // the destructor waits for gnuplot to exit: the file is complete
-  std::ifstream in(log);
-  std::string first;
-  std::getline(in, first);
-  in.close();
-  std::remove(log.c_str());
-  std::error_code ec;
-  if (!std::filesystem::exists(tmp) || std::filesystem::file_size(tmp, ec) == 0 || ec) {
-    std::remove(tmp.c_str());
-    throw ConfigError("figure " + path + ": gnuplot wrote nothing" +
-                      (first.empty() ? std::string() : ": " + first));
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw ConfigError("figure " + path + ": cannot rename the temporary file into place");
-  }
+  figure::render(path, terminal, script.str());
 }
 
 }  // namespace hinfcon::worstcase
