@@ -194,6 +194,17 @@ void Simulator::solve_instant(double t, const double* y, Instant& out) {
     }
     Vec tau_h(n);
     MatC D(m, m);
+    // D = dG/dλ = I + A⁻¹ J M⁻¹ ∂τ/∂λ at lam (∂λ_plant/∂λ_j = −A⁻¹ J M⁻¹ ∂τ/∂λ_j), by forward
+    // differences of τ; out.tau must hold τ(lam).
+    auto loop_jacobian = [&]() {
+      for (int j = 0; j < m; ++j) {
+        VecC lp = lam;
+        const double dl = 1e-7 * (1.0 + std::abs(lam[j]));
+        lp[j] += dl;
+        law_.torque(ms, lp, tau_h);
+        D.col(j) = VecC::Unit(m, j) + Alu.solve(MinvJT.transpose() * ((tau_h - out.tau) / dl));
+      }
+    };
     bool converged = false;
     double res = 0.0;
     for (int it = 0; it < 60; ++it) {
@@ -205,14 +216,7 @@ void Simulator::solve_instant(double t, const double* y, Instant& out) {
         out.loop_iterations = it;
         break;
       }
-      for (int j = 0; j < m; ++j) {
-        VecC lp = lam;
-        const double dl = 1e-7 * (1.0 + std::abs(lam[j]));
-        lp[j] += dl;
-        law_.torque(ms, lp, tau_h);
-        // ∂λ_plant/∂λ_j = −A⁻¹ J M⁻¹ ∂τ/∂λ_j
-        D.col(j) = VecC::Unit(m, j) + Alu.solve(MinvJT.transpose() * ((tau_h - out.tau) / dl));
-      }
+      loop_jacobian();
       const VecC step = D.partialPivLu().solve(g);
       if (!step.allFinite()) break;
       lam -= step;
@@ -226,13 +230,7 @@ void Simulator::solve_instant(double t, const double* y, Instant& out) {
                  ", lambda = " + format_vector(lam),
           "loop solve");
     // slope of the loop function at the root: det(I + A⁻¹ J M⁻¹ ∂τ/∂λ) > 0 on the physical branch
-    for (int j = 0; j < m; ++j) {
-      VecC lp = lam;
-      const double dl = 1e-7 * (1.0 + std::abs(lam[j]));
-      lp[j] += dl;
-      law_.torque(ms, lp, tau_h);
-      D.col(j) = VecC::Unit(m, j) + Alu.solve(MinvJT.transpose() * ((tau_h - out.tau) / dl));
-    }
+    loop_jacobian();
     out.loop_slope = D.determinant();
     if (!(out.loop_slope > 0.0))
       throw NumericalError(
