@@ -23,6 +23,11 @@ if(TARGET test_robot_kdl_crosscheck)
   target_link_libraries(test_robot_kdl_crosscheck PRIVATE ${orocos_kdl_LIBRARIES})
 endif()
 
+# The IDAS (DAE) cross-check of the simulator links IDAS itself (the library uses CVODES only).
+if(TARGET test_sim_dae_crosscheck)
+  target_link_libraries(test_sim_dae_crosscheck PRIVATE SUNDIALS::idas)
+endif()
+
 # Google Benchmark programs (run by hand, not registered with CTest).
 if(HINFCON_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
