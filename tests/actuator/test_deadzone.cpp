@@ -160,7 +160,7 @@ BOOST_AUTO_TEST_CASE(bad_parameters_are_refused) {
       (DeadzoneParams{1.0, -0.1, 1.0, -1.0}.validate("actuator.deadzone joint 1")), ConfigError,
       [](const ConfigError& e) {
         return message_contains(e, "actuator.deadzone joint 1") &&
-               message_contains(e, "b_r = -0.10000000000000001");
+               message_contains(e, "b_r = -0.1");
       });
   BOOST_CHECK_THROW((DeadzoneParams{0.0, 1.0, 1.0, -1.0}.validate("x")), ConfigError);
   BOOST_CHECK_THROW((DeadzoneParams{1.0, 1.0, 1.0, NAN}.validate("x")), ConfigError);

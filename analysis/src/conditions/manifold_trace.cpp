@@ -520,7 +520,7 @@ Vec point_on_segment(const Constraint& c, const TracePoint& from, const TracePoi
   if (!correct(c, from.q, from.tangent, s, q, nullptr))
     throw NumericalError(
         "manifold trace: Newton did not converge onto Psi = 0 at pseudo-arclength " +
-            detail::num(from.s + s) + " rad (no time axis)",
+            format_number(from.s + s) + " rad (no time axis)",
         std::numeric_limits<double>::quiet_NaN(), format_vector(from.q),
         "corrector [Psi; t.(q - q_i) - s] = 0");
   return q;

@@ -73,8 +73,8 @@ void polyline(std::ostringstream& s, const ManifoldTrace& t, const std::vector<V
   for (std::size_t i = 0; i < q.size(); ++i) {
     const Vec w = wrapped(t, q[i]);
     if (i > 0 && (w - prev).cwiseAbs().maxCoeff() > 0.5 * kTwoPi) s << "\n";
-    s << detail::num(w[0]) << " " << detail::num(w[1]);
-    if (colour) s << " " << detail::num((*colour)[i]);
+    s << format_number(w[0]) << " " << format_number(w[1]);
+    if (colour) s << " " << format_number((*colour)[i]);
     s << "\n";
     prev = w;
   }
@@ -344,10 +344,10 @@ std::string conditions_figure_script(const ConditionsReport& r, const Conditions
     << "set xlabel 'q1 (rad)'\nset ylabel 'q2 (rad)'\n"
     << "set cblabel 'condition-2 margin {/Symbol s}_{min}(J_2) = |det J_2| (units of {/Symbol Y} "
        "per rad)'\n"
-    << "set xrange [" << detail::num(t.windows[0].lower) << ":" << detail::num(t.windows[0].upper)
-    << "]\nset yrange [" << detail::num(t.windows[1].lower) << ":"
-    << detail::num(t.windows[1].upper) << "]\n"
-    << "set cbrange [0:" << detail::num(top > 0.0 ? top : 1.0) << "]\n"
+    << "set xrange [" << format_number(t.windows[0].lower) << ":" << format_number(t.windows[0].upper)
+    << "]\nset yrange [" << format_number(t.windows[1].lower) << ":"
+    << format_number(t.windows[1].upper) << "]\n"
+    << "set cbrange [0:" << format_number(top > 0.0 ? top : 1.0) << "]\n"
     << "set palette defined (0 '#b2182b', 0.25 '#ef8a62', 0.5 '#fddbc7', 0.75 '#67a9cf', "
        "1 '#2166ac')\n"
     << "set grid\nset key outside bottom center horizontal\nset size ratio -1\n";
@@ -375,14 +375,14 @@ std::string conditions_figure_script(const ConditionsReport& r, const Conditions
   if (!r.c2.singular_points.empty()) {
     for (const CurvePoint& p : r.c2.singular_points) {
       const Vec w = wrapped(t, p.q);
-      s << detail::num(w[0]) << " " << detail::num(w[1]) << "\n";
+      s << format_number(w[0]) << " " << format_number(w[1]) << "\n";
     }
     s << "e\n";
   }
   if (!t.branch_points.empty()) {
     for (const CurvePoint& p : t.branch_points) {
       const Vec w = wrapped(t, p.q);
-      s << detail::num(w[0]) << " " << detail::num(w[1]) << "\n";
+      s << format_number(w[0]) << " " << format_number(w[1]) << "\n";
     }
     s << "e\n";
   }

@@ -147,16 +147,16 @@ std::vector<Branch> branches_of(const ConditionsReport& r, int component,
 void ConditionsOptions::validate(const RobotModel& robot, const Constraint& c) const {
   partition.validate(c.dof(), c.num_constraints());
   if (!(alpha > 0.0))
-    throw ConfigError("conditions: alpha must be positive (35), got " + detail::num(alpha));
+    throw ConfigError("conditions: alpha must be positive (35), got " + format_number(alpha));
   if (!(kappa > 0.0))
-    throw ConfigError("conditions: kappa must be positive (29), got " + detail::num(kappa));
+    throw ConfigError("conditions: kappa must be positive (29), got " + format_number(kappa));
   check_size("conditions: Phi1 box lower end", robot.num_params(), box_lower.size());
   check_size("conditions: Phi1 box upper end", robot.num_params(), box_upper.size());
   for (int k = 0; k < box_lower.size(); ++k)
     if (!(box_lower[k] <= box_upper[k]))
       throw ConfigError("conditions: Phi1 box component " + std::to_string(k + 1) + " (" +
-                        robot.parameter_names()[k] + "): lower " + detail::num(box_lower[k]) +
-                        " above upper " + detail::num(box_upper[k]));
+                        robot.parameter_names()[k] + "): lower " + format_number(box_lower[k]) +
+                        " above upper " + format_number(box_upper[k]));
   if (phi_true.size() > 0) check_size("conditions: true Phi1", robot.num_params(), phi_true.size());
   if (phi_hat0.size() > 0)
     check_size("conditions: Phi1_hat(0)", robot.num_params(), phi_hat0.size());

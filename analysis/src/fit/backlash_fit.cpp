@@ -13,7 +13,6 @@
 
 namespace hinfcon::fit {
 
-using detail::num;
 
 namespace {
 
@@ -101,8 +100,8 @@ BacklashFit fit_backlash(const BacklashSeries& data, const FitOptions& opt) {
   for (std::size_t k = 1; k < n; ++k)
     if (!(data.t[k] > data.t[k - 1]))
       throw ConfigError(what + ": time stamps must increase strictly, sample " +
-                        std::to_string(k + 1) + " has t = " + num(data.t[k]) +
-                        " after t = " + num(data.t[k - 1]));
+                        std::to_string(k + 1) + " has t = " + format_number(data.t[k]) +
+                        " after t = " + format_number(data.t[k - 1]));
   std::vector<double> rising, falling;  // u − τ/m over the samples where u rises / falls
   double n_up = 0, n_down = 0;
   for (std::size_t k = 1; k < n; ++k) {

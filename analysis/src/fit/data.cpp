@@ -12,7 +12,6 @@
 
 namespace hinfcon::fit {
 
-using detail::num;
 
 namespace {
 
@@ -116,7 +115,7 @@ std::vector<DeadzoneSamples> parse_deadzone_csv(const std::string& text,
       if (!(joint[k] >= 1.0) || joint[k] != std::floor(joint[k]) || joint[k] > 1e6)
         throw ConfigError(source + ":" + std::to_string(c.line[k]) +
                           ": column 'joint' must be a joint number 1, 2, ..., got " +
-                          num(joint[k]));
+                          format_number(joint[k]));
       j = static_cast<int>(joint[k]);
     }
     DeadzoneSamples& d = by_joint[j];
@@ -135,8 +134,8 @@ BacklashSeries parse_backlash_csv(const std::string& text, const std::string& so
   for (std::size_t k = 1; k < s.t.size(); ++k)
     if (!(s.t[k] > s.t[k - 1]))
       throw ConfigError(source + ":" + std::to_string(c.line[k]) +
-                        ": time stamps must increase strictly, got t = " + num(s.t[k]) +
-                        " after t = " + num(s.t[k - 1]) + " (line " +
+                        ": time stamps must increase strictly, got t = " + format_number(s.t[k]) +
+                        " after t = " + format_number(s.t[k - 1]) + " (line " +
                         std::to_string(c.line[k - 1]) + ")");
   return s;
 }
@@ -153,23 +152,23 @@ std::string deadzone_csv(const std::vector<DeadzoneSamples>& joints) {
   std::string s = "joint,u,tau\n";
   for (const DeadzoneSamples& d : joints)
     for (std::size_t k = 0; k < d.u.size(); ++k)
-      s += std::to_string(d.joint) + "," + num(d.u[k]) + "," + num(d.tau[k]) + "\n";
+      s += std::to_string(d.joint) + "," + format_number(d.u[k]) + "," + format_number(d.tau[k]) + "\n";
   return s;
 }
 
 std::string backlash_csv(const BacklashSeries& series) {
   std::string s = "t,u,tau\n";
   for (std::size_t k = 0; k < series.t.size(); ++k)
-    s += num(series.t[k]) + "," + num(series.u[k]) + "," + num(series.tau[k]) + "\n";
+    s += format_number(series.t[k]) + "," + format_number(series.u[k]) + "," + format_number(series.tau[k]) + "\n";
   return s;
 }
 
 void SynthOptions::validate() const {
   if (samples < 1) throw ConfigError("samples: must be at least 1, got " + std::to_string(samples));
   if (!(noise >= 0.0) || !std::isfinite(noise))
-    throw ConfigError("noise: the standard deviation must be finite and ≥ 0, got " + num(noise));
+    throw ConfigError("noise: the standard deviation must be finite and ≥ 0, got " + format_number(noise));
   if (!(outliers >= 0.0 && outliers < 0.5))
-    throw ConfigError("outliers: the fraction must lie in [0, 0.5), got " + num(outliers));
+    throw ConfigError("outliers: the fraction must lie in [0, 0.5), got " + format_number(outliers));
 }
 
 void detail::add_gross_outliers(std::vector<double>& tau, double fraction, std::mt19937_64& rng) {

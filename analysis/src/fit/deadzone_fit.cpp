@@ -10,7 +10,6 @@
 
 namespace hinfcon::fit {
 
-using detail::num;
 
 namespace {
 
@@ -104,11 +103,11 @@ DeadzoneFit fit_deadzone(const DeadzoneSamples& data, const FitOptions& opt) {
   const auto right_count = beyond(1.0, out.params.b_r), left_count = beyond(-1.0, out.params.b_l);
   if (right_count < 2)
     throw ConfigError(what + ": only " + std::to_string(right_count) +
-                      " sample(s) beyond the fitted right breakpoint b_r = " + num(out.params.b_r) +
+                      " sample(s) beyond the fitted right breakpoint b_r = " + format_number(out.params.b_r) +
                       ": the right slope m_r cannot be identified");
   if (left_count < 2)
     throw ConfigError(what + ": only " + std::to_string(left_count) +
-                      " sample(s) beyond the fitted left breakpoint b_l = " + num(out.params.b_l) +
+                      " sample(s) beyond the fitted left breakpoint b_l = " + format_number(out.params.b_l) +
                       ": the left slope m_l cannot be identified");
   detail::check_slope_off_bound(out.summary, 0, what, "right slope");
   detail::check_slope_off_bound(out.summary, 2, what, "left slope");

@@ -9,6 +9,8 @@
 #include <memory>
 #include <random>
 #include <string>
+
+#include "hinfcon/common/error.h"
 #include <vector>
 
 #include "hinfcon/analysis/fit/fit_options.h"
@@ -17,9 +19,6 @@ namespace hinfcon::fit::detail {
 
 // Wall time since `start`, in s.
 double seconds_since(std::chrono::steady_clock::time_point start);
-
-// A number with full precision, for messages.
-std::string num(double x);
 
 // Calls google::InitGoogleLogging once per program unless somebody already has.
 void init_logging();

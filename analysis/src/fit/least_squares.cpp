@@ -33,7 +33,6 @@ const char* loss_name(Loss loss) {
 
 namespace {
 
-using detail::num;
 
 std::string joined(const std::vector<std::string>& names) {
   std::string s;
@@ -56,26 +55,20 @@ void FitOptions::validate(const std::vector<std::string>& names) const {
   check_count("upper", upper, names);
   for (std::size_t i = 0; i < init.size(); ++i)
     if (!std::isfinite(init[i]))
-      throw ConfigError("init: " + names[i] + " must be finite, got " + num(init[i]));
+      throw ConfigError("init: " + names[i] + " must be finite, got " + format_number(init[i]));
   for (std::size_t i = 0; i < lower.size() && i < upper.size(); ++i)
     if (!(lower[i] < upper[i]))
-      throw ConfigError("lower/upper: " + names[i] + " needs lower < upper, got [" + num(lower[i]) +
-                        ", " + num(upper[i]) + "]");
+      throw ConfigError("lower/upper: " + names[i] + " needs lower < upper, got [" + format_number(lower[i]) +
+                        ", " + format_number(upper[i]) + "]");
   if (loss == Loss::kNone && loss_scale != 0.0)
     throw ConfigError("loss-scale: only meaningful with a robust loss (huber or cauchy)");
   if (!(loss_scale >= 0.0) || !std::isfinite(loss_scale))
-    throw ConfigError("loss-scale: must be positive (or 0 to estimate it), got " + num(loss_scale));
+    throw ConfigError("loss-scale: must be positive (or 0 to estimate it), got " + format_number(loss_scale));
   if (max_iterations < 1)
     throw ConfigError("max-iterations: must be at least 1, got " + std::to_string(max_iterations));
 }
 
 namespace detail {
-
-std::string num(double x) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.17g", x);
-  return buf;
-}
 
 void init_logging() {
   static std::once_flag once;
@@ -108,7 +101,7 @@ void check_finite(const std::vector<double>& v, const std::string& what) {
   for (std::size_t k = 0; k < v.size(); ++k)
     if (!std::isfinite(v[k]))
       throw ConfigError(what + ": sample " + std::to_string(k + 1) + " is not finite (" +
-                        num(v[k]) + ")");
+                        format_number(v[k]) + ")");
 }
 
 void resolve(const FitOptions& opt, const std::vector<std::string>& names, Eigen::VectorXd& init,
@@ -122,13 +115,13 @@ void resolve(const FitOptions& opt, const std::vector<std::string>& names, Eigen
   for (Eigen::Index i = 0; i < lower.size(); ++i)
     if (!(lower[i] < upper[i]))
       throw ConfigError("lower/upper: " + names[static_cast<std::size_t>(i)] +
-                        " needs lower < upper, got [" + num(lower[i]) + ", " + num(upper[i]) + "]");
+                        " needs lower < upper, got [" + format_number(lower[i]) + ", " + format_number(upper[i]) + "]");
   if (!opt.init.empty()) {
     take(opt.init, init);
     for (Eigen::Index i = 0; i < init.size(); ++i)
       if (init[i] < lower[i] || init[i] > upper[i])
-        throw ConfigError("init: " + names[static_cast<std::size_t>(i)] + " = " + num(init[i]) +
-                          " lies outside its bounds [" + num(lower[i]) + ", " + num(upper[i]) +
+        throw ConfigError("init: " + names[static_cast<std::size_t>(i)] + " = " + format_number(init[i]) +
+                          " lies outside its bounds [" + format_number(lower[i]) + ", " + format_number(upper[i]) +
                           "]");
   } else {
     init = init.cwiseMax(lower).cwiseMin(upper);  // an automatic guess is moved inside
@@ -291,7 +284,7 @@ void add_covariance(Problem& p, double* params, FitSummary& out, const std::stri
     throw ConfigError(what +
                       ": no standard errors: the robust loss rejects nearly every sample "
                       "(scale " +
-                      num(out.loss_scale) + " N m); raise --loss-scale");
+                      format_number(out.loss_scale) + " N m); raise --loss-scale");
   const double factor = (sum_psi2 / (samples - n)) / std::pow(sum_dpsi / samples, 2);
   out.covariance *= factor;
   out.std_error = out.covariance.diagonal().cwiseSqrt();
@@ -306,7 +299,7 @@ void check_slope_off_bound(const FitSummary& s, int i, const std::string& what,
   const std::string& name = s.names[static_cast<std::size_t>(i)];
   if (s.at_bound[static_cast<std::size_t>(i)])
     throw ConfigError(what + ": the " + label + " " + name + " cannot be identified: the fit " +
-                      "drives it onto its bound " + name + " = " + num(s.estimate[i]));
+                      "drives it onto its bound " + name + " = " + format_number(s.estimate[i]));
 }
 
 void check_slope_significant(const FitSummary& s, int i, const std::string& what,
@@ -315,7 +308,7 @@ void check_slope_significant(const FitSummary& s, int i, const std::string& what
   const double m = s.estimate[i], se = s.std_error[i];
   if (!(m > 3.0 * se))
     throw ConfigError(what + ": the " + label + " " + name + " cannot be identified: " + name +
-                      " = " + num(m) + " +- " + num(se) +
+                      " = " + format_number(m) + " +- " + format_number(se) +
                       " is not distinguishable from zero (the samples it rests on are noise)");
 }
 

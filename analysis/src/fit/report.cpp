@@ -15,7 +15,6 @@
 
 namespace hinfcon::fit {
 
-using detail::num;
 using nlohmann::json;
 
 namespace {
@@ -89,7 +88,7 @@ std::string short_num(double x) {
 
 std::string list(const std::vector<double>& v) {
   std::string s = "[";
-  for (std::size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + num(v[i]);
+  for (std::size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + format_number(v[i]);
   return s + "]";
 }
 
@@ -100,8 +99,8 @@ std::string fragment(const std::vector<const FitSummary*>& joints, const std::st
     s += "# joint " + std::to_string(j + 1) + ":";
     for (std::size_t i = 0; i < joints[j]->names.size(); ++i) {
       const auto k = static_cast<Eigen::Index>(i);
-      s += " " + joints[j]->names[i] + " = " + num(joints[j]->estimate[k]) + " +- " +
-           num(joints[j]->std_error[k]) + (i + 1 < joints[j]->names.size() ? "," : "");
+      s += " " + joints[j]->names[i] + " = " + format_number(joints[j]->estimate[k]) + " +- " +
+           format_number(joints[j]->std_error[k]) + (i + 1 < joints[j]->names.size() ? "," : "");
     }
     s += "\n";
   }
@@ -134,7 +133,7 @@ class Figure {
 
 void points(std::ostringstream& s, const std::vector<double>& x, const std::vector<double>& y) {
   for (std::size_t k = 0; k < x.size(); k += stride_for(x.size()))
-    s << num(x[k]) << " " << num(y[k]) << "\n";
+    s << format_number(x[k]) << " " << format_number(y[k]) << "\n";
   s << "e\n";
 }
 
@@ -211,7 +210,7 @@ void write_deadzone_figure(const std::vector<DeadzoneSamples>& data,
     for (int k = 0; k <= 200; ++k) grid.push_back(*lo + (*hi - *lo) * k / 200.0);
     std::sort(grid.begin(), grid.end());
     for (double u : grid)
-      if (u >= *lo && u <= *hi) s << num(u) << " " << num(deadzone(p, u)) << "\n";
+      if (u >= *lo && u <= *hi) s << format_number(u) << " " << format_number(deadzone(p, u)) << "\n";
     s << "e\n";
   }
   for (std::size_t j = 0; j < data.size(); ++j) {

@@ -19,11 +19,6 @@ constexpr const char* kKnownFields = "A, B, C, D, P";
 constexpr double kSymmetryTol = 1e-12;
 
 // The shortest decimal text that reads back as x, so messages show the numbers as written.
-std::string num(double x) {
-  char buf[32];
-  return std::string(buf, std::to_chars(buf, buf + sizeof buf, x).ptr);
-}
-
 std::string shape(Eigen::Index rows, Eigen::Index cols) {
   return std::to_string(rows) + "x" + std::to_string(cols);
 }
@@ -58,9 +53,9 @@ std::string asymmetry(const Eigen::MatrixXd& P) {
   Eigen::Index wi = 0, wj = 0;
   const double worst = (P - P.transpose()).cwiseAbs().maxCoeff(&wi, &wj);
   if (worst <= kSymmetryTol * scale) return "";
-  return "P(" + std::to_string(wi + 1) + "," + std::to_string(wj + 1) + ") = " + num(P(wi, wj)) +
+  return "P(" + std::to_string(wi + 1) + "," + std::to_string(wj + 1) + ") = " + format_number(P(wi, wj)) +
          " but P(" + std::to_string(wj + 1) + "," + std::to_string(wi + 1) +
-         ") = " + num(P(wj, wi));
+         ") = " + format_number(P(wj, wi));
 }
 
 int line_of(const toml::node& n) { return static_cast<int>(n.source().begin.line); }
@@ -102,7 +97,7 @@ class Reader {
           x = f->get();
         else
           fail(line_of(e), at, "expected a number");
-        if (!std::isfinite(x)) fail(line_of(e), at, "expected a finite number, got " + num(x));
+        if (!std::isfinite(x)) fail(line_of(e), at, "expected a finite number, got " + format_number(x));
         m(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = x;
       }
     }

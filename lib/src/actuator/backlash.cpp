@@ -9,7 +9,6 @@
 
 namespace hinfcon {
 
-using detail::num;
 
 Eigen::Vector3d BacklashParams::phi() const { return {m, -m * b_r, -m * b_l}; }
 
@@ -17,8 +16,8 @@ void BacklashParams::validate(const char* where) const {
   if (!(m > 0.0) || !(b_l < 0.0) || !(b_r > 0.0) || !std::isfinite(m) || !std::isfinite(b_r) ||
       !std::isfinite(b_l))
     throw ConfigError(std::string(where) +
-                      ": backlash (51) needs m > 0 and b_l < 0 < b_r, got m = " + num(m) +
-                      ", b_r = " + num(b_r) + ", b_l = " + num(b_l));
+                      ": backlash (51) needs m > 0 and b_l < 0 < b_r, got m = " + format_number(m) +
+                      ", b_r = " + format_number(b_r) + ", b_l = " + format_number(b_l));
 }
 
 double backlash_step(const BacklashParams& p, double tau_prev, double u) {
@@ -27,7 +26,7 @@ double backlash_step(const BacklashParams& p, double tau_prev, double u) {
 
 double backlash_relaxed_rate(const BacklashParams& p, double tau, double u, double relax) {
   if (!(relax > 0.0))
-    throw ConfigError("backlash relaxation: time constant must be positive, got " + num(relax));
+    throw ConfigError("backlash relaxation: time constant must be positive, got " + format_number(relax));
   return (backlash_step(p, tau, u) - tau) / relax;
 }
 
@@ -44,7 +43,7 @@ double smooth_backlash_inverse(const Eigen::Vector3d& phi_hat, double tau_d, dou
   if (!(phi_hat[0] > 0.0))
     throw ConfigError(
         "smooth backlash inverse (59): slope estimate must be positive (65), got m = " +
-        num(phi_hat[0]));
+        format_number(phi_hat[0]));
   // (59) with (m b_r)^ = −φ̂[1], (m b_l)^ = −φ̂[2] (61), switching on τ̇_d (paper/NOTES.md).
   return (tau_d - phi_hat[1] * chi_r(tau_d_dot, e0) - phi_hat[2] * chi_l(tau_d_dot, e0)) /
          phi_hat[0];

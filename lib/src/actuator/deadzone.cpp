@@ -10,18 +10,17 @@ namespace hinfcon {
 
 namespace {
 
-using detail::num;
 
 void check_width(const char* what, double e0) {
   if (!(e0 > 0.0))
-    throw ConfigError(std::string(what) + ": width e0 must be positive, got " + num(e0));
+    throw ConfigError(std::string(what) + ": width e0 must be positive, got " + format_number(e0));
 }
 
 void check_slopes(const Eigen::Vector4d& phi_hat) {
   if (!(phi_hat[0] > 0.0) || !(phi_hat[2] > 0.0))
     throw ConfigError(
         "smooth dead-zone inverse (53): slope estimates must be positive (65), got m_r = " +
-        num(phi_hat[0]) + ", m_l = " + num(phi_hat[2]));
+        format_number(phi_hat[0]) + ", m_l = " + format_number(phi_hat[2]));
 }
 
 }  // namespace
@@ -33,7 +32,7 @@ void DeadzoneParams::validate(const char* where) const {
       !std::isfinite(m_l) || !std::isfinite(b_r) || !std::isfinite(b_l))
     throw ConfigError(
         std::string(where) + ": dead-zone (47) needs m_r, m_l > 0 and b_l < 0 < b_r, got m_r = " +
-        num(m_r) + ", b_r = " + num(b_r) + ", m_l = " + num(m_l) + ", b_l = " + num(b_l));
+        format_number(m_r) + ", b_r = " + format_number(b_r) + ", m_l = " + format_number(m_l) + ", b_l = " + format_number(b_l));
 }
 
 double deadzone(const DeadzoneParams& p, double u) {

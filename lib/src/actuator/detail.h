@@ -5,15 +5,9 @@
 #include <string>
 
 #include "hinfcon/actuator/projection.h"
+#include "hinfcon/common/error.h"
 
 namespace hinfcon::detail {
-
-// A number with full precision, for messages ("got 0.10000000000000001").
-inline std::string num(double x) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.17g", x);
-  return buf;
-}
 
 // The Φ̂2 box (68) of `joints` joints, each joint's block [lower, upper] repeated; `slope_lower`
 // is the lower bound of the slope range, which must be strictly positive (65). Throws

@@ -8,7 +8,6 @@
 
 namespace hinfcon {
 
-using detail::num;
 
 bool Box::contains(const Eigen::VectorXd& x) const {
   check_size("Box::contains: vector size", lower.size(), x.size());
@@ -21,15 +20,15 @@ void Box::validate(const char* where) const {
   for (Eigen::Index i = 0; i < lower.size(); ++i)
     if (!(std::isfinite(lower[i]) && std::isfinite(upper[i]) && lower[i] < upper[i]))
       throw ConfigError(std::string(where) + ": component " + std::to_string(i + 1) +
-                        " needs finite lower < upper, got [" + num(lower[i]) + ", " +
-                        num(upper[i]) + "]");
+                        " needs finite lower < upper, got [" + format_number(lower[i]) + ", " +
+                        format_number(upper[i]) + "]");
 }
 
 void validate(const ProjectionOptions& opt, const char* where) {
   if (opt.kind == ProjectionKind::kSmooth && !(opt.layer > 0.0 && opt.layer < 0.5))
     throw ConfigError(std::string(where) +
                       ": smooth projection layer must lie in (0, 0.5) of the box width, got " +
-                      num(opt.layer));
+                      format_number(opt.layer));
 }
 
 void project(const Box& box, const Eigen::Ref<const Eigen::VectorXd>& theta_hat,
@@ -72,7 +71,7 @@ Box detail::per_joint_box(const char* where, int joints, double slope_lower,
   if (!(slope_lower > 0.0))
     throw ConfigError(std::string(where) +
                       ": the slope range must be strictly positive (65), got lower bound " +
-                      num(slope_lower));
+                      format_number(slope_lower));
   Box box{lower.replicate(joints, 1), upper.replicate(joints, 1)};
   box.validate(where);
   return box;

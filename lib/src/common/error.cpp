@@ -1,16 +1,19 @@
 #include "hinfcon/common/error.h"
 
-#include <cstdio>
+#include <charconv>
 
 namespace hinfcon {
 
+std::string format_number(double x) {
+  char buf[32];
+  return std::string(buf, std::to_chars(buf, buf + sizeof buf, x).ptr);
+}
+
 std::string format_vector(const Eigen::Ref<const Eigen::VectorXd>& v) {
   std::string s = "[";
-  char buf[32];
   for (Eigen::Index i = 0; i < v.size(); ++i) {
-    std::snprintf(buf, sizeof buf, "%.17g", v[i]);
     s += (i ? ", " : "");
-    s += buf;
+    s += format_number(v[i]);
   }
   return s + "]";
 }

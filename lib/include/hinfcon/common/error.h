@@ -31,7 +31,10 @@ class NumericalError : public std::runtime_error {
   std::string flag_;
 };
 
-// "[a, b, c]" with full precision, for messages.
+// The shortest text that reads back as exactly x (std::to_chars), for messages and outputs.
+std::string format_number(double x);
+
+// "[a, b, c]" with format_number, for messages.
 std::string format_vector(const Eigen::Ref<const Eigen::VectorXd>& v);
 
 // Throws ConfigError("<what>: expected <expected>, got <got>") when expected != got.
