@@ -19,6 +19,10 @@ if(HINFCON_ANALYSIS_SOURCES)
   find_package(PkgConfig REQUIRED)
   pkg_check_modules(GINAC REQUIRED IMPORTED_TARGET ginac)
   target_link_libraries(hinfcon_analysis PRIVATE PkgConfig::GINAC)
+  # hji/*.cpp: Boost.Interval needs the FPU's directed rounding honoured (TOOLCHAIN.md).
+  file(GLOB HINFCON_HJI_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/hji/*.cpp)
+  set_source_files_properties(${HINFCON_HJI_SOURCES} PROPERTIES
+                              COMPILE_OPTIONS "-frounding-math;-fno-builtin-sqrt")
 else()
   target_include_directories(hinfcon_analysis INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
   target_link_libraries(hinfcon_analysis INTERFACE hinfcon::hinfcon)

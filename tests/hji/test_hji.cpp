@@ -1,0 +1,333 @@
+#define BOOST_TEST_MODULE hji
+#include <boost/test/unit_test.hpp>
+#include <cmath>
+#include <limits>
+#include <memory>
+
+#include "common/test_utils.h"
+#include "hinfcon/analysis/hji/hji_check.h"
+#include "hinfcon/analysis/hji/report.h"
+#include "hinfcon/control/controller.h"
+#include "hinfcon/control/factory.h"
+#include "hinfcon/scenario/build.h"
+#include "hinfcon/scenario/scenario_file.h"
+
+using namespace hinfcon;
+using namespace hinfcon::hji;
+using hinfcon::test::kCentralStep;
+using hinfcon::test::kCentralTol;
+using hinfcon::test::uniform;
+
+namespace {
+
+// The law against the controller: the same double operations in another order, on O(10) numbers.
+constexpr double kLawTol = 1e-11;
+// (85)/(100) from its parts against the closed forms: sums of O(10) terms in double.
+constexpr double kIdentityTol = 1e-11;
+// What the checker treats as 0 (its default --tol, in W).
+constexpr double kCheckTol = 1e-9;
+
+const Scenario& wall() {
+  static const Scenario s = load_scenario("planar2-wall");
+  return s;
+}
+const ScenarioSetup& wall_setup() {
+  static const ScenarioSetup s = build_setup(wall());
+  return s;
+}
+
+Eigen::VectorXd random_state(const hji::Box& b) {
+  Eigen::VectorXd s(kNumCoords);
+  for (int i = 0; i < kNumCoords; ++i) s[i] = uniform(b.lower[i], b.upper[i]);
+  return s;
+}
+
+// A small box near the reference run at t = 0.5 s, away from x = [σ; μ] = 0 (where every HJI
+// term vanishes and no relative margin can be met).
+hji::Box small_box(const HjiProblem& pr) {
+  hji::Box b = default_box(wall(), pr);
+  DesiredState d;
+  pr.setup.desired->evaluate(0.5, d);
+  const int k = pr.model.i1;
+  auto set = [&](int i, double lo, double hi) {
+    b.lower[i] = lo;
+    b.upper[i] = hi;
+  };
+  set(kT, 0.5, 0.501);
+  set(kTheta1, d.theta[k], d.theta[k] + 0.001);
+  set(kThetaDot1, d.theta_dot[k], d.theta_dot[k] + 0.002);
+  set(kSigma1, 0.05, 0.051);
+  set(kSigma2, -0.03, -0.029);
+  set(kMu1, 0.01, 0.0105);
+  set(kMu2, -0.01, -0.0095);
+  set(kLambdaErr, 0.0, 0.0);
+  return b;
+}
+
+// Mutations of the law (tests of the checker: each must be caught).
+struct FlippedSign {  // v = +½R⁻¹σ instead of (105)
+  Hinf2Law base;
+  template <class T>
+  void operator()(const T* s, const T* m, const T* W, LawOut<T>& o) const {
+    base(s, m, W, o);
+    o.v[0] = -o.v[0];
+    o.v[1] = -o.v[1];
+  }
+};
+struct WrongR {  // (103) without Ω1ᵀΩ1/γ1², v consistent with the wrong R
+  Hinf2Law base;
+  template <class T>
+  void operator()(const T* s, const T* m, const T* W, LawOut<T>& o) const {
+    base(s, m, W, o);
+    for (int i = 0; i < 2; ++i)
+      for (int j = 0; j < 2; ++j)
+        o.Rinv[2 * i + j] = o.Rinv[2 * i + j] - omega_gram(W, i, j) / (base.gamma[0] * base.gamma[0]);
+    for (int i = 0; i < 2; ++i) o.v[i] = -0.5 * (o.Rinv[2 * i] * s[0] + o.Rinv[2 * i + 1] * s[1]);
+  }
+};
+
+Hinf2Law wall_hinf2() {
+  Hinf2Law f;
+  f.alpha = wall().controller.alpha;
+  for (int i = 0; i < 4; ++i) f.KR[i] = wall().controller.K_R(i / 2, i % 2);
+  f.gamma[0] = wall().controller.gamma_hinf2[0];
+  f.gamma[1] = wall().controller.gamma_hinf2[1];
+  return f;
+}
+
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(halton_radical_inverse) {
+  BOOST_TEST(halton(1, 0) == 0.5);
+  BOOST_TEST(halton(2, 0) == 0.25);
+  BOOST_TEST(halton(3, 0) == 0.75);
+  BOOST_TEST(std::fabs(halton(1, 1) - 1.0 / 3) < 1e-15);
+  BOOST_TEST(std::fabs(halton(5, 1) - 7.0 / 9) < 1e-15);  // 5 = 12₃ → 0.21₃
+}
+
+BOOST_AUTO_TEST_CASE(law_matches_the_controller_at_random_states) {
+  for (const std::string name : {"hinf1", "hinf2"}) {
+    const HjiProblem pr = make_problem(wall(), wall_setup(), name);
+    ControllerRequest req;
+    req.controller = name;
+    const auto law = make_controller(wall(), wall_setup(), req);
+    const auto* ac = dynamic_cast<const AdaptiveController*>(law.get());
+    BOOST_REQUIRE(ac);
+    const hji::Box box = default_box(wall(), pr);
+    for (int trial = 0; trial < 20; ++trial) {
+      Eigen::VectorXd st = random_state(box);
+      Measurement m;
+      state_on_manifold(pr, st, m.q, m.qd);
+      m.t = m.input_time = st[kT];
+      pr.setup.constraint->evaluate(m.q, m.qd, m.c);
+      lagrangian_basis(pr.setup.partition, m.c, m.L, m.L_dot);
+      std::vector<double> z(ac->num_states(), 1.0);  // Φ̂2 = 1 (v does not depend on it)
+      const int n = 2, p = kP;
+      z[0] = st[kMu1];  // state layout: μ, Φ̂1, Φ̂2, … (controller.cpp)
+      z[1] = st[kMu2];
+      for (int k = 0; k < p; ++k) z[n + k] = st[kPhi1Hat + k];
+      m.z = z.data();
+      VecC lambda(1);
+      lambda[0] = pr.setup.desired->lambda_d(m.t)[0] + uniform(-3.0, 3.0);
+      ControllerSignals s;
+      ac->compute(m, lambda, s);
+      st[kSigma1] = s.sigma[0];
+      st[kSigma2] = s.sigma[1];
+      st[kLambdaErr] = lambda[0] - s.lambda_d[0];
+      const HjiTerms<double> h = evaluate(pr, st, &m.q);
+      Eigen::Map<const Eigen::Matrix<double, kP, 2>> W(h.Omega1);
+      BOOST_TEST(test::matrices_near(W, s.Omega1, kLawTol * (1.0 + s.Omega1.norm())));
+      BOOST_TEST(test::matrices_near(Eigen::Vector2d(h.v[0], h.v[1]), s.v,
+                                     kLawTol * (1.0 + s.v.norm())));
+      Eigen::Matrix2d Ri;
+      Ri << h.Rinv[0], h.Rinv[1], h.Rinv[2], h.Rinv[3];
+      BOOST_TEST(test::matrices_near(Ri, s.Rinv, kLawTol * (1.0 + s.Rinv.norm())));
+      BOOST_TEST(std::fabs(h.q - s.q) <= kLawTol * (1.0 + std::fabs(s.q)));
+    }
+  }
+}
+
+BOOST_AUTO_TEST_CASE(v0_gradient_against_central_differences) {
+  const HjiProblem pr = make_problem(wall(), wall_setup(), "hinf2");
+  for (int trial = 0; trial < 10; ++trial) {
+    double x[6];
+    for (double& xi : x) xi = uniform(-1.0, 1.0);
+    double grad[6];
+    storage_gradient(pr.model, x, x + 2, x + 4, grad);
+    for (int k = 0; k < 6; ++k) {
+      double xp[6], xm[6];
+      std::copy(x, x + 6, xp);
+      std::copy(x, x + 6, xm);
+      xp[k] += kCentralStep;
+      xm[k] -= kCentralStep;
+      const double fd = (storage_v0(pr.model, xp, xp + 2, xp + 4) -
+                         storage_v0(pr.model, xm, xm + 2, xm + 4)) / (2.0 * kCentralStep);
+      BOOST_TEST(std::fabs(grad[k] - fd) <= kCentralTol, "component " << k);
+    }
+  }
+}
+
+// The HJI from its parts against the closed forms of NOTES: (100) with (102), (103) is 0
+// identically; (85) with (88), (89) is −(1+α)²/(4γ1²)‖σ + μ‖² (the slack of (86) → (87)).
+BOOST_AUTO_TEST_CASE(hji_from_parts_equals_the_closed_forms) {
+  for (const std::string name : {"hinf1", "hinf2"}) {
+    const HjiProblem pr = make_problem(wall(), wall_setup(), name);
+    const hji::Box box = default_box(wall(), pr);
+    for (int trial = 0; trial < 50; ++trial) {
+      Eigen::VectorXd st = random_state(box);
+      st[kLambdaErr] = uniform(-3.0, 3.0);
+      const HjiTerms<double> h = evaluate(pr, st);
+      double expected = 0.0;
+      if (name == "hinf1") {
+        const double a1 = 1.0 + pr.model.alpha, g1 = pr.model.gamma[0];
+        const double s0 = st[kSigma1] + st[kMu1], s1 = st[kSigma2] + st[kMu2];
+        expected = -a1 * a1 / (4.0 * g1 * g1) * (s0 * s0 + s1 * s1);
+      }
+      BOOST_TEST(std::fabs(h.hji - expected) <= kIdentityTol, name << " hji " << h.hji);
+      BOOST_TEST(std::fabs(h.closed - expected) <= kIdentityTol, name << " closed " << h.closed);
+      BOOST_TEST(std::fabs(h.dVdt) > 1e-6);  // the parts do not vanish separately
+    }
+  }
+}
+
+BOOST_AUTO_TEST_CASE(reference_designs_pass_on_samples_and_a_run) {
+  for (const std::string name : {"hinf1", "hinf2"}) {
+    const HjiProblem pr = make_problem(wall(), wall_setup(), name);
+    const SampleSummary s = check_samples(pr, default_box(wall(), pr), 300);
+    BOOST_TEST(s.count == 300);
+    BOOST_TEST(s.hji.value <= kCheckTol);
+    BOOST_TEST(s.closed.value <= kCheckTol);
+    BOOST_TEST(s.q_neg.value < 0.0);
+    BOOST_TEST(s.R_neg.value < 0.0);
+    const RunSamples run = check_run(wall(), pr, 0.3);
+    BOOST_TEST(!run.stopped_early);
+    BOOST_TEST(run.summary.count >= 30);
+    BOOST_TEST(run.summary.closed.value <= kCheckTol);
+    BOOST_TEST(run.summary.v_mismatch <= kLawTol * 100);  // |v| ~ 100 on the run's start
+  }
+}
+
+BOOST_AUTO_TEST_CASE(enclosure_contains_sampled_values) {
+  for (const std::string name : {"hinf1", "hinf2"}) {
+    const HjiProblem pr = make_problem(wall(), wall_setup(), name);
+    hji::Box b = small_box(pr);
+    b.lower[kLambdaErr] = -0.1;
+    b.upper[kLambdaErr] = 0.1;
+    bool ok = false;
+    const HjiTerms<Interval> e = enclose(pr, b, ok);
+    BOOST_REQUIRE(ok);
+    BOOST_TEST(e.hji.lower() <= e.hji.upper());
+    for (int trial = 0; trial < 200; ++trial) {
+      const HjiTerms<double> h = evaluate(pr, random_state(b));
+      BOOST_TEST(e.hji.lower() <= h.hji);
+      BOOST_TEST(h.hji <= e.hji.upper());
+      BOOST_TEST(e.closed.lower() <= h.closed);
+      BOOST_TEST(h.closed <= e.closed.upper());
+      for (int k = 0; k < 4; ++k) BOOST_TEST((e.Rinv[k].lower() <= h.Rinv[k] && h.Rinv[k] <= e.Rinv[k].upper()));
+    }
+  }
+}
+
+BOOST_AUTO_TEST_CASE(certified_small_box_is_proved_for_the_reference_designs) {
+  for (const std::string name : {"hinf1", "hinf2"}) {
+    const HjiProblem pr = make_problem(wall(), wall_setup(), name);
+    CertifyOptions o;
+    o.max_boxes = 4000;
+    o.max_seconds = 600.0;  // the box budget binds; wall time depends on the machine's load
+    const CertifySummary c = certify(pr, small_box(pr), o);
+    BOOST_TEST(c.termination == "proved", name << ": " << c.termination << " after " << c.boxes);
+    BOOST_TEST(std::fabs(c.proved_fraction - 1.0) < 1e-12);
+    BOOST_TEST(!c.counterexample);
+    BOOST_TEST(c.R_pd_failed == 0);
+    BOOST_TEST(c.q_pd_failed == 0);
+  }
+}
+
+BOOST_AUTO_TEST_CASE(flipped_sign_in_v_fails_at_a_named_state) {
+  HjiProblem pr = make_problem(wall(), wall_setup(), "hinf2");
+  pr.law = std::make_shared<LawAdapter<FlippedSign>>(FlippedSign{wall_hinf2()}, "flipped v");
+  const SampleSummary s = check_samples(pr, default_box(wall(), pr), 50);
+  BOOST_TEST(s.closed.value > 1e-3);
+  BOOST_TEST(s.optimality.value > 1e-3);
+  BOOST_TEST(s.hji.value <= kCheckTol);  // (100) itself uses R only: only the v-form catches it
+  const CertifySummary c = certify(pr, small_box(pr), CertifyOptions{});
+  BOOST_TEST(c.counterexample);
+  BOOST_REQUIRE(c.cex_state.size() == kNumCoords);
+  BOOST_TEST(c.cex_closed > kCheckTol);
+  // At the named state the closed form exceeds (100) by σᵀR⁻¹σ (from −¼ to +¾ σᵀR⁻¹σ).
+  const HjiTerms<double> h = evaluate(pr, c.cex_state);
+  const double s0 = c.cex_state[kSigma1], s1 = c.cex_state[kSigma2];
+  const double sRs = s0 * (h.Rinv[0] * s0 + h.Rinv[1] * s1) + s1 * (h.Rinv[2] * s0 + h.Rinv[3] * s1);
+  BOOST_TEST(std::fabs(h.closed - h.hji - sRs) <= kIdentityTol * (1.0 + sRs));
+  HjiReport r;
+  r.samples = s;
+  r.section = 7;
+  decide(r);
+  BOOST_TEST(r.verdict == "fail");
+  BOOST_TEST(r.failures.front().find("sigma1=") != std::string::npos);
+}
+
+BOOST_AUTO_TEST_CASE(wrong_R_fails_at_a_named_state) {
+  HjiProblem pr = make_problem(wall(), wall_setup(), "hinf2");
+  pr.law = std::make_shared<LawAdapter<WrongR>>(WrongR{wall_hinf2()}, "R without Omega1");
+  const SampleSummary s = check_samples(pr, default_box(wall(), pr), 50);
+  BOOST_TEST(s.hji.value > 1e-3);
+  BOOST_TEST(s.closed.value > 1e-3);
+  // At the worst sample, (100) = ¼‖Ω1σ‖²/γ1² (the uncancelled Φ̃1 channel).
+  const HjiTerms<double> h = evaluate(pr, s.hji.state);
+  const double s0 = s.hji.state[kSigma1], s1 = s.hji.state[kSigma2];
+  double w2 = 0.0;
+  for (int k = 0; k < kP; ++k) {
+    const double c = h.Omega1[k] * s0 + h.Omega1[k + kP] * s1;
+    w2 += c * c;
+  }
+  const double g1 = pr.model.gamma[0];
+  BOOST_TEST(std::fabs(h.hji - 0.25 * w2 / (g1 * g1)) <= kIdentityTol * (1.0 + w2));
+  const CertifySummary c = certify(pr, small_box(pr), CertifyOptions{});
+  BOOST_TEST(c.counterexample);
+  BOOST_TEST(c.cex_hji > kCheckTol);
+}
+
+BOOST_AUTO_TEST_CASE(gamma1_violating_91_fails_with_q_indefinite) {
+  Scenario sc = wall();
+  sc.controller.gamma_hinf1[0] = 0.9;  // γ1² = 0.81 < (1 + α)/2 = 1
+  HjiProblem pr = make_problem(sc, wall_setup(), "hinf1");
+  const Condition91 c91 = condition91(pr);
+  BOOST_TEST(c91.applies);
+  BOOST_TEST(!c91.holds);
+  BOOST_TEST(std::fabs(c91.bound - 1.0) < 1e-15);
+  const SampleSummary s = check_samples(pr, default_box(sc, pr), 50);
+  // q = ¼σᵀK_Rσ + (1+α)(1 − (1+α)/(2γ1²))‖μ‖² (88): the μ eigenvalue is 2(1 − 1/0.81).
+  BOOST_TEST(std::fabs(-s.q_neg.value - 2.0 * (1.0 - 1.0 / 0.81)) < 1e-12);
+  BOOST_TEST(std::fabs(s.q_direction.head<2>().norm()) < 1e-12);  // along μ
+  HjiReport r;
+  r.section = 6;
+  r.c91 = c91;
+  r.samples = s;
+  decide(r);
+  BOOST_TEST(r.verdict == "fail");
+  BOOST_TEST(r.failures.size() >= 2u);
+  bool named = false;
+  for (const auto& f : r.failures) named |= f.find("q(x) is not positive definite") != std::string::npos &&
+                                             f.find("theta1=") != std::string::npos;
+  BOOST_TEST(named);
+  const CertifySummary c = certify(pr, small_box(pr), CertifyOptions{});
+  BOOST_TEST(c.q_pd_failed == c.proved_boxes);
+  BOOST_TEST(c.proved_boxes > 0);
+}
+
+BOOST_AUTO_TEST_CASE(bad_input_is_a_one_line_error) {
+  const HjiProblem pr = make_problem(wall(), wall_setup(), "hinf2");
+  const hji::Box b = default_box(wall(), pr);
+  BOOST_CHECK_THROW(parse_box("theta9=0:1", b), ConfigError);
+  BOOST_CHECK_THROW(parse_box("theta1=1:0", b), ConfigError);
+  BOOST_CHECK_THROW(parse_box("theta1", b), ConfigError);
+  BOOST_CHECK_THROW(parse_box("sigma1=a:1", b), ConfigError);
+  BOOST_CHECK_THROW(parse_slice("sigma1=0:1", b), ConfigError);
+  BOOST_CHECK_THROW(make_problem(wall(), wall_setup(), "adaptive"), ConfigError);
+  const hji::Box c = parse_box("sigma1=-0.1:0.2,t=3", b);
+  BOOST_TEST(c.lower[kSigma1] == -0.1);
+  BOOST_TEST(c.upper[kSigma1] == 0.2);
+  BOOST_TEST(c.lower[kT] == 3.0);
+  BOOST_TEST(c.upper[kT] == 3.0);
+}
