@@ -49,7 +49,11 @@ void run_conditions(const ConditionsArgs& a) {
   std::shared_ptr<const Constraint> constraint = setup.constraint;
   from.constraint_source = "scenario";
   if (!a.constraint.empty()) {
-    const auto e = make_expression_constraint(a.constraint, *setup.robot);
+    const auto* arm = dynamic_cast<const Planar2Arm*>(setup.robot.get());
+    if (!arm)
+      throw ConfigError("--constraint: x and y are defined for the planar2 robot only; robot " +
+                        setup.robot->name() + " takes the scenario's constraint");
+    const auto e = make_expression_constraint(a.constraint, *arm);
     from.constraint_source = "--constraint";
     from.psi = e->psi_text();
     from.jacobian = e->jacobian_text();
@@ -94,7 +98,7 @@ void register_check(CLI::App& app) {
       "conditions 1)-3) on it and along the desired path; writes DIR/conditions.json and "
       "DIR/conditions.svg.");
   cmd->add_option("--scenario", args->scenario,
-                  "Built-in scenario name (planar2-wall, planar2-wall-vertical) or a TOML file")
+                  "Built-in scenario name (planar2-wall, planar2-wall-vertical, planar3-wall) or a TOML file")
       ->capture_default_str();
   cmd->add_option("--constraint", args->constraint,
                   "Constraint Psi as an expression in q1, q2 (or theta1, theta2) and the end "

@@ -58,7 +58,7 @@ void register_simulate(CLI::App& app) {
       "Simulate one closed-loop run of a scenario and write DIR/trajectory.csv (every signal, one "
       "column each) and DIR/summary.json (settings, solver statistics, metrics).");
   cmd->add_option("--scenario", args->scenario,
-                  "Built-in scenario name (planar2-wall, planar2-wall-vertical) or a TOML file")
+                  "Built-in scenario name (planar2-wall, planar2-wall-vertical, planar3-wall) or a TOML file")
       ->capture_default_str();
   cmd->add_option("--controller", args->controller,
                   "computed-torque (baseline, true model), adaptive (Section III), "

@@ -10,7 +10,7 @@
 namespace hinfcon {
 
 struct ScenarioSetup {
-  std::shared_ptr<const Planar2Arm> robot;
+  std::shared_ptr<const RobotModel> robot;
   std::shared_ptr<const Constraint> constraint;
   Partition partition;
   std::shared_ptr<const DesiredTrajectory> desired;
@@ -23,9 +23,23 @@ struct ScenarioSetup {
 // Throws ConfigError when the robot, constraint or start cannot be built.
 ScenarioSetup build_setup(const Scenario& s);
 
-// The robot of a scenario with the parameters of the spec (used by controllers for Φ1 sizes).
-std::shared_ptr<const Planar2Arm> build_robot(const RobotSpec& spec);
+// The robot of a scenario with the parameters of the spec: a Planar2Arm for type planar2, a
+// SerialChain of spec.chain otherwise.
+std::shared_ptr<const RobotModel> build_robot(const RobotSpec& spec);
 std::shared_ptr<const Constraint> build_constraint(const ConstraintSpec& spec,
                                                    std::shared_ptr<const RobotModel> robot);
+
+// The joint angles the partition is chosen at when the scenario does not fix it (start.theta,
+// else task.joint.guess, else the path-form start θ at start.path_parameter), and the partition:
+// constraint.theta1 or the best-conditioned J2 there.
+Vec reference_configuration(const Scenario& s, const std::shared_ptr<const RobotModel>& robot);
+Partition scenario_partition(const Scenario& s, const Constraint& c, const Vec& reference);
+
+// The desired motion of the scenario: the joint form when task.joint is given, else the planar2
+// path form. `reference` is the fallback guess for θ_d(0) of the joint form.
+std::shared_ptr<const DesiredTrajectory> build_desired(
+    const Scenario& s, const std::shared_ptr<const RobotModel>& robot,
+    const std::shared_ptr<const Constraint>& constraint, const Partition& partition,
+    const Vec& reference);
 
 }  // namespace hinfcon

@@ -12,21 +12,44 @@
 #include "hinfcon/constraint/constraint.h"
 #include "hinfcon/constraint/reduced_model.h"
 #include "hinfcon/robot/planar2.h"
+#include "hinfcon/robot/serial_chain.h"
 
 namespace hinfcon {
 
+// The robot of a scenario:
+//   planar2  the analytic two-link arm (planar2.h), parameters in `planar2`;
+//   builtin  a built-in serial chain (builtin_robots.h) named `name`;
+//   dh       a Denavit–Hartenberg table with link inertias, in `dh`;
+//   urdf     a URDF file (urdf_chain.h) at `urdf_path` (resolved against the scenario's folder).
+// For builtin, dh and urdf, `chain` is the checked chain description the robot is built from,
+// with its end-effector point set by constraint.tool when the file gives one.
 struct RobotSpec {
-  std::string type = "planar2";  // the only built-in type for now
+  std::string type = "planar2";
   Planar2Params planar2;
+  std::string name;       // builtin
+  DhTable dh;             // dh, and builtin (its table)
+  std::string urdf_path;  // urdf, as resolved
+  SerialChainDescription chain;
+
+  bool is_chain() const { return type != "planar2"; }
 };
 
+// Task-space surfaces, each one scalar constraint (m = 1) on the end-effector point: line and
+// circle in the plane of a planar robot (2-D fields), plane and sphere for spatial robots (3-D
+// fields).
 struct ConstraintSpec {
-  std::string type;  // "line" | "circle"
+  std::string type;  // "line" | "circle" | "plane" | "sphere"
   Eigen::Vector2d point = Eigen::Vector2d::Zero();   // line: a point on it
   Eigen::Vector2d normal = Eigen::Vector2d::UnitX(); // line: normal (normalised when built)
   Eigen::Vector2d centre = Eigen::Vector2d::Zero();  // circle
-  double radius = 0.0;                               // circle
+  double radius = 0.0;                               // circle, sphere
+  Eigen::Vector3d point3 = Eigen::Vector3d::Zero();  // plane: a point on it
+  Eigen::Vector3d normal3 = Eigen::Vector3d::UnitZ();  // plane: normal (normalised when built)
+  Eigen::Vector3d centre3 = Eigen::Vector3d::Zero();   // sphere
+  std::optional<Vec3> tool;  // chains: end-effector point in the last link frame, m
   std::optional<Partition> partition;                // none: best-conditioned J2 at the start
+
+  int num_constraints() const { return 1; }
 };
 
 // Desired path along the constraint curve: path parameter s(t) = offset + amplitude sin(ω t + phase)
@@ -43,14 +66,26 @@ struct LambdaSchedule {
   std::vector<VecC> value;
 };
 
+// Desired motion in joint space, for any robot: each independent coordinate θ¹_d,j(t) =
+// offset_j + amplitude_j sin(ω_j t + phase_j) (j over the partition's θ¹, r = n − m entries), and
+// θ²_d(t) solved from Ψ(θ¹_d, θ²_d) = 0 by Newton, continued in t from θ²_d(0), which starts from
+// `guess` (n joint angles; its θ² entries are used) or else from start.theta.
+struct JointMotionSpec {
+  Eigen::VectorXd offset, amplitude, omega, phase;  // r each, rad and rad/s
+  std::optional<Vec> guess;
+};
+
+// Either `path` (planar2 only) or `joint` (any robot) describes θ_d(t).
 struct TaskSpec {
   PathSpec path;
+  std::optional<JointMotionSpec> joint;
   LambdaSchedule lambda_d;
 };
 
 struct StartSpec {
   std::optional<double> path_parameter;  // start on the constraint at this s (m or rad)
   std::optional<Vec> theta;              // or at these joint angles
+  bool desired = false;                  // or at θ_d(0) (task.joint)
   Vec theta_dot;                         // θ̇(0) before it is made consistent with Jθ̇ = 0
   bool project = false;  // put an off-manifold θ(0) onto Ψ = 0 instead of refusing it
 };
