@@ -240,6 +240,10 @@ BOOST_AUTO_TEST_CASE(certified_small_box_is_proved_for_the_reference_designs) {
     BOOST_TEST(!c.counterexample);
     BOOST_TEST(c.R_pd_failed == 0);
     BOOST_TEST(c.q_pd_failed == 0);
+    // (85) is −(1+α)²/(4γ1²)‖σ + μ‖² < 0 on this box: proved without the margin. (100) is 0
+    // identically: its enclosure straddles 0 and only the margin proves it.
+    if (name == "hinf1") BOOST_TEST(c.max_upper < 0.0);
+    if (name == "hinf2") BOOST_TEST(c.max_upper > 0.0);
   }
 }
 

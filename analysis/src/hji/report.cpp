@@ -132,6 +132,8 @@ std::string hji_json(const HjiReport& r) {
     cj["proved_boxes"] = c.proved_boxes;
     cj["unresolved_boxes"] = c.unresolved_boxes;
     cj["proved_volume_fraction"] = c.proved_fraction;
+    // true: every proved box has an upper bound ≤ 0, the margin was not needed.
+    cj["proved_strictly"] = c.proved_boxes > 0 && c.max_upper <= 0.0;
     cj["max_upper_bound_on_proved_boxes"] =
         std::isfinite(c.max_upper) ? nlohmann::json(c.max_upper) : nlohmann::json(nullptr);
     cj["counterexample"] = c.counterexample;
@@ -183,8 +185,10 @@ std::string hji_summary(const HjiReport& r) {
     o << "  certified: " << c.termination << ", proved fraction " << fmt(c.proved_fraction)
       << " of the box volume (" << c.proved_boxes << " of " << c.boxes << " boxes, "
       << fmt(c.seconds) << " s), max upper bound " << fmt(c.max_upper)
-      << " (proved means <= " << fmt(r.certify_options.tol) << " W + "
-      << fmt(r.certify_options.rel_tol) << " x the terms' magnitude)\n";
+      << (c.proved_boxes > 0 && c.max_upper <= 0.0
+              ? " (<= 0 strictly, no margin used)\n"
+              : " (proved means <= " + fmt(r.certify_options.tol) + " W + " +
+                    fmt(r.certify_options.rel_tol) + " x the terms' magnitude)\n");
   }
   o << "  verdict: " << r.verdict << "\n";
   for (const auto& f : r.failures) o << "    " << f << "\n";
