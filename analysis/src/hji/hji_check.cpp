@@ -527,6 +527,27 @@ CertifySummary certify(const HjiProblem& pr, const Box& box, const CertifyOption
   std::priority_queue<Node> queue;
   queue.push(Node{box.lower, box.upper, 1.0});
   out.termination = "proved";
+  // The corners of the box (over the coordinates that enter (85)/(100), at most 2⁸) are the first
+  // candidates for a counterexample; box centres follow during the subdivision.
+  std::vector<int> varying;
+  for (int i = 0; i < kPhi1Hat; ++i)
+    if (box.upper[i] > box.lower[i]) varying.push_back(i);
+  for (long mask = 0; mask < (1L << varying.size()); ++mask) {
+    Eigen::VectorXd corner = box.centre();
+    for (size_t j = 0; j < varying.size(); ++j)
+      corner[varying[j]] = (mask >> j) & 1 ? box.upper[varying[j]] : box.lower[varying[j]];
+    const HjiTerms<double> h = evaluate(pr, corner);
+    const double point_tol = o.tol + o.rel_tol * point_scale(h);
+    if (h.hji > point_tol || h.closed > point_tol) {
+      out.counterexample = true;
+      out.cex_state = corner;
+      out.cex_hji = h.hji;
+      out.cex_closed = h.closed;
+      out.termination = "counterexample";
+      out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      return out;
+    }
+  }
   while (!queue.empty()) {
     if (out.boxes >= o.max_boxes) {
       out.termination = "box budget";

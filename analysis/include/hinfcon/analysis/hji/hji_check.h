@@ -4,7 +4,7 @@
 // (c) certified over the box by interval arithmetic with branch-and-bound, plus the side
 // conditions (91), q(x) ≻ 0 and R ≻ 0.
 //
-// A state is a point of the box coordinates (kCoordNames): t, θ¹, θ̇¹, σ, μ, λ̃, Φ̂1. θ² and θ̇² are
+// A state is a point of the box coordinates (coord_names()): t, θ¹, θ̇¹, σ, μ, λ̃, Φ̂1. θ² and θ̇² are
 // put on the manifold (Ψ = 0, θ̇² = −J2⁻¹J1θ̇¹). x = [σ; μ] is the virtual system's state and
 // is free: (85) is claimed for every x along every admissible motion. Φ̂1 enters τ_d (72) but
 // neither V0 nor (85)/(100); it is kept so a state can be handed to AdaptiveController::compute.
@@ -98,7 +98,9 @@ RunSamples check_run(const Scenario& sc, const HjiProblem& pr, double T);
 double halton(long index, int prime_position);
 SampleSummary check_samples(const HjiProblem& pr, const Box& box, long N);
 
-// (c) certified branch-and-bound.
+// (c) certified branch-and-bound: the box corners are tried first as counterexamples, then boxes
+// are taken largest first, enclosed (mean-value form ∩ natural extension), proved, tested at their
+// centre, or split along the coordinate that contributes most to the enclosure width.
 struct CertifyOptions {
   long max_boxes = 20000;
   double max_seconds = 30.0;
