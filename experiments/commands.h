@@ -12,6 +12,7 @@ void register_hinf_norm(CLI::App& app);
 void register_bench(CLI::App& app);
 void register_fit(CLI::App& app);
 void register_check(CLI::App& app);
+void register_reproduce(CLI::App& app);
 void register_check_hji(CLI::App& app);  // after register_check
 
 }  // namespace hinfcon::cli

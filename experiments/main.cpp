@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   hinfcon::cli::register_bench(app);
   hinfcon::cli::register_fit(app);
   hinfcon::cli::register_check(app);
+  hinfcon::cli::register_reproduce(app);
   hinfcon::cli::register_check_hji(app);
   try {
     app.parse(argc, argv);

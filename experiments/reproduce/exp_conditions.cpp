@@ -1,0 +1,159 @@
+// Theorem 1's conditions 1)–3) (theorem_conditions.h) for the reference wall and for a circular
+// constraint: the manifold Ψ = 0 is traced over a full turn of θ¹, the conditions are evaluated
+// on it, and along the scenario's desired path θ_d(t). Condition 3) is checked at every vertex of
+// the Φ̂1 projection box (λ_min is concave in Φ̂1). The claim is about the motion: conditions
+// 1)–3) hold on the part of the manifold the desired path visits; the whole-manifold results are
+// reported as measured figures.
+#include <cmath>
+
+#include "hinfcon/analysis/conditions/manifold_trace.h"
+#include "hinfcon/analysis/conditions/report.h"
+#include "hinfcon/analysis/conditions/theorem_conditions.h"
+#include "hinfcon/common/io.h"
+#include "hinfcon/reports/claims.h"
+#include "hinfcon/scenario/build.h"
+#include "registry.h"
+#include "runs.h"
+
+namespace hinfcon::cli::reproduce {
+
+namespace {
+
+Output conditions(const Context& ctx, const std::string& name, const Variant& v,
+                  const std::string& what) {
+  using namespace reports;
+  using namespace hinfcon::conditions;
+  std::vector<RunSpec> specs{{v, "", ""}};
+  write_variants(specs, ctx.report_dir, name);
+  const Scenario& sc = specs[0].variant.scenario;
+  const ScenarioSetup setup = build_setup(sc);
+
+  TraceOptions to;
+  to.region.joint = setup.partition.independent.front();  // a full turn of θ¹
+  if (ctx.quick) {
+    to.max_step = 0.05;
+    to.seed_lines = 24;
+    to.seed_samples = 360;
+  }
+  ConditionsOptions o;
+  o.partition = setup.partition;
+  o.alpha = sc.controller.alpha;
+  o.kappa = sc.controller.kappa;
+  o.box_lower = sc.controller.phi1_box.lower;
+  o.box_upper = sc.controller.phi1_box.upper;
+  o.phi_true = setup.robot->parameters();
+  o.phi_hat0 = sc.controller.phi1_hat0;
+  ConditionsReport rep =
+      check_conditions(*setup.robot, *setup.constraint, trace_manifold(*setup.constraint, to), o);
+  rep.path = check_desired_path(*setup.robot, *setup.constraint, *setup.desired, sc.numerics.T, o);
+  const PathResult& p = *rep.path;
+
+  ConditionsProvenance from;
+  from.command = ctx.command;
+  from.scenario = sc.name;
+  from.scenario_source = sc.source;
+  from.scenario_hash = sc.hash();
+  from.constraint_source = "scenario";
+  from.constraint = setup.constraint->describe();
+  from.parameter_names = setup.robot->parameter_names();
+
+  Output out;
+  Section& s = out.section;
+  s.title = "Theorem 1 conditions on " + what;
+  s.summary =
+      "The constraint of " + sc.name + " (" + from.constraint + ") traced over a full turn of "
+      "theta1 (" + std::to_string(rep.trace.size()) + " points, length " +
+      fmt(rep.trace.length()) + " rad), with partition " + partition_text(o.partition) +
+      ", alpha = " + fmt(o.alpha) + ", kappa = " + fmt(o.kappa) + " and the Phi1 projection box "
+      "of the scenario (" + std::to_string(rep.c3.vertices.size()) + " vertices). The desired "
+      "path theta_d(t), t in [0, " + fmt(p.T) + "] s, is sampled at " +
+      std::to_string(p.samples) + " times. Verdict rules: 1) ||(L'L)^-1 L'|| <= 1 wherever J2 is "
+      "invertible; 2) sigma_min(J2) > " + fmt(o.singular_tol) + " along the desired path; 3) "
+      "lambda_min((1+alpha)I + kappa M^) > 0 at every box vertex along the desired path. The full check is in scenarios/" + name +
+      "/conditions.json and conditions.txt.";
+  write_file_atomic(ctx.report_dir + "/scenarios/" + name + "/conditions.json",
+                    conditions_json(rep, from));
+  write_file_atomic(ctx.report_dir + "/scenarios/" + name + "/conditions.txt",
+                    conditions_summary(rep, from));
+  const ClaimText c1{"condition 1): (L'L)^-1 L' bounded on " + what, "Theorem 1, 1), (43)", name};
+  s.claims.push_back(boolean_claim(c1, rep.c1.holds,
+                                   "max ||(L'L)^-1 L'|| = " + fmt(rep.c1.max_norm) + " over " +
+                                       std::to_string(rep.c1.evaluated) + " points",
+                                   rep.c1.reason.empty() ? (rep.c1.holds ? "<= 1" : "> 1")
+                                                         : rep.c1.reason));
+  const bool c2 = p.on_constraint && p.min_margin > o.singular_tol;
+  s.claims.push_back(boolean_claim(
+      {"condition 2): J2 invertible (L bounded) along the desired path on " + what,
+       "Theorem 1, 2), (13)", name},
+      c2,
+      "min sigma_min(J2) = " + fmt(p.min_margin) + " at t = " + fmt(p.t_min_margin) +
+          " s on the path; whole manifold: " +
+          (rep.c2.holds ? "no singular point"
+                        : std::to_string(rep.c2.singular_points.size()) + " singular points"),
+      c2 ? "margin > tolerance on the path" : "J2 singular (or off the constraint) on the path"));
+  const bool c3 = p.min_lambda > 0.0;
+  s.claims.push_back(boolean_claim(
+      {"condition 3): (1+alpha)I + kappa M^ non-singular for every Phi1^ in the box along the "
+       "desired path on " + what,
+       "Theorem 1, 3)", name},
+      c3,
+      "min lambda_min = " + fmt(p.min_lambda) + " at t = " + fmt(p.t_min_lambda) +
+          " s; whole manifold: " + fmt(rep.c3.min_lambda) + ", " +
+          std::to_string(rep.c3.failing_vertices) + " of " +
+          std::to_string(rep.c3.vertices.size()) + " vertices fail somewhere",
+      c3 ? "positive at every vertex on the path"
+         : "a box vertex makes the matrix singular on the path"));
+  for (const Claim& c : s.claims)
+    out.answers.text("verdict.condition" + std::to_string(&c - &s.claims.front() + 1),
+                     verdict_text(c.verdict));
+  out.answers.number("path.min_margin", p.min_margin, 4);
+  out.answers.number("path.min_lambda", p.min_lambda, 4);
+  out.answers.number("manifold.min_lambda", rep.c3.min_lambda, 3);
+  out.answers.text("manifold.condition2", rep.c2.holds ? "holds" : "fails");
+
+  Figure f;
+  f.name = name;
+  f.caption = "The constraint manifold Psi = 0 of " + sc.name + " in joint space (rad), coloured "
+              "by the condition-2 margin sigma_min(J2); black dots: singular points of J2; thick "
+              "black: the desired path theta_d(t).";
+  f.script = conditions_figure_script(rep, from);
+  f.width = 1000;
+  f.height = 800;
+  s.figures.push_back(f);
+  s.scenarios = scenario_refs(specs);
+  return out;
+}
+
+}  // namespace
+
+Output run_conditions_wall(const Context& ctx) {
+  return conditions(ctx, "conditions-wall",
+                    make_variant("planar2-wall", "planar2-wall", "reference wall"),
+                    "the reference wall x = 1.2 m");
+}
+
+// A circular rim of radius 0.3 m centred at (1.0, 0) m, pressed from inside; the end effector
+// moves along it through s(t) = 0.6 sin(pi t) rad around its rightmost point.
+Output run_conditions_circle(const Context& ctx) {
+  const Variant v = make_variant(
+      "planar2-wall", "planar2-circle", "circle, centre (1.0, 0) m, radius 0.3 m",
+      [](toml::table& t) {
+        toml::table c;
+        c.insert("type", "circle");
+        c.insert("centre", toml::array{1.0, 0.0});
+        c.insert("radius", 0.3);
+        c.insert("theta1", toml::array{1});
+        t.insert_or_assign("constraint", std::move(c));
+        toml::table path;
+        path.insert("offset", 0.0);
+        path.insert("amplitude", 0.6);
+        path.insert("omega", 3.141592653589793);
+        path.insert("phase", 0.0);
+        t["task"].as_table()->insert_or_assign("path", std::move(path));
+        set_value(t, "start", "path_parameter", 0.2);
+      },
+      "a circular constraint |p - (1.0, 0)| = 0.3 m, s(t) = 0.6 sin(pi t) rad, s(0) = 0.2 rad");
+  return conditions(ctx, "conditions-circle", v, "a circle of radius 0.3 m");
+}
+
+}  // namespace hinfcon::cli::reproduce

@@ -1,0 +1,184 @@
+// (88), (91): the Section VI weight q(x) = ¼σᵀK_Rσ + (1+α)(1 − (1+α)/(2γ1²))‖μ‖² is a positive
+// function only when γ1² > (1+α)/2. Two measurements: the minimum of the implemented q over the
+// unit sphere of x = (σ, μ), as a function of γ1, whose sign change is compared with (91); and the
+// reference hinf1 run (γ1 = 1.5) repeated with γ1 = 0.9 (γ1² = 0.81 ≤ 1, --allow-violation), with
+// q and the dissipation residual of (96) along both runs.
+#include <algorithm>
+#include <cmath>
+
+#include "hinfcon/control/designs.h"
+#include "hinfcon/control/controller.h"
+#include "hinfcon/reports/claims.h"
+#include "registry.h"
+#include "runs.h"
+
+namespace hinfcon::cli::reproduce {
+
+namespace {
+
+// min over ‖(σ, μ)‖ = 1 of q(x) as the Section VI design computes it (88), for one γ1: x sweeps
+// σ = cos a · e_i, μ = sin a · e_j over a ∈ [0, π/2] (q is a sum of a form in σ and one in μ, so
+// coordinate directions and their mixtures are enough for a diagonal K_R).
+double min_q_on_sphere(const Scenario& sc, int n, int p, double gamma1) {
+  const Eigen::VectorXd& g = sc.controller.gamma_hinf1;
+  const auto design = make_hinf1_design(sc.controller.K_R, sc.controller.alpha,
+                                        Eigen::Vector3d(gamma1, g[1], g[2]), true);
+  ControllerSignals sig;
+  sig.Omega1 = Regressor::Zero(p, n);
+  double m = INFINITY;
+  constexpr int kSteps = 90;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      for (int k = 0; k <= kSteps; ++k) {
+        const double a = 0.5 * 3.141592653589793 * k / kSteps;
+        sig.sigma = Vec::Zero(n);
+        sig.mu = Vec::Zero(n);
+        sig.sigma[i] = std::cos(a);
+        sig.mu[j] = std::sin(a);
+        design->stabilizer(sig);
+        m = std::min(m, sig.q);
+      }
+  return m;
+}
+
+}  // namespace
+
+Output run_violation91(const Context& ctx) {
+  using namespace reports;
+  const double T = ctx.quick ? 10.0 : 20.0;
+  constexpr double kGammaViolating = 0.9;
+  const std::string tt = fmt(T);
+  const Variant nominal = make_variant(
+      "planar2-wall", "planar2-wall-T" + tt, "gamma1 = 1.5 (reference)",
+      [T](toml::table& t) { set_value(t, "numerics", "T", T); });
+  const Variant violating = make_variant(
+      "planar2-wall", "planar2-wall-T" + tt + "-gamma1-0p9", "gamma1 = 0.9",
+      [T](toml::table& t) {
+        set_value(t, "numerics", "T", T);
+        set_component(t, "controller", "gamma_hinf1", 0, kGammaViolating);
+      });
+  std::vector<RunSpec> specs{{nominal, "hinf1", "deadzone"},
+                             {violating, "hinf1", "deadzone", true}};
+  write_variants(specs, ctx.report_dir, "violation91");
+  const std::vector<RunResult> runs = run_all(specs, ctx.threads);
+
+  Output out;
+  Section& s = out.section;
+  const double alpha = nominal.scenario.controller.alpha;
+  const double threshold = (1.0 + alpha) / 2.0;  // (91): γ1² > (1 + α)/2
+  // q's minimum on the unit sphere against γ1², and the γ1² where it changes sign (bisection).
+  const Scenario& sc = nominal.scenario;
+  const int dof = static_cast<int>(sc.controller.K_R.rows());
+  const int np = static_cast<int>(sc.controller.phi1_hat0.size());
+  std::vector<std::vector<double>> scan;
+  for (int k = 0; k <= 60; ++k) {
+    const double g2 = 0.25 + 1.75 * k / 60.0;  // γ1² from 0.25 to 2
+    scan.push_back({g2, min_q_on_sphere(sc, dof, np, std::sqrt(g2))});
+  }
+  double lo = 0.25, hi = 2.0;  // min q < 0 at lo, > 0 at hi
+  const bool bracket = min_q_on_sphere(sc, dof, np, std::sqrt(lo)) < 0.0 &&
+                       min_q_on_sphere(sc, dof, np, std::sqrt(hi)) > 0.0;
+  if (bracket)
+    for (int it = 0; it < 60; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      (min_q_on_sphere(sc, dof, np, std::sqrt(mid)) < 0.0 ? lo : hi) = mid;
+    }
+  const double measured_threshold = 0.5 * (lo + hi);
+  s.title = "(91): the Section VI law with gamma1^2 <= (1 + alpha)/2";
+  s.summary =
+      "hinf1 on the dead-zone plant, T = " + tt + " s, with the reference gamma1 = 1.5 and with "
+      "gamma1 = 0.9, so gamma1^2 = 0.81 <= (1 + alpha)/2 = " + fmt(threshold) +
+      " violates (91). By (88) the coefficient of |mu|^2 in q(x) is then negative. Verdict rules: "
+      "(a) the minimum of the implemented q over the unit sphere of x = (sigma, mu) changes sign "
+      "at gamma1^2 = (1 + alpha)/2 (located by bisection); (b) q(x(t)) < 0 somewhere along the "
+      "violating run. The dissipation residual D(t) of (96) is shown as well: its derivation "
+      "completes squares and does not use q > 0, so it can stay <= 0 while q(x) loses its "
+      "meaning as a cost.";
+  s.table = {{"run", "min q", "fraction of samples with q < 0", "max D", "RMS ||theta~|| (rad)",
+              "command"}};
+  std::vector<double> min_q(2), frac(2);
+  for (std::size_t k = 0; k < runs.size(); ++k) {
+    const Trajectory& tr = runs[k].traj;
+    const Series q = series_of(tr, "q");
+    min_q[k] = *std::min_element(q.y.begin(), q.y.end());
+    frac[k] = static_cast<double>(std::count_if(q.y.begin(), q.y.end(),
+                                                [](double v) { return v < 0.0; })) /
+              static_cast<double>(q.y.size());
+    s.table.push_back({runs[k].spec.variant.label, fmt(min_q[k]), fmt(frac[k]),
+                       fmt(maximum(series_of(tr, "dissipation_residual")).value),
+                       fmt(rms_from(norm_of(tr, "theta_err"), 0.75 * T)),
+                       run_command(runs[k].spec)});
+    const std::string key = k == 0 ? "nominal" : "violating";
+    out.answers.number("min_q." + key, min_q[k], 4);
+  }
+  const ClaimText fn{"q(x) of (88) is a positive function exactly when gamma1^2 > (1+alpha)/2",
+                     "(88), (91)", "violation91"};
+  const bool at_threshold = bracket && std::abs(measured_threshold - threshold) <= 1e-9;
+  s.claims.push_back(boolean_claim(
+      fn, at_threshold,
+      bracket ? "min over |x| = 1 of q changes sign at gamma1^2 = " + fmt(measured_threshold) +
+                    " ((91): " + fmt(threshold) + ")"
+              : "no sign change of min q for gamma1^2 in [0.25, 2]",
+      at_threshold ? "sign change at the bound of (91) (bisection to 1e-9)"
+                   : "the sign change is not where (91) puts it"));
+  out.answers.number("q_sign_change_gamma1_sq", measured_threshold, 6);
+  out.answers.text("verdict.q_function", verdict_text(s.claims.back().verdict));
+  const bool stopped = runs[0].traj.stopped_early || runs[1].traj.stopped_early;
+  const ClaimText text{"with (91) violated, q(x) < 0 at states the closed loop visits",
+                       "(88), (91), Remark after (96)", "violation91"};
+  const std::string measured = "min q = " + fmt(min_q[0]) + " (gamma1 = 1.5), " + fmt(min_q[1]) +
+                               " (gamma1 = 0.9, q < 0 on " + fmt(100 * frac[1]) + " % of samples)";
+  if (stopped) {
+    s.claims.push_back(boolean_claim(text, false, measured, "a run stopped early"));
+  } else {
+    const bool ok = min_q[1] < 0.0;
+    s.claims.push_back(boolean_claim(
+        text, ok, measured,
+        ok ? "q < 0 along the violating run"
+           : "q stayed >= 0 along the violating run: the visited states keep |mu| small against "
+             "sigma, so the negative cone of q is not reached"));
+  }
+  out.answers.text("verdict.q_sign", verdict_text(s.claims.back().verdict));
+  s.claims.push_back(not_applicable(
+      {"with (91) violated the HJI inequality (85) fails at some states", "(85), (91)",
+       "violation91"},
+      "needs the HJI checker (analysis/hji), not in this build"));
+
+  std::vector<std::vector<double>> cols(4);
+  const Series q0 = series_of(runs[0].traj, "q"), q1 = series_of(runs[1].traj, "q");
+  const Series d0 = series_of(runs[0].traj, "dissipation_residual"),
+               d1 = series_of(runs[1].traj, "dissipation_residual");
+  const std::size_t n = std::min(q0.t.size(), q1.t.size());
+  std::vector<double> t(q0.t.begin(), q0.t.begin() + static_cast<std::ptrdiff_t>(n));
+  for (std::size_t k = 0; k < n; ++k) {
+    cols[0].push_back(q0.y[k]);
+    cols[1].push_back(q1.y[k]);
+    cols[2].push_back(d0.y[k]);
+    cols[3].push_back(d1.y[k]);
+  }
+  Figure f;
+  f.name = "violation91";
+  f.caption = "Top: the minimum of q(x) (88) over the unit sphere of x = (sigma, mu) against "
+              "gamma1^2; the dashed line is the bound (1 + alpha)/2 of (91). Middle and bottom: "
+              "hinf1 on the dead-zone plant with gamma1 = 1.5 ((91) holds) and gamma1 = 0.9 ((91) "
+              "violated): q(x(t)) (J/s) and the dissipation residual D(t) of (96) (J).";
+  f.script = data_block("scan", scan) + data_block("d", thinned(t, cols, 1500)) +
+             "set multiplot layout 3,1\nset grid\nset key outside right top\n"
+             "set xlabel 'γ_1^2'\nset ylabel 'min_{|x|=1} q(x) (J/s)'\nset xzeroaxis lt -1\n"
+             "set arrow from " + fmt(threshold) + ", graph 0 to " + fmt(threshold) +
+             ", graph 1 nohead dt 2 lc rgb 'red'\n"
+             "plot $scan u 1:2 w l lw 1.5 t 'implemented (88)'\nunset arrow\n"
+             "set xlabel 't (s)'\n"
+             "set ylabel 'q(x) (J/s)'\nset xzeroaxis lt -1\n"
+             "plot $d u 1:2 w l lw 1.3 t 'γ_1 = 1.5', $d u 1:3 w l lw 1.3 t 'γ_1 = 0.9'\n"
+             "set ylabel 'D(t) (J)'\n"
+             "plot $d u 1:4 w l lw 1.3 t 'γ_1 = 1.5', $d u 1:5 w l lw 1.3 t 'γ_1 = 0.9'\n"
+             "unset multiplot\n";
+  f.width = 1000;
+  f.height = 950;
+  s.figures.push_back(f);
+  s.scenarios = scenario_refs(specs);
+  return out;
+}
+
+}  // namespace hinfcon::cli::reproduce
