@@ -263,7 +263,8 @@ BOOST_AUTO_TEST_CASE(reference_desired_path_margins) {
   BOOST_TEST(p.min_lambda < 0.0);
   BOOST_TEST(!p.good);
   // A constraint the path does not lie on is reported as such.
-  const auto other = make_expression_constraint("x - 1.3", *setup.robot);
+  const auto other =
+      make_expression_constraint("x - 1.3", dynamic_cast<const Planar2Arm&>(*setup.robot));
   BOOST_TEST(!check_desired_path(*setup.robot, *other, *setup.desired, 1.0, o).on_constraint);
 }
 
