@@ -120,10 +120,11 @@ Output run_theorem1(const Context& ctx) {
       "sigma (30), the force filter state mu (29) (N m), the multiplier error lambda - lambda_d "
       "(N) and the parameter error Phi1~, on log-log axes. lambda_d steps from -5 N to -8 N at "
       "t = 10 s; the verdicts fit the envelopes from t = " + fmt(kFrom) + " s (dotted line).";
+  f.height = 600;
   f.script = data_block("d", log_envelopes({e, sg, mu, le, pe})) +
              "set xlabel 't (s)'\nset ylabel 'envelope of the norm (SI units)'\n"
              "set logscale xy\nset format y '10^{%L}'\nset format x '10^{%L}'\nset grid\n"
-             "set key bottom left font ',10'\nset arrow from " + fmt(kFrom) +
+             "set key outside below font ',10'\nset arrow from " + fmt(kFrom) +
              ", graph 0 to " + fmt(kFrom) + ", graph 1 nohead dt 3\n"
              "plot $d u 1:2 w l lw 1.5 t '‖θ − θ_d‖ (rad)', "
              "$d u 1:3 w l lw 1.5 t '‖σ‖ (rad/s ⊕ N m, (30))', $d u 1:4 w l lw 1.5 t '‖μ‖ (N m)', "

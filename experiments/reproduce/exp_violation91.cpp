@@ -2,11 +2,14 @@
 // function only when γ1² > (1+α)/2. Two measurements: the minimum of the implemented q over the
 // unit sphere of x = (σ, μ), as a function of γ1, whose sign change is compared with (91); and the
 // reference hinf1 run (γ1 = 1.5) repeated with γ1 = 0.9 (γ1² = 0.81 ≤ 1, --allow-violation), with
-// q and the dissipation residual of (96) along both runs.
+// q and the dissipation residual of (96) along both runs; and the HJI checker (analysis/hji) at
+// sampled states of its default box, for both values of γ1.
 #include <algorithm>
 #include <cmath>
 
+#include "hinfcon/analysis/hji/hji_check.h"
 #include "hinfcon/control/designs.h"
+#include "hinfcon/scenario/build.h"
 #include "hinfcon/control/controller.h"
 #include "hinfcon/reports/claims.h"
 #include "registry.h"
@@ -90,10 +93,12 @@ Output run_violation91(const Context& ctx) {
       "gamma1 = 0.9, so gamma1^2 = 0.81 <= (1 + alpha)/2 = " + fmt(threshold) +
       " violates (91). By (88) the coefficient of |mu|^2 in q(x) is then negative. Verdict rules: "
       "(a) the minimum of the implemented q over the unit sphere of x = (sigma, mu) changes sign "
-      "at gamma1^2 = (1 + alpha)/2 (located by bisection); (b) q(x(t)) < 0 somewhere along the "
-      "violating run. The dissipation residual D(t) of (96) is shown as well: its derivation "
-      "completes squares and does not use q > 0, so it can stay <= 0 while q(x) loses its "
-      "meaning as a cost.";
+      "at gamma1^2 = (1 + alpha)/2 (located by bisection); (b) the HJI checker (hinfcon check hji, "
+      "Halton points of its default state box) finds the left-hand side of (85) <= 1e-9 W for "
+      "both values, since (88) and (89) satisfy (87) with equality whatever gamma1; (c) it finds "
+      "q's matrix indefinite with gamma1 = 0.9 only. Along the two runs q(x(t)) and the "
+      "dissipation residual D(t) of (96) are shown for comparison (table and figure): the "
+      "derivation of (96) completes squares and does not use q > 0.";
   s.table = {{"run", "min q", "fraction of samples with q < 0", "max D", "RMS ||theta~|| (rad)",
               "command"}};
   std::vector<double> min_q(2), frac(2);
@@ -123,26 +128,48 @@ Output run_violation91(const Context& ctx) {
                    : "the sign change is not where (91) puts it"));
   out.answers.number("q_sign_change_gamma1_sq", measured_threshold, 6);
   out.answers.text("verdict.q_function", verdict_text(s.claims.back().verdict));
-  const bool stopped = runs[0].traj.stopped_early || runs[1].traj.stopped_early;
-  const ClaimText text{"with (91) violated, q(x) < 0 at states the closed loop visits",
-                       "(88), (91), Remark after (96)", "violation91"};
-  const std::string measured = "min q = " + fmt(min_q[0]) + " (gamma1 = 1.5), " + fmt(min_q[1]) +
-                               " (gamma1 = 0.9, q < 0 on " + fmt(100 * frac[1]) + " % of samples)";
-  if (stopped) {
-    s.claims.push_back(boolean_claim(text, false, measured, "a run stopped early"));
-  } else {
-    const bool ok = min_q[1] < 0.0;
-    s.claims.push_back(boolean_claim(
-        text, ok, measured,
-        ok ? "q < 0 along the violating run"
-           : "q stayed >= 0 along the violating run: the visited states keep |mu| small against "
-             "sigma, so the negative cone of q is not reached"));
+  // The HJI checker (analysis/hji) at Halton points of its default state box, for both laws.
+  const long samples = ctx.quick ? 500 : 4000;
+  constexpr double kHjiTol = 1e-9;  // W, the checker's default tolerance
+  std::vector<hji::SampleSummary> hs;
+  for (const Variant* v : {&nominal, &violating}) {
+    const ScenarioSetup setup = build_setup(v->scenario);
+    const hji::HjiProblem pr = hji::make_problem(v->scenario, setup, "hinf1");
+    hs.push_back(hji::check_samples(pr, hji::default_box(v->scenario, pr), samples));
   }
-  out.answers.text("verdict.q_sign", verdict_text(s.claims.back().verdict));
-  s.claims.push_back(not_applicable(
-      {"with (91) violated the HJI inequality (85) fails at some states", "(85), (91)",
+  for (std::size_t k = 0; k < hs.size(); ++k)
+    s.table.push_back({runs[k].spec.variant.label + ": max LHS of (85)", fmt(hs[k].hji.value),
+                       "min eig of q's matrix", fmt(-hs[k].q_neg.value), "",
+                       "hinfcon check hji --controller hinf1 --no-run --samples " +
+                           std::to_string(samples) + " --scenario " +
+                           (runs[k].spec.variant.file.empty() ? runs[k].spec.variant.scenario.name
+                                                              : runs[k].spec.variant.file)});
+  const bool hji_holds = hs[1].hji.value <= kHjiTol;
+  s.claims.push_back(boolean_claim(
+      {"with (91) violated the HJI inequality (85) itself still holds (HJI checker, sampled "
+       "states)",
+       "(85)-(87), (91)", "violation91"},
+      hji_holds,
+      "max LHS of (85) = " + fmt(hs[1].hji.value) + " W over " + std::to_string(samples) +
+          " states (gamma1 = 0.9); " + fmt(hs[0].hji.value) + " W with gamma1 = 1.5",
+      hji_holds ? "<= 1e-9 W: (88), (89) satisfy (87) with equality whatever gamma1, so only the "
+                  "positivity of q needs (91)"
+                : "> 1e-9 W at a sampled state: the HJI fails"));
+  out.answers.number("hji_max.violating", hs[1].hji.value, 3);
+  out.answers.text("verdict.hji", verdict_text(s.claims.back().verdict));
+  const bool q_found = hs[1].q_neg.value > 0.0 && hs[0].q_neg.value <= 0.0;
+  std::string direction;
+  for (Eigen::Index i = 0; i < hs[1].q_direction.size(); ++i)
+    direction += (i ? ", " : "") + fmt(hs[1].q_direction[i]);
+  s.claims.push_back(boolean_claim(
+      {"with (91) violated the HJI checker finds states where q(x) is not positive", "(88), (91)",
        "violation91"},
-      "needs the HJI checker (analysis/hji), not in this build"));
+      q_found,
+      "min eigenvalue of q's matrix " + fmt(-hs[1].q_neg.value) + " (gamma1 = 0.9; q < 0 along "
+          "x = [sigma; mu] = [" + direction + "]), " + fmt(-hs[0].q_neg.value) + " (gamma1 = 1.5)",
+      q_found ? "negative only without (91)" : "not found where (91) says it should be"));
+  out.answers.number("q_min_eig.violating", -hs[1].q_neg.value, 4);
+  out.answers.text("verdict.hji_q", verdict_text(s.claims.back().verdict));
 
   std::vector<std::vector<double>> cols(4);
   const Series q0 = series_of(runs[0].traj, "q"), q1 = series_of(runs[1].traj, "q");
