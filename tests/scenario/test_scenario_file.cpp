@@ -413,8 +413,10 @@ BOOST_AUTO_TEST_CASE(impossible_robots) {
 BOOST_AUTO_TEST_CASE(bad_constraints) {
   expect_error(replace("normal = [1.0, 0.0]", "normal = [0.0, 0.0]"), "constraint.normal",
                "must be non-zero");
+  expect_error(replace("type = \"line\"", "type = \"cone\""), "constraint.type",
+               "unknown constraint type \"cone\" (known: line, circle, plane, sphere)");
   expect_error(replace("type = \"line\"", "type = \"plane\""), "constraint.type",
-               "unknown constraint type \"plane\"");
+               "a plane needs a spatial robot");
   expect_error(replace("theta1 = [1]", "theta1 = [3]"), "constraint.theta1",
                "joint index 3 out of range 1..2");
   expect_error(replace("theta1 = [1]", "theta1 = [0]"), "constraint.theta1",
