@@ -1,6 +1,7 @@
 #include "hinfcon/reports/report.h"
 
 #include <algorithm>
+#include <cstdio>
 #include <exception>
 #include <fstream>
 #include <mutex>
@@ -16,6 +17,12 @@
 namespace hinfcon::reports {
 
 namespace {
+
+std::string seconds(double s) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.1f s", s);
+  return b;
+}
 
 std::string read_file(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -141,7 +148,7 @@ std::string markdown(const Report& r) {
     for (const ScenarioRef& sc : s.scenarios)
       os << (&sc == &s.scenarios.front() ? " " : "; ") << sc.label << " (" << sc.name << ") `"
          << sc.hash << "`";
-    os << "  \nElapsed: " << std::to_string(s.elapsed_s).substr(0, 5) << " s\n";
+    os << "  \nElapsed: " << seconds(s.elapsed_s) << "\n";
   }
   return os.str();
 }
@@ -187,8 +194,7 @@ std::string html(const Report& r, const std::string& dir) {
     for (const ScenarioRef& sc : s.scenarios)
       os << (&sc == &s.scenarios.front() ? "" : "; ") << html_escaped(sc.label) << " ("
          << html_escaped(sc.name) << ") <code>" << html_escaped(sc.hash) << "</code>";
-    os << "<br><span class=\"small\">elapsed " << std::to_string(s.elapsed_s).substr(0, 5)
-       << " s</span></p>\n";
+    os << "<br><span class=\"small\">elapsed " << seconds(s.elapsed_s) << "</span></p>\n";
   }
   os << "</body>\n</html>\n";
   return os.str();
