@@ -25,6 +25,8 @@ struct SimulateArgs {
   std::string out = "out/simulate";
   double T = 0.0;
   std::string method = "adams";
+  std::string disturbance;  // empty: the scenario's [disturbance]
+  CLI::Option* disturbance_option = nullptr;
 };
 
 void run_simulate(const SimulateArgs& a) {
@@ -33,14 +35,19 @@ void run_simulate(const SimulateArgs& a) {
   if (a.T > 0.0) setup.options.T = a.T;
   setup.options.method = a.method;
   setup.options.root_count_every = a.root_count_every;
-  const std::unique_ptr<ClosedLoopLaw> law =
-      make_controller(sc, setup, ControllerRequest{a.controller, a.actuator, a.allow_violation});
+  const DisturbanceSpec dist = a.disturbance_option->count() > 0
+                                   ? parse_disturbance_spec(a.disturbance)
+                                   : sc.disturbance;
+  const std::unique_ptr<ClosedLoopLaw> law = make_controller(
+      sc, setup,
+      ControllerRequest{a.controller, a.actuator, a.allow_violation, make_exogenous(dist, setup)});
   ensure_directory(a.out);
   Simulator sim(setup.plant(), *law, setup.options);
   const Trajectory traj = sim.run(setup.q0, setup.qd0);
   nlohmann::json summary = run_summary(sc, setup, *law, traj);
   summary["actuator"] = a.actuator;
   summary["allow_violation"] = a.allow_violation;
+  summary["disturbance"] = dist.spec();
   write_file_atomic(a.out + "/trajectory.csv", trajectory_csv(traj));
   write_file_atomic(a.out + "/summary.json", summary.dump(2) + "\n");
   std::printf("%s", summary_text(summary).c_str());
@@ -85,6 +92,13 @@ void register_simulate(CLI::App& app) {
                   "Integrator: adams (CVODES Adams, fixed-point) or bdf (CVODES BDF, Newton)")
       ->capture_default_str()
       ->check(CLI::IsMember({"adams", "bdf"}));
+  args->disturbance_option = cmd->add_option(
+      "--disturbance", args->disturbance,
+      "Exogenous disturbance channels, replacing the scenario's [disturbance]: 'none' or terms "
+      "CHANNEL INDEX:KIND(ARGS) joined by ';', channels torque (N m, added to tau), force (N, "
+      "error of the measured lambda), velocity (rad/s, error of the measured theta_dot); kinds "
+      "const(a), sine(a,f_Hz[,phase]), step(a,t), pulse(a,t0,t1), pwc(t0,t1,v1,...), "
+      "fourier(t0,t1,h0,c1,...). Example: 'torque1:sine(0.5,1);force1:step(2,5)'");
   cmd->callback([args]() { run_simulate(*args); });
 }
 

@@ -1,6 +1,7 @@
 #include "hinfcon/control/controller.h"
 
 #include <Eigen/Cholesky>
+#include <algorithm>
 #include <cmath>
 
 #include "hinfcon/common/error.h"
@@ -10,6 +11,7 @@ namespace hinfcon {
 namespace {
 
 constexpr int kAccounting = 6;  // E integral, D integral, ∫‖f̃‖², ∫‖Φ̃1‖², ∫‖d‖², ∫(q + vᵀRv)
+constexpr int kExoAccounting = 4;  // with set_exogenous: ∫‖w_τ‖², ∫‖w_λ‖², ∫‖w_v‖², ∫π_v
 
 void check_diagonal_positive(const Eigen::MatrixXd& G, long size, const char* what) {
   check_size(what, size, G.rows());
@@ -99,21 +101,54 @@ void AdaptiveController::compute(const Measurement& m, const VecC& lambda,
   const Eigen::Map<const Eigen::VectorXd> mu(z + i_mu_, n_);
   const Eigen::Map<const Eigen::VectorXd> phi1(z + i_phi1_, p_);
   s.theta_err = m.q - s.d.theta;  // (23), (24)
+  // Exogenous channels (exogenous.h): the controller reads θ̇ + w_v and λ + w_λ.
+  const Vec* qd = &m.qd;
+  const Mat* L_dot = &m.L_dot;
+  Vec qd_meas;
+  Mat L_meas, L_dot_meas;
+  if (exo_) {
+    s.w_tau.setZero(n_);
+    s.w_vel.setZero(n_);
+    s.w_force.setZero(lambda.size());
+    if (exo_->active(ExoChannel::kTorque))
+      exo_->value(ExoChannel::kTorque, m.t, m.input_time, s.w_tau.data());
+    if (exo_->active(ExoChannel::kForce))
+      exo_->value(ExoChannel::kForce, m.t, m.input_time, s.w_force.data());
+    if (exo_vel_) {
+      exo_->value(ExoChannel::kVelocity, m.t, m.input_time, s.w_vel.data());
+      qd_meas = m.qd + s.w_vel;
+      ConstraintEval ce;
+      constraint_->evaluate(m.q, qd_meas, ce);  // J̇ at the measured θ̇
+      lagrangian_basis(P_, ce, L_meas, L_dot_meas);
+      qd = &qd_meas;
+      L_dot = &L_dot_meas;
+    }
+  }
   Vec qr1(r_), ar1(r_);
   s.s.resize(r_);
   for (int j = 0; j < r_; ++j) {
     const int k = P_.independent[j];
     qr1[j] = s.d.theta_dot[k] - g_.Lambda * s.theta_err[k];                   // (25)
-    ar1[j] = s.d.theta_ddot[k] - g_.Lambda * (m.qd[k] - s.d.theta_dot[k]);    // NOTES (33)
-    s.s[j] = m.qd[k] - qr1[j];                                                 // (27)
+    ar1[j] = s.d.theta_ddot[k] - g_.Lambda * ((*qd)[k] - s.d.theta_dot[k]);   // NOTES (33)
+    s.s[j] = (*qd)[k] - qr1[j];                                                // (27)
   }
   s.f_d = m.c.J.transpose() * s.lambda_d;
-  s.f_err = m.c.J.transpose() * lambda - s.f_d;   // (28)
+  if (exo_)
+    s.f_err = m.c.J.transpose() * (lambda + s.w_force) - s.f_d;  // (28), measured λ
+  else
+    s.f_err = m.c.J.transpose() * lambda - s.f_d;   // (28)
   s.mu = mu;
   s.sigma = m.L * s.s + s.mu;                      // (30)
   s.nu = m.L * qr1 - s.mu;                         // (31), (26)
-  s.nu_dot = m.L * ar1 + m.L_dot * qr1 + g_.kappa * (s.mu + s.f_err);  // (33)
-  robot_->regressor(m.q, m.qd, s.nu_dot, s.nu, s.Omega1);              // (36)
+  s.nu_dot = m.L * ar1 + *L_dot * qr1 + g_.kappa * (s.mu + s.f_err);  // (33)
+  robot_->regressor(m.q, *qd, s.nu_dot, s.nu, s.Omega1);              // (36)
+  if (exo_vel_) {
+    Vec s_true(r_);
+    for (int j = 0; j < r_; ++j) s_true[j] = m.qd[P_.independent[j]] - qr1[j];
+    s.sigma_x = m.L * s_true + s.mu;  // σ of the true state
+  } else {
+    s.sigma_x = s.sigma;
+  }
   design_->stabilizer(s);
   s.tau_d = -s.f_d + g_.alpha * s.f_err + s.Omega1.transpose() * phi1 + s.v;  // (35), (72)
   s.u.resize(n_);
@@ -141,6 +176,7 @@ void AdaptiveController::compute(const Measurement& m, const VecC& lambda,
       case ActuatorKind::kBacklash: s.tau[i] = z[i_bl_ + i]; break;  // the play's output memory
     }
   }
+  if (exo_ && exo_->active(ExoChannel::kTorque)) s.tau += s.w_tau;  // τ = N(u) + w_τ
   if (!inverse_) {
     s.dist = s.tau - s.tau_d;
   } else {
@@ -156,14 +192,17 @@ void AdaptiveController::compute(const Measurement& m, const VecC& lambda,
             s.u[i], s.tau_d[i], tdd, a_.e0);  // (69)
       }
     }
+    // (69) with τ = N(u) + w_τ: the backlash's call above already saw it through s.tau.
+    if (exo_ && exo_->active(ExoChannel::kTorque) && act_.kind == ActuatorKind::kDeadzone)
+      s.dist += s.w_tau;
   }
 }
 
 double AdaptiveController::storage(const Measurement& m, const ControllerSignals& s) const {
   Mat M;
   robot_->mass_matrix(m.q, M);
-  double S = 0.5 * s.sigma.dot(M * s.sigma) +
-             (1.0 + g_.alpha) / (2.0 * g_.kappa) * s.mu.squaredNorm();  // V0 (40)
+  double S = 0.5 * s.sigma_x.dot(M * s.sigma_x) +
+             (1.0 + g_.alpha) / (2.0 * g_.kappa) * s.mu.squaredNorm();  // V0 (40), true σ
   if (design_->storage_has_phi1()) {
     const Eigen::VectorXd e = Eigen::Map<const Eigen::VectorXd>(m.z + i_phi1_, p_) - phi1_true_;
     S += 0.5 * e.dot(a_.Gamma1.diagonal().cwiseInverse().cwiseProduct(e));  // (41)
@@ -216,6 +255,7 @@ void AdaptiveController::rates(const Measurement& m, const ControllerSignals& s,
   phi1_dot = -(a_.Gamma1.diagonal().asDiagonal() * (s.Omega1 * s.sigma));  // (37)
   if (design_->projects_phi1()) project(a_.phi1_box, phi1, phi1_dot, phi1_dot, a_.projection);  // (76)
   double phi2_term = 0.0;
+  double pi_v = 0.0;  // adaptation cross-power of a velocity error (exogenous.h)
   if (inverse_) {
     const int per = n2_ / n_;
     const Eigen::Map<const Eigen::VectorXd> phi2(z + i_phi2_, n2_);
@@ -236,27 +276,130 @@ void AdaptiveController::rates(const Measurement& m, const ControllerSignals& s,
     project(a_.phi2_box, phi2, phi2_dot, phi2_dot, a_.projection);  // (77)
     const Eigen::VectorXd e2 = phi2 - phi2_true_;
     phi2_term = e2.dot(a_.Gamma2.diagonal().cwiseInverse().cwiseProduct(phi2_dot));
+    if (exo_vel_) {
+      // π_v ∋ Φ̃2ᵀΩ2(σ_c − σ): (77) adapts on the measured σ_c
+      for (int i = 0; i < n_; ++i) {
+        Eigen::Vector4d w = Eigen::Vector4d::Zero();
+        if (act_.kind == ActuatorKind::kDeadzone)
+          w = deadzone_regressor(s.u[i], s.tau_d[i], a_.e0);
+        else
+          w.head<3>() = backlash_regressor(
+              s.u[i], (s.tau_d[i] - z[i_filt_ + i]) / a_.tau_d_filter, a_.e0);
+        for (int k = 0; k < per; ++k)
+          pi_v += e2[per * i + k] * w[k] * (s.sigma[i] - s.sigma_x[i]);
+      }
+    }
   }
   if (act_.kind == ActuatorKind::kBacklash)
     for (int i = 0; i < n_; ++i)
       zdot[i_bl_ + i] = backlash_relaxed_rate(act_.backlash[i], z[i_bl_ + i], s.u[i],
                                               act_.backlash_relax);
-  // accounting
+  // accounting (the true state's σ_x = σ without a velocity error)
   const Eigen::VectorXd e1 = phi1 - phi1_true_;
   const double ap1 = 1.0 + g_.alpha;
-  double S_dot = ap1 * (s.sigma - s.mu).dot(s.f_err) + s.sigma.dot(s.Omega1.transpose() * e1) +
-                 s.sigma.dot(s.v) + s.sigma.dot(s.tau - s.tau_d) - ap1 * s.mu.squaredNorm();
-  if (design_->storage_has_phi1())
+  const Vec& sx = s.sigma_x;
+  double S_dot = ap1 * (sx - s.mu).dot(s.f_err) + sx.dot(s.Omega1.transpose() * e1) +
+                 sx.dot(s.v) + sx.dot(s.tau - s.tau_d) - ap1 * s.mu.squaredNorm();
+  if (design_->storage_has_phi1()) {
     S_dot += e1.dot(a_.Gamma1.diagonal().cwiseInverse().cwiseProduct(phi1_dot));
+    if (exo_vel_) pi_v += e1.dot(s.Omega1 * (sx - s.sigma));  // Φ̃1ᵀΩ1c(σ − σ_c), (76) on σ_c
+  }
   S_dot += phi2_term;
-  const double f2 = s.f_err.squaredNorm(), p2 = e1.squaredNorm(), d2 = s.dist.squaredNorm();
+  const double f2 = s.f_err.squaredNorm(), p2 = e1.squaredNorm();
   double* acc = zdot + i_acc_;
+  if (!exo_) {
+    const double d2 = s.dist.squaredNorm();
+    acc[0] = S_dot;
+    acc[1] = design_->supply_deficit(s, f2, p2, d2);
+    acc[2] = f2;
+    acc[3] = p2;
+    acc[4] = d2;
+    acc[5] = s.q + s.vRv;
+    return;
+  }
+  double z_x = 0.0;
+  Vec d_eff, e_omega;
+  exogenous_accounting(m, s, z_x, d_eff, e_omega);
+  // M σ̇ + C σ gains e_Ω − Jᵀw_λ (exogenous.h)
+  S_dot += sx.dot(e_omega - m.c.J.transpose() * s.w_force);
+  const double d2 = d_eff.squaredNorm();
+  ControllerSignals sxs;  // the supply deficit evaluates q, vᵀRv of the true state
+  sxs.q = z_x;
+  sxs.vRv = 0.0;
+  sxs.sigma = sx;
+  sxs.mu = s.mu;
   acc[0] = S_dot;
-  acc[1] = design_->supply_deficit(s, f2, p2, d2);
+  acc[1] = design_->supply_deficit(sxs, f2, p2, d2) - pi_v;  // (96)/(107) + π_v
   acc[2] = f2;
   acc[3] = p2;
   acc[4] = d2;
-  acc[5] = s.q + s.vRv;
+  acc[5] = z_x;
+  acc[6] = s.w_tau.squaredNorm();
+  acc[7] = s.w_force.squaredNorm();
+  acc[8] = s.w_vel.squaredNorm();
+  acc[9] = pi_v;
+}
+
+void AdaptiveController::exogenous_accounting(const Measurement& m, const ControllerSignals& s,
+                                              double& z_x, Vec& d_eff, Vec& e_omega) const {
+  // d_eff = d + e_Ω − Jᵀw_λ + (v_c − v(x)) (exogenous.h)
+  d_eff = s.dist - m.c.J.transpose() * s.w_force;
+  e_omega.setZero(n_);
+  if (!exo_vel_) {
+    z_x = s.q + s.vRv;
+    return;
+  }
+  // v(x), q(x), vᵀRv(x) of the true σ with the controller's R (Ω1c).
+  ControllerSignals x;
+  x.sigma = s.sigma_x;
+  x.mu = s.mu;
+  x.Omega1 = s.Omega1;
+  design_->stabilizer(x);
+  z_x = x.q + x.vRv;
+  d_eff += s.v - x.v;
+  // e_Ω = (Ω1c − Ω1)ᵀΦ1: Ω1 at the true θ̇ with the true ν̇ = L θ̈_r¹ + L̇ θ̇_r¹ + κ(μ + f̃_c).
+  Vec qr1(r_), ar1(r_);
+  for (int j = 0; j < r_; ++j) {
+    const int k = P_.independent[j];
+    qr1[j] = s.d.theta_dot[k] - g_.Lambda * s.theta_err[k];                  // (25)
+    ar1[j] = s.d.theta_ddot[k] - g_.Lambda * (m.qd[k] - s.d.theta_dot[k]);   // NOTES (33)
+  }
+  const Vec nu_dot = m.L * ar1 + m.L_dot * qr1 + g_.kappa * (s.mu + s.f_err);
+  Regressor Om;
+  robot_->regressor(m.q, m.qd, nu_dot, s.nu, Om);
+  e_omega = (s.Omega1 - Om).transpose() * phi1_true_;
+  d_eff += e_omega;
+}
+
+void AdaptiveController::set_exogenous(std::shared_ptr<const ExogenousInput> input,
+                                       std::shared_ptr<const Constraint> constraint) {
+  exo_ = std::move(input);
+  constraint_ = std::move(constraint);
+  exo_vel_ = false;
+  n_states_ = i_acc_ + kAccounting;
+  if (!exo_) return;
+  const int m = static_cast<int>(P_.dependent.size());
+  check_size("disturbance: torque channel components (joints)", n_,
+             exo_->size(ExoChannel::kTorque));
+  check_size("disturbance: force channel components (constraints)", m,
+             exo_->size(ExoChannel::kForce));
+  check_size("disturbance: velocity channel components (joints)", n_,
+             exo_->size(ExoChannel::kVelocity));
+  exo_vel_ = exo_->active(ExoChannel::kVelocity);
+  if (exo_vel_ && !constraint_)
+    throw ConfigError("disturbance: the velocity channel needs the constraint (L-dot at the "
+                      "measured velocity)");
+  n_states_ = i_acc_ + kAccounting + kExoAccounting;
+}
+
+std::vector<double> AdaptiveController::breakpoints(double T) const {
+  std::vector<double> b = desired_->breakpoints(T);
+  if (exo_) {
+    const std::vector<double> e = exo_->breakpoints(T);
+    b.insert(b.end(), e.begin(), e.end());
+    std::sort(b.begin(), b.end());
+  }
+  return b;
 }
 
 void AdaptiveController::state_derivative(const Measurement& m, const VecC& lambda,
@@ -305,6 +448,13 @@ std::vector<std::string> AdaptiveController::signal_names() const {
   for (const char* s : {"V0", "storage", "q", "vRv", "int_f_err2", "int_phi1_err2", "int_d2",
                         "int_z2", "energy_balance", "dissipation_residual"})
     c.push_back(s);
+  if (exo_) {
+    add("w_tau", n_);
+    add("w_force", static_cast<int>(P_.dependent.size()));
+    add("w_vel", n_);
+    for (const char* s : {"int_w_tau2", "int_w_force2", "int_w_vel2", "int_pi_vel"})
+      c.push_back(s);
+  }
   return c;
 }
 
@@ -339,7 +489,8 @@ void AdaptiveController::signals(const Measurement& m, const VecC& lambda, const
   Mat M;
   robot_->mass_matrix(m.q, M);
   const double S = storage(m, s);
-  out[k++] = 0.5 * s.sigma.dot(M * s.sigma) + (1.0 + g_.alpha) / (2.0 * g_.kappa) * s.mu.squaredNorm();
+  out[k++] = 0.5 * s.sigma_x.dot(M * s.sigma_x) +
+             (1.0 + g_.alpha) / (2.0 * g_.kappa) * s.mu.squaredNorm();
   out[k++] = S;
   out[k++] = s.q;
   out[k++] = s.vRv;
@@ -350,6 +501,12 @@ void AdaptiveController::signals(const Measurement& m, const VecC& lambda, const
   out[k++] = acc[5];
   out[k++] = S - acc[0];  // energy balance E(t)
   out[k++] = S + acc[1];  // dissipation residual D(t)
+  if (exo_) {
+    put(s.w_tau);
+    put(s.w_force);
+    put(s.w_vel);
+    for (int j = 0; j < kExoAccounting; ++j) out[k++] = acc[kAccounting + j];
+  }
 }
 
 }  // namespace hinfcon

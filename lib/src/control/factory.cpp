@@ -27,6 +27,9 @@ std::unique_ptr<ClosedLoopLaw> make_controller(const Scenario& sc, const Scenari
   const ControllerSpec& c = sc.controller;
   const int n = setup.robot->dof();
   if (req.controller == "computed-torque") {
+    if (req.exogenous)
+      throw ConfigError("--disturbance: the exogenous channels are implemented for the adaptive "
+                        "controllers (adaptive, adaptive-inverse, hinf1, hinf2), not computed-torque");
     if (req.actuator != "ideal")
       throw ConfigError("--actuator: computed-torque is a baseline on the ideal actuator only");
     return std::make_unique<ComputedTorque>(setup.robot, setup.desired, setup.partition,
@@ -101,8 +104,17 @@ std::unique_ptr<ClosedLoopLaw> make_controller(const Scenario& sc, const Scenari
   g.alpha = c.alpha;
   g.K = c.K;
   g.K_R = c.K_R;
-  return std::make_unique<AdaptiveController>(std::move(design), setup.robot, setup.desired,
-                                              setup.partition, g, ad, act);
+  auto ctl = std::make_unique<AdaptiveController>(std::move(design), setup.robot, setup.desired,
+                                                  setup.partition, g, ad, act);
+  if (req.exogenous) ctl->set_exogenous(req.exogenous, setup.constraint);
+  return ctl;
+}
+
+std::shared_ptr<const ExogenousInput> make_exogenous(const DisturbanceSpec& spec,
+                                                     const ScenarioSetup& setup) {
+  if (spec.empty()) return nullptr;
+  return std::make_shared<SpecExogenousInput>(spec, setup.robot->dof(),
+                                              setup.constraint->num_constraints());
 }
 
 }  // namespace hinfcon

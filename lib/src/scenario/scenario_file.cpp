@@ -783,6 +783,84 @@ void read_numerics(const Table& t, NumericsSpec& out) {
   t.positive("output_rate", out.output_rate);
 }
 
+// [disturbance]: exogenous channels (control/exogenous.h), e.g.
+//   enabled = true
+//   terms = [{ channel = "torque", component = 1, kind = "sine", amplitude = 0.5, frequency = 1 }]
+void read_disturbance(const Table& t, int n, int m, DisturbanceSpec& out) {
+  t.allow({"enabled", "terms"});
+  const bool enabled = t.find("enabled") ? t.boolean("enabled") : true;
+  if (!t.find("terms")) return;
+  const toml::array& list = t.reader().array(t.need("terms"), t.field("terms"));
+  for (size_t i = 0; i < list.size(); ++i) {
+    const toml::node& e = *list.get(i);
+    const std::string field = t.field("terms") + "[" + std::to_string(i + 1) + "]";
+    if (!e.is_table())
+      t.reader().fail(line_of(e), field, std::string("expected an inline table, got ") +
+                                             type_name(e));
+    const Table term(t.reader(), *e.as_table(), field);
+    DisturbanceTerm d;
+    const std::string channel = term.string("channel");
+    int size = 0;
+    if (channel == "torque") {
+      d.channel = ExoChannel::kTorque, size = n;
+    } else if (channel == "force") {
+      d.channel = ExoChannel::kForce, size = m;
+    } else if (channel == "velocity") {
+      d.channel = ExoChannel::kVelocity, size = n;
+    } else {
+      term.fail("channel", "unknown channel '" + channel + "' (known: torque, force, velocity)");
+    }
+    const long c = term.integer("component");
+    if (c < 1 || c > size)
+      term.fail("component", "expected 1.." + std::to_string(size) + " for the " + channel +
+                                 " channel, got " + std::to_string(c));
+    d.component = static_cast<int>(c - 1);
+    d.kind = term.string("kind");
+    auto list_of = [&](const char* key) {
+      const toml::array& a = t.reader().array(term.need(key), term.field(key));
+      std::vector<double> v;
+      for (const toml::node& x : a) v.push_back(t.reader().number(x, term.field(key)));
+      if (v.empty()) term.fail(key, "expected at least one value");
+      return v;
+    };
+    if (d.kind == "const") {
+      term.allow({"channel", "component", "kind", "amplitude"});
+      d.args = {term.number("amplitude")};
+    } else if (d.kind == "sine") {
+      term.allow({"channel", "component", "kind", "amplitude", "frequency", "phase"});
+      d.args = {term.number("amplitude"), term.number("frequency"), 0.0};
+      term.number("phase", d.args[2]);
+    } else if (d.kind == "step") {
+      term.allow({"channel", "component", "kind", "amplitude", "time"});
+      d.args = {term.number("amplitude"), term.number("time")};
+    } else if (d.kind == "pulse") {
+      term.allow({"channel", "component", "kind", "amplitude", "start", "end"});
+      d.args = {term.number("amplitude"), term.number("start"), term.number("end")};
+      if (!(d.args[2] > d.args[1])) term.fail("end", "must exceed start");
+    } else if (d.kind == "pwc" || d.kind == "fourier") {
+      const bool pwc = d.kind == "pwc";
+      if (pwc)
+        term.allow({"channel", "component", "kind", "start", "end", "values"});
+      else
+        term.allow({"channel", "component", "kind", "start", "end", "first_harmonic",
+                    "coefficients"});
+      d.args = {term.number("start"), term.number("end")};
+      if (!(d.args[1] > d.args[0])) term.fail("end", "must exceed start");
+      if (!pwc) {
+        const long h0 = term.find("first_harmonic") ? term.integer("first_harmonic") : 0;
+        if (h0 < 0) term.fail("first_harmonic", "must be at least 0");
+        d.args.push_back(static_cast<double>(h0));
+      }
+      const std::vector<double> v = list_of(pwc ? "values" : "coefficients");
+      d.args.insert(d.args.end(), v.begin(), v.end());
+    } else {
+      term.fail("kind", "unknown kind '" + d.kind +
+                            "' (known: const, sine, step, pulse, pwc, fourier)");
+    }
+    if (enabled) out.terms.push_back(std::move(d));
+  }
+}
+
 // cos θ2 of the inverse kinematics of p; |cos θ2| ≤ 1 − kReachMargin means reachable.
 double elbow_cosine(const Planar2Params& a, const Eigen::Vector2d& p) {
   return (p.squaredNorm() - a.l1 * a.l1 - a.l2 * a.l2) / (2.0 * a.l1 * a.l2);
@@ -962,7 +1040,8 @@ Scenario parse_scenario(const std::string& text, const std::string& source,
   sc.source = source;
   sc.text = text;
   const Table top(r, root, "");
-  top.allow({"robot", "constraint", "task", "start", "actuator", "controller", "numerics"});
+  top.allow({"robot", "constraint", "task", "start", "actuator", "controller", "numerics",
+             "disturbance"});
   read_robot(top.table("robot"), source, sc.robot);
   std::shared_ptr<const RobotModel> robot = build_robot(sc.robot);
   const int n = robot->dof();
@@ -982,6 +1061,8 @@ Scenario parse_scenario(const std::string& text, const std::string& source,
   const Eigen::VectorXd phi1 = robot->parameters();
   read_controller(top.table("controller"), n, gamma2_size, phi1, sc.controller);
   if (const auto num_t = top.optional_table("numerics")) read_numerics(*num_t, sc.numerics);
+  if (const auto dist = top.optional_table("disturbance"))
+    read_disturbance(*dist, n, m, sc.disturbance);
   check_motion(top, sc);
   return sc;
 }

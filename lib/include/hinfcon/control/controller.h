@@ -19,6 +19,13 @@
 //                     (+ Φ̃1ᵀΓ1⁻¹Φ̂̇1) (+ Φ̃2ᵀΓ2⁻¹Φ̂̇2),
 //   energy balance E(t) = S(t) − S(0) − ∫Ṡ (an equality: integration-error level),
 //   dissipation residual D(t) = S(t) − S(0) + ∫ w, with w the design's supply deficit, ≤ 0.
+// Exogenous channels (exogenous.h, set_exogenous): w_τ is added to τ, w_λ to the measured λ and w_v
+// to the measured θ̇. The storage and the output are then those of the true state (σ from the true
+// θ̇), the predicted rate gains σᵀ(e_Ω − Jᵀw_λ) with e_Ω = (Ω1cᵀ − Ω1ᵀ)Φ1 (regressor at the measured
+// minus at the true velocities), the d channel of the inequality becomes
+// d_eff = d + e_Ω − Jᵀw_λ + (v_c − v(x)) and the deficit gains −π_v (exogenous.h); four more
+// accounting states hold ∫‖w_τ‖², ∫‖w_λ‖², ∫‖w_v‖² and ∫π_v. Without set_exogenous the state
+// layout and every operation are those of the undisturbed controller.
 #include <memory>
 #include <string>
 #include <vector>
@@ -26,6 +33,7 @@
 #include "hinfcon/actuator/backlash.h"
 #include "hinfcon/actuator/deadzone.h"
 #include "hinfcon/actuator/projection.h"
+#include "hinfcon/control/exogenous.h"
 #include "hinfcon/robot/robot_model.h"
 #include "hinfcon/scenario/desired.h"
 #include "hinfcon/sim/closed_loop.h"
@@ -38,7 +46,10 @@ enum class ActuatorKind { kIdeal, kDeadzone, kBacklash };
 struct ControllerSignals {
   DesiredState d;
   VecC lambda_d;
-  Vec theta_err, s, sigma, mu, nu, nu_dot, f_d, f_err;
+  Vec theta_err, s, sigma, mu, nu, nu_dot, f_d, f_err;  // with the measured θ̇ and λ
+  Vec sigma_x;                 // σ of the true state (= sigma without a velocity error)
+  Vec w_tau, w_vel;            // exogenous inputs at this instant (empty when not attached)
+  VecC w_force;
   Regressor Omega1;
   Vec v, tau_d, u, tau, dist;  // dist = d of (69) (τ − τ_d for an uncompensated actuator)
   Mat Rinv;                    // R⁻¹ of the design (K for III and V)
@@ -112,7 +123,7 @@ class AdaptiveController final : public ClosedLoopLaw {
   std::vector<std::string> signal_names() const override;
   void signals(const Measurement& m, const VecC& lambda, const Vec& tau, const Vec& qdd,
                double* out) const override;
-  std::vector<double> breakpoints(double T) const override { return desired_->breakpoints(T); }
+  std::vector<double> breakpoints(double T) const override;
   int num_events() const override;
   void events(const Measurement& m, const VecC& lambda, const Vec& tau, double* g) const override;
 
@@ -122,8 +133,19 @@ class AdaptiveController final : public ClosedLoopLaw {
   double storage(const Measurement& m, const ControllerSignals& s) const;
   int num_phi2() const { return n2_; }
 
+  // Attaches exogenous disturbance channels (exogenous.h); call before the controller is
+  // simulated (it adds accounting states). The constraint is needed when the velocity channel is
+  // on (L̇ at the measured θ̇); throws ConfigError when it is missing or a channel's size does not
+  // match the robot. nullptr detaches.
+  void set_exogenous(std::shared_ptr<const ExogenousInput> input,
+                     std::shared_ptr<const Constraint> constraint);
+  const ExogenousInput* exogenous() const { return exo_.get(); }
+
  private:
   void rates(const Measurement& m, const ControllerSignals& s, double* zdot) const;
+  // The true-state output q(x) + v(x)ᵀRv(x), d_eff and e_Ω of the accounting (exogenous.h).
+  void exogenous_accounting(const Measurement& m, const ControllerSignals& s, double& z_x,
+                            Vec& d_eff, Vec& e_omega) const;
 
   std::unique_ptr<ControllerDesign> design_;
   std::shared_ptr<const RobotModel> robot_;  // the controller uses only its structure (regressor);
@@ -137,6 +159,9 @@ class AdaptiveController final : public ClosedLoopLaw {
   int n_ = 0, r_ = 0, p_ = 0, n2_ = 0;
   // state layout
   int i_mu_ = 0, i_phi1_ = 0, i_phi2_ = 0, i_bl_ = 0, i_filt_ = 0, i_acc_ = 0, n_states_ = 0;
+  std::shared_ptr<const ExogenousInput> exo_;
+  std::shared_ptr<const Constraint> constraint_;
+  bool exo_vel_ = false;
   ParamVec phi1_true_;
   Eigen::VectorXd phi2_true_;
 };

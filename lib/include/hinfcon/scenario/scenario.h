@@ -11,6 +11,7 @@
 
 #include "hinfcon/constraint/constraint.h"
 #include "hinfcon/constraint/reduced_model.h"
+#include "hinfcon/control/exogenous.h"
 #include "hinfcon/robot/planar2.h"
 #include "hinfcon/robot/serial_chain.h"
 
@@ -141,6 +142,7 @@ struct Scenario {
   ActuatorSpec actuator;
   ControllerSpec controller;
   NumericsSpec numerics;
+  DisturbanceSpec disturbance;  // [disturbance]: exogenous channels (exogenous.h); empty: none
 
   // FNV-1a 64-bit hash of `text`, as 16 hex digits.
   std::string hash() const;
