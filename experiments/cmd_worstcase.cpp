@@ -2,9 +2,10 @@
 // disturbance energy, and hold its gain against the bound. Writes DIR/worst_disturbance.csv,
 // DIR/worst_case.json and DIR/history.svg.
 //
-// The system under test is chosen by one of the system options; today that is --linear FILE (a
-// linear system, bound: its H∞ norm). A closed-loop path adds its options to the same group and
-// its branch to make_system().
+// The system under test is chosen by one of the system options: --linear FILE (a linear system,
+// bound: its H∞ norm), or --scenario S --controller C (the closed loop driven through its
+// exogenous channels, analysis/worstcase/closed_loop_response.h; bound: the integrated inequality
+// (96)/(107), i.e. the common scale c on the γ's may not exceed 1).
 #include <algorithm>
 #include <charconv>
 #include <cstdio>
@@ -17,11 +18,14 @@
 #include "commands.h"
 #include "hinfcon/analysis/gain/hinf_norm.h"
 #include "hinfcon/analysis/gain/linear_system.h"
+#include "hinfcon/analysis/worstcase/closed_loop_response.h"
 #include "hinfcon/analysis/worstcase/linear_response.h"
 #include "hinfcon/analysis/worstcase/report.h"
 #include "hinfcon/analysis/worstcase/search.h"
 #include "hinfcon/common/error.h"
 #include "hinfcon/common/io.h"
+#include "hinfcon/scenario/scenario_file.h"
+#include <nlohmann/json.hpp>
 
 namespace hinfcon::cli {
 
@@ -31,6 +35,9 @@ using namespace hinfcon::worstcase;
 
 struct WorstCaseArgs {
   std::string linear;
+  std::string scenario, controller = "hinf2", actuator = "deadzone", channels = "torque";
+  double T = 0.0;  // closed loop: horizon (default: the scenario's)
+  double fd_step = 1e-4;
   std::string algorithm = "bobyqa";
   std::string local_algorithm = "bobyqa";
   std::string basis = "pwc";
@@ -65,14 +72,55 @@ struct Subject {
   std::optional<double> bound;
   std::string bound_name;
   std::string reproduce;  // the options that select it, for the reproduction command
+  const ClosedLoopResponse* closed_loop = nullptr;
 };
+
+std::vector<ExoChannel> parse_channels(const std::string& list) {
+  std::vector<ExoChannel> out;
+  size_t p = 0;
+  while (p <= list.size()) {
+    const size_t q = std::min(list.find(',', p), list.size());
+    const std::string name = list.substr(p, q - p);
+    p = q + 1;
+    if (name == "torque") out.push_back(ExoChannel::kTorque);
+    else if (name == "force") out.push_back(ExoChannel::kForce);
+    else if (name == "velocity") out.push_back(ExoChannel::kVelocity);
+    else
+      throw ConfigError("--channels: unknown channel '" + name +
+                        "' (known: torque, force, velocity, comma-separated)");
+  }
+  return out;
+}
 
 // `basis` without its channel count, which the system sets.
 Subject make_system(const WorstCaseArgs& a, DisturbanceBasis basis) {
+  if (!a.linear.empty() && !a.scenario.empty())
+    throw ConfigError("worst-case: give either --linear FILE or --scenario S, not both");
+  if (!a.scenario.empty()) {
+    ClosedLoopSubject cl;
+    cl.scenario = load_scenario(a.scenario);
+    cl.controller = a.controller;
+    cl.actuator = a.actuator;
+    cl.channels = parse_channels(a.channels);
+    cl.fd_step = a.fd_step;
+    basis.horizon = a.T > 0.0 ? a.T : cl.scenario.numerics.T;
+    Subject s;
+    auto sys = std::make_unique<ClosedLoopResponse>(cl, basis);
+    s.closed_loop = sys.get();
+    s.system = std::move(sys);
+    s.bound = 1.0;
+    s.bound_name = std::string("integrated inequality ") +
+                   (a.controller == "hinf1" ? "(96)" : "(107)") +
+                   ": gain = common scale c on the gammas, at most 1";
+    s.reproduce = "--scenario " + shell_quoted(a.scenario) + " --controller " + a.controller +
+                  " --actuator " + a.actuator + " --channels " + a.channels + " --T " +
+                  num(basis.horizon) + " --fd-step " + num(a.fd_step);
+    return s;
+  }
   if (a.linear.empty())
     throw ConfigError(
         "worst-case: no system given: use --linear FILE (a linear system "
-        "x' = A x + B w, z = C x + D w)");
+        "x' = A x + B w, z = C x + D w) or --scenario S --controller C (the closed loop)");
   const gain::LinearSystem sys = gain::read_linear_system(a.linear);
   basis.channels = sys.inputs();
   Subject s;
@@ -87,7 +135,8 @@ std::string reproduction_command(const WorstCaseArgs& a, const Subject& subject,
                                  const SearchOptions& o) {
   std::string c = "hinfcon worst-case " + subject.reproduce + " --algorithm " + a.algorithm;
   if (o.algorithm == Algorithm::kMlsl) c += " --local-algorithm " + a.local_algorithm;
-  c += " --basis " + a.basis + " --K " + std::to_string(a.K) + " --horizon " + num(a.horizon);
+  c += " --basis " + a.basis + " --K " + std::to_string(a.K);
+  if (!subject.closed_loop) c += " --horizon " + num(a.horizon);
   if (a.first_harmonic != 0) c += " --first-harmonic " + std::to_string(a.first_harmonic);
   c += " --energy " + num(a.energy) + " --starts " + std::to_string(a.starts) + " --seed " +
        std::to_string(a.seed);
@@ -127,14 +176,44 @@ void run_worstcase(const WorstCaseArgs& a) {
                               reproduction_command(a, subject, o)};
   write_file_atomic(a.out + "/worst_disturbance.csv",
                     disturbance_csv(subject.system->basis(), s.coefficients));
-  write_file_atomic(a.out + "/worst_case.json", worst_case_json(s, context));
+  std::string json = worst_case_json(s, context);
+  std::string gain_command;
+  if (subject.closed_loop) {
+    const ClosedLoopResponse& cl = *subject.closed_loop;
+    gain_command = "hinfcon gain --scenario " + shell_quoted(a.scenario) + " --controller " +
+                   a.controller + " --actuator " + a.actuator + " --T " +
+                   num(cl.basis().horizon) + " --disturbance " +
+                   shell_quoted(cl.disturbance(s.coefficients).spec()) + " --out " +
+                   shell_quoted(a.out + "/reproduce");
+    nlohmann::json j = nlohmann::json::parse(json);
+    j["closed_loop"] = {{"simulations", cl.runs()},
+                        {"failed_runs", cl.failed_runs()},
+                        {"first_failure", cl.first_failure()},
+                        {"simulations_per_second", s.time_s > 0 ? cl.runs() / s.time_s : 0.0},
+                        {"worst_disturbance", cl.disturbance(s.coefficients).spec()},
+                        {"reproduce_worst_case", gain_command}};
+    json = j.dump(2) + "\n";
+  }
+  write_file_atomic(a.out + "/worst_case.json", json);
   write_history_figure(a.out + "/history.svg", s, context);
   std::printf("%s\n", s.brief_report().c_str());
+  if (subject.closed_loop) {
+    const ClosedLoopResponse& cl = *subject.closed_loop;
+    std::printf("closed-loop simulations: %ld (%ld stopped early, counted as ratio 0) in %.3g s: "
+                "%.3g runs/s on %d threads\n",
+                cl.runs(), cl.failed_runs(), s.time_s, s.time_s > 0 ? cl.runs() / s.time_s : 0.0,
+                a.threads);
+    if (cl.failed_runs() > 0)
+      std::printf("first run that stopped early: %s\n", cl.first_failure().c_str());
+  }
   if (subject.bound) {
     std::printf("bound %.10g (%s): gain/bound = %.10g, %s\n", *subject.bound,
                 subject.bound_name.c_str(), s.gain() / *subject.bound,
                 bound_exceeded(s, context) ? "EXCEEDED" : "not exceeded");
-    if (bound_exceeded(s, context)) std::printf("reproduce: %s\n", context.command.c_str());
+    if (bound_exceeded(s, context)) {
+      std::printf("reproduce the search: %s\n", context.command.c_str());
+      if (!gain_command.empty()) std::printf("reproduce the worst case: %s\n", gain_command.c_str());
+    }
   }
   std::printf("wrote %s/worst_disturbance.csv, worst_case.json, history.svg\n", a.out.c_str());
 }
@@ -152,6 +231,30 @@ void register_worstcase(CLI::App& app) {
                   "System under test: a linear system file (TOML: A, B, C, optional D and P); "
                   "the bound is its H-infinity norm")
       ->group("System");
+  cmd->add_option("--scenario", args->scenario,
+                  "System under test: the closed loop of this scenario (built-in name or TOML "
+                  "file), driven through its exogenous channels; the bound is the integrated "
+                  "inequality (96)/(107)")
+      ->group("System");
+  cmd->add_option("--controller", args->controller, "Closed loop: hinf1 (96) or hinf2 (107)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"hinf1", "hinf2"}))
+      ->group("System");
+  cmd->add_option("--actuator", args->actuator, "Closed loop: ideal, deadzone or backlash")
+      ->capture_default_str()
+      ->group("System");
+  cmd->add_option("--channels", args->channels,
+                  "Closed loop: exogenous channels the disturbance enters, comma-separated: "
+                  "torque (N m), force (N), velocity (rad/s); one basis channel per component")
+      ->capture_default_str()
+      ->group("System");
+  cmd->add_option("--T", args->T, "Closed loop: horizon in s (default: the scenario's)")
+      ->group("System");
+  cmd->add_option("--fd-step", args->fd_step,
+                  "Closed loop, mma/slsqp: central-difference step relative to the disturbance's "
+                  "norm (2 simulations per coefficient per gradient)")
+      ->capture_default_str()
+      ->group("System");
   cmd->add_option("--algorithm", args->algorithm, "NLopt method: " + known_algorithms())
       ->capture_default_str();
   cmd->add_option("--local-algorithm", args->local_algorithm,
@@ -162,7 +265,7 @@ void register_worstcase(CLI::App& app) {
       ->check(CLI::IsMember({"pwc", "fourier"}));
   cmd->add_option("--K", args->K, "Basis terms per channel")->capture_default_str();
   cmd->add_option("--horizon", args->horizon,
-                  "Horizon T in s (for a linear system, many times its slowest time constant)")
+                  "Linear system: horizon T in s (many times its slowest time constant)")
       ->capture_default_str();
   cmd->add_option("--first-harmonic", args->first_harmonic,
                   "Fourier basis: first harmonic h of 2 pi/T (0 starts with the constant), to "

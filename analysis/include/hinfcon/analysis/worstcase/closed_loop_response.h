@@ -1,0 +1,78 @@
+#pragma once
+// The closed loop as a DisturbedSystem (issue 7, `hinfcon worst-case --scenario S --controller C`):
+// the basis coefficients c become exogenous inputs (control/exogenous.h) on the chosen channels —
+// one basis channel per component, in the order torque 1..n, force 1..m, velocity 1..n of the
+// channels selected — and one evaluation is one simulation of the scenario over [0, T].
+//
+// What is maximised: the run's common scale squared on the γ's of the integrated inequality
+// (analysis/gain/closed_loop_gain.h), ρ(c) = (Y − Π) / Σ γ_i² W_i, with Y = ∫(q + vᵀRv) + V3(T) −
+// V3(0) the output energy and Σ γ_i² W_i the weighted disturbance energy of (96)/(107) — the
+// exogenous energy counted in its channel. The search divides the response by E = ‖c‖², so the
+// response is reported scaled: output_energy = ‖c‖² ρ(c), terminal_storage = 0; the search's
+// ratio is then ρ, its gain √ρ = c, and the bound is 1: ratio > 1 means a disturbance breaks
+// (96)/(107).
+//
+// Gradient (for MMA and SLSQP): central finite differences of ‖c‖² ρ(c), two simulations per
+// coefficient, step h = fd_step · √‖c‖² (relative to the sphere's radius; default 1e-4). Its
+// error is O(h²) from the truncation plus O(rtol · Y / h) from the integrator's noise (rtol 1e-8:
+// ~1e-4 relative to the derivative's scale at the default step). CVODES sensitivities are not
+// used: the force loop is solved inside every right-hand side, which forward sensitivities
+// would have to differentiate through.
+//
+// A run that stops early (the force loop folds, J2 singular) has no gain over the horizon: it
+// counts as ρ = 0 and is tallied in failed_runs().
+#include <atomic>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "hinfcon/analysis/worstcase/disturbed_system.h"
+#include "hinfcon/control/exogenous.h"
+#include "hinfcon/scenario/build.h"
+#include "hinfcon/scenario/scenario.h"
+
+namespace hinfcon::worstcase {
+
+struct ClosedLoopSubject {
+  Scenario scenario;
+  std::string controller = "hinf2";  // hinf1 | hinf2
+  std::string actuator = "deadzone";
+  std::vector<ExoChannel> channels{ExoChannel::kTorque};
+  double fd_step = 1e-4;
+};
+
+class ClosedLoopResponse final : public DisturbedSystem {
+ public:
+  // `basis` without its channel count (set here) and with horizon = the simulated T. Throws
+  // ConfigError for a controller without a γ, a repeated channel or a non-positive fd step.
+  ClosedLoopResponse(ClosedLoopSubject subject, const DisturbanceBasis& basis);
+
+  // The exogenous input of coefficients c (what a reproduction run passes as --disturbance).
+  DisturbanceSpec disturbance(const Eigen::VectorXd& c) const;
+  // ρ(c) and the run's details, for reports: one simulation.
+  double ratio(const Eigen::VectorXd& c) const;
+  long failed_runs() const { return failed_.load(); }
+  long runs() const { return runs_.load(); }
+  // The stop message of the first run that stopped early ("" if none).
+  std::string first_failure() const;
+  const ClosedLoopSubject& subject() const { return subject_; }
+  const ScenarioSetup& setup() const { return setup_; }
+
+  struct Evaluator;
+
+ private:
+  bool DoHasGradient() const override { return true; }
+  std::string DoDescribe() const override;
+  std::unique_ptr<ResponseEvaluator> DoMakeEvaluator() const override;
+  static DisturbanceBasis with_channels(const ClosedLoopSubject& s, DisturbanceBasis b);
+
+  ClosedLoopSubject subject_;
+  ScenarioSetup setup_;
+  std::vector<std::pair<ExoChannel, int>> components_;  // basis channel → (channel, component)
+  mutable std::atomic<long> failed_{0}, runs_{0};
+  mutable std::mutex failure_mutex_;
+  mutable std::string first_failure_;
+};
+
+}  // namespace hinfcon::worstcase

@@ -1,0 +1,132 @@
+#include "hinfcon/analysis/worstcase/closed_loop_response.h"
+
+#include <cmath>
+
+#include "hinfcon/analysis/gain/closed_loop_gain.h"
+#include "hinfcon/common/error.h"
+#include "hinfcon/control/factory.h"
+#include "hinfcon/sim/simulator.h"
+
+namespace hinfcon::worstcase {
+
+namespace {
+
+int channel_size(const ScenarioSetup& s, ExoChannel c) {
+  return c == ExoChannel::kForce ? s.constraint->num_constraints() : s.robot->dof();
+}
+
+}  // namespace
+
+DisturbanceBasis ClosedLoopResponse::with_channels(const ClosedLoopSubject& s,
+                                                   DisturbanceBasis b) {
+  const ScenarioSetup setup = build_setup(s.scenario);
+  b.channels = 0;
+  for (ExoChannel c : s.channels) b.channels += channel_size(setup, c);
+  return b;
+}
+
+ClosedLoopResponse::ClosedLoopResponse(ClosedLoopSubject subject, const DisturbanceBasis& basis)
+    : DisturbedSystem(with_channels(subject, basis)), subject_(std::move(subject)),
+      setup_(build_setup(subject_.scenario)) {
+  gain::inequality_channels(subject_.controller, subject_.scenario.controller);
+  if (subject_.channels.empty()) throw ConfigError("worst-case: --channels: give at least one");
+  for (size_t i = 0; i < subject_.channels.size(); ++i)
+    for (size_t j = 0; j < i; ++j)
+      if (subject_.channels[i] == subject_.channels[j])
+        throw ConfigError(std::string("worst-case: --channels: '") +
+                          exo_channel_name(subject_.channels[i]) + "' given twice");
+  if (!(subject_.fd_step > 0.0))
+    throw ConfigError("worst-case: --fd-step: expected a positive step");
+  setup_.options.T = this->basis().horizon;
+  setup_.options.root_count_every = 0;
+  setup_.options.output_rate = 10.0;  // D(t) sampled at 10 Hz; Y and W are taken at T
+  for (ExoChannel c : subject_.channels)
+    for (int k = 0; k < channel_size(setup_, c); ++k) components_.emplace_back(c, k);
+}
+
+DisturbanceSpec ClosedLoopResponse::disturbance(const Eigen::VectorXd& c) const {
+  const DisturbanceBasis& b = basis();
+  check_size("disturbance coefficients", b.size(), c.size());
+  DisturbanceSpec spec;
+  for (int ch = 0; ch < b.channels; ++ch) {
+    DisturbanceTerm t;
+    t.channel = components_[ch].first;
+    t.component = components_[ch].second;
+    if (b.kind == BasisKind::kPiecewiseConstant) {
+      t.kind = "pwc";  // φ_k = 1/√Δ on the k-th interval (disturbance_basis.h)
+      t.args = {0.0, b.horizon};
+      for (int k = 0; k < b.terms; ++k) t.args.push_back(c[ch * b.terms + k] / std::sqrt(b.interval()));
+    } else {
+      t.kind = "fourier";
+      t.args = {0.0, b.horizon, static_cast<double>(b.first_harmonic)};
+      for (int k = 0; k < b.terms; ++k) t.args.push_back(c[ch * b.terms + k]);
+    }
+    spec.terms.push_back(std::move(t));
+  }
+  return spec;
+}
+
+double ClosedLoopResponse::ratio(const Eigen::VectorXd& c) const {
+  ++runs_;
+  const DisturbanceSpec spec = disturbance(c);
+  const auto law =
+      make_controller(subject_.scenario, setup_,
+                      ControllerRequest{subject_.controller, subject_.actuator, false,
+                                        make_exogenous(spec, setup_)});
+  Simulator sim(setup_.plant(), *law, setup_.options);
+  const Trajectory traj = sim.run(setup_.q0, setup_.qd0);
+  if (traj.stopped_early) {
+    ++failed_;
+    const std::lock_guard<std::mutex> lock(failure_mutex_);
+    if (first_failure_.empty()) first_failure_ = traj.stop_message + " [" + spec.spec() + "]";
+    return 0.0;
+  }
+  const gain::ClosedLoopGain g =
+      gain::evaluate_gain(traj, subject_.controller, subject_.scenario.controller, spec, nullptr);
+  return g.scale * g.scale;
+}
+
+std::string ClosedLoopResponse::first_failure() const {
+  const std::lock_guard<std::mutex> lock(failure_mutex_);
+  return first_failure_;
+}
+
+struct ClosedLoopResponse::Evaluator final : ResponseEvaluator {
+  explicit Evaluator(const ClosedLoopResponse& s) : ResponseEvaluator(s.basis().size()), sys(s) {}
+  const ClosedLoopResponse& sys;
+  double total(const Eigen::VectorXd& c) { return c.squaredNorm() * sys.ratio(c); }
+  Response DoEvaluate(const Eigen::VectorXd& c, Eigen::VectorXd* gradient) override {
+    Response r;
+    r.output_energy = total(c);
+    if (gradient) {
+      // central differences of ‖c‖² ρ(c), h relative to the radius √‖c‖² (header)
+      const double h = sys.subject().fd_step * std::max(std::sqrt(c.squaredNorm()), 1e-12);
+      Eigen::VectorXd cp = c;
+      for (Eigen::Index j = 0; j < c.size(); ++j) {
+        cp[j] = c[j] + h;
+        const double fp = total(cp);
+        cp[j] = c[j] - h;
+        const double fm = total(cp);
+        cp[j] = c[j];
+        (*gradient)[j] = (fp - fm) / (2.0 * h);
+      }
+    }
+    return r;
+  }
+};
+
+std::unique_ptr<ResponseEvaluator> ClosedLoopResponse::DoMakeEvaluator() const {
+  return std::make_unique<Evaluator>(*this);
+}
+
+std::string ClosedLoopResponse::DoDescribe() const {
+  std::string ch;
+  for (ExoChannel c : subject_.channels) ch += (ch.empty() ? "" : ",") + std::string(exo_channel_name(c));
+  return "closed loop: scenario " + subject_.scenario.name + " (" + subject_.scenario.hash() +
+         "), controller " + subject_.controller + ", actuator " + subject_.actuator +
+         ", channels " + ch + ", T = " + std::to_string(basis().horizon) +
+         " s; ratio = (output energy - Pi) / weighted disturbance energy of " +
+         (subject_.controller == "hinf1" ? "(96)" : "(107)");
+}
+
+}  // namespace hinfcon::worstcase
