@@ -2,7 +2,6 @@
 // integrated inequality (96)/(107) (analysis/gain/closed_loop_gain.h); with --sweep, the gain
 // plot over a γ or a controller gain. Writes DIR/gain.json and DIR/gain.csv, or DIR/sweep.csv and
 // DIR/gain_plot.svg/.png.
-#include <charconv>
 #include <cstdio>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -34,10 +33,7 @@ struct GainArgs {
   std::string out = "out/gain";
 };
 
-std::string num(double x) {
-  char buf[32];
-  return std::string(buf, std::to_chars(buf, buf + sizeof buf, x).ptr);
-}
+std::string num(double x) { return format_number(x); }
 
 struct Sweep {
   std::string name;

@@ -1,7 +1,6 @@
 #include "hinfcon/control/exogenous.h"
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <cstdlib>
 
@@ -13,10 +12,7 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-std::string num(double x) {
-  char buf[32];
-  return std::string(buf, std::to_chars(buf, buf + sizeof buf, x).ptr);
-}
+std::string num(double x) { return format_number(x); }
 
 std::string known_kinds() { return "const, sine, step, pulse, pwc, fourier"; }
 
