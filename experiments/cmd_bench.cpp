@@ -18,6 +18,7 @@
 #include "hinfcon/common/error.h"
 #include "hinfcon/constraint/reduced_model.h"
 #include "hinfcon/control/computed_torque.h"
+#include "hinfcon/control/factory.h"
 #include "hinfcon/scenario/build.h"
 #include "hinfcon/scenario/scenario_file.h"
 #include "hinfcon/sim/simulator.h"
@@ -40,6 +41,19 @@ std::unique_ptr<ClosedLoopLaw> computed_torque(const Scenario& sc, ScenarioSetup
                                           ComputedTorqueGains{c.ct_kp, c.ct_kd, c.ct_kf});
 }
 
+// Section VII on the dead-zone actuator (issue 5's reference run), continuous mode.
+std::unique_ptr<ClosedLoopLaw> hinf2_deadzone(const Scenario& sc, ScenarioSetup& setup) {
+  return make_controller(sc, setup, ControllerRequest{"hinf2", "deadzone", false});
+}
+
+// The same without the loop-root counting at every 10th output sample (401 torque evaluations
+// per scan, a fixed cost on top of the integration).
+std::unique_ptr<ClosedLoopLaw> hinf2_deadzone_no_root_count(const Scenario& sc,
+                                                             ScenarioSetup& setup) {
+  setup.options.root_count_every = 0;
+  return hinf2_deadzone(sc, setup);
+}
+
 // A full closed-loop run, timed as `hinfcon simulate` does it: Simulator built, then run(), over
 // the scenario's own horizon and tolerances. Benchmark name: run/<scenario>/<name>.
 struct RunCase {
@@ -48,9 +62,11 @@ struct RunCase {
   LawFactory make_law;
 };
 
-// One row per timed run; hinf2 on the dead-zone (issue 5) is one more row with its factory.
+// One row per timed run.
 const RunCase kRuns[] = {
     {"planar2-wall", "computed-torque", computed_torque},
+    {"planar2-wall", "hinf2-deadzone", hinf2_deadzone},
+    {"planar2-wall", "hinf2-deadzone-no-root-count", hinf2_deadzone_no_root_count},
 };
 
 constexpr const char* kModelScenario = "planar2-wall";
@@ -72,6 +88,10 @@ theta_dot = (0.5, -0.3), a = (-0.7, 0.4), b = (0.2, 0.3)):
                              rhs_evals, steps     CVODES right-hand-side evaluations, steps
                              outputs              samples recorded (each one more solved instant)
                              loop_solves          force-loop solves (RHS evaluations + outputs)
+                             loop_newton_iters    Newton iterations of those solves
+                             loop_share           share of the integration wall time spent in
+                                                  the loop solve (Simulator's own timer)
+                             root_count_share     share spent counting loop roots at samples
                              integration_ms       the simulator's own in-process wall time
                              ns_per_rhs           integration wall time / rhs_evals (includes
                                                   CVODES and output recording)
@@ -181,6 +201,7 @@ void register_run_benchmark(const RunCase& rc, const std::shared_ptr<const Scena
         double integration_s = 0.0;
         SolverStats stats;
         size_t outputs = 0;
+        double last_wall_s = 0.0;
         for (auto _ : st) {
           Simulator sim(run->setup.plant(), *run->law, run->setup.options);
           const Trajectory traj = sim.run(run->setup.q0, run->setup.qd0);
@@ -189,6 +210,7 @@ void register_run_benchmark(const RunCase& rc, const std::shared_ptr<const Scena
             break;
           }
           integration_s += traj.wall_time_s;
+          last_wall_s = traj.wall_time_s;
           stats = traj.stats;
           outputs = traj.rows.size();
         }
@@ -201,6 +223,9 @@ void register_run_benchmark(const RunCase& rc, const std::shared_ptr<const Scena
         st.counters["loop_solves"] = static_cast<double>(stats.loop_solves);
         st.counters["integration_ms"] = C(1e3 * integration_s, C::kAvgIterations);
         st.counters["ns_per_rhs"] = C(1e9 * integration_s / rhs, C::kAvgIterations);
+        st.counters["loop_newton_iters"] = static_cast<double>(stats.loop_iterations);
+        st.counters["loop_share"] = stats.loop_solve_s / last_wall_s;
+        st.counters["root_count_share"] = stats.root_count_s / last_wall_s;
       })
       ->Unit(benchmark::kMillisecond)
       ->UseRealTime();

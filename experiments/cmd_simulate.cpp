@@ -25,10 +25,28 @@ struct SimulateArgs {
   std::string out = "out/simulate";
   double T = 0.0;
   std::string method = "adams";
+  std::string mode;               // empty: the scenario's numerics.mode
+  double Ts = 0.0;                // 0: the scenario's numerics.Ts
+  double sensor_bandwidth = 0.0;  // 0: the scenario's numerics.sensor_bandwidth
+  std::string sample_force;       // empty: the scenario's numerics.sample_force
+  bool Ts_given = false, bandwidth_given = false;
 };
 
 void run_simulate(const SimulateArgs& a) {
-  const Scenario sc = load_scenario(a.scenario);
+  Scenario sc = load_scenario(a.scenario);
+  if (!a.mode.empty()) sc.numerics.mode = a.mode;
+  if (!a.sample_force.empty()) sc.numerics.sample_force = a.sample_force;
+  if (a.Ts_given) {
+    if (!(a.Ts > 0.0)) throw ConfigError("--Ts: the controller period must be positive, got " +
+                                         std::to_string(a.Ts) + " s");
+    sc.numerics.Ts = a.Ts;
+  }
+  if (a.bandwidth_given) {
+    if (!(a.sensor_bandwidth > 0.0))
+      throw ConfigError("--sensor-bandwidth: must be positive, got " +
+                        std::to_string(a.sensor_bandwidth) + " rad/s");
+    sc.numerics.sensor_bandwidth = a.sensor_bandwidth;
+  }
   ScenarioSetup setup = build_setup(sc);
   if (a.T > 0.0) setup.options.T = a.T;
   setup.options.method = a.method;
@@ -81,6 +99,34 @@ void register_simulate(CLI::App& app) {
   cmd->add_option("--out", args->out, "Output directory (created if missing)")
       ->capture_default_str();
   cmd->add_option("--T", args->T, "Horizon in s (default: the scenario's numerics.T)");
+  cmd->add_option("--mode", args->mode,
+                  "Time mode: continuous (force loop solved exactly), sampled (period --Ts, "
+                  "zero-order hold on u) or sensor (first-order force sensor of bandwidth "
+                  "--sensor-bandwidth); default: the scenario's numerics.mode (continuous)")
+      ->check(CLI::IsMember({"continuous", "sampled", "sensor"}));
+  cmd->add_option_function<double>(
+         "--Ts",
+         [args](double v) {
+           args->Ts = v;
+           args->Ts_given = true;
+         },
+         "Controller period in s for --mode sampled (default: numerics.Ts, 1e-3)")
+      ->type_name("SECONDS");
+  cmd->add_option("--sample-force", args->sample_force,
+                  "Sampled mode: the force a sample measures, solved (the loop is solved at the "
+                  "sample: sample-and-hold of the continuous law) or held (the force under the "
+                  "previously held input: the causal loop, divergent with rigid contact); "
+                  "default: numerics.sample_force (solved)")
+      ->check(CLI::IsMember({"solved", "held"}));
+  cmd->add_option_function<double>(
+         "--sensor-bandwidth",
+         [args](double v) {
+           args->sensor_bandwidth = v;
+           args->bandwidth_given = true;
+         },
+         "Force-sensor bandwidth omega_s in rad/s for --mode sensor (default: "
+         "numerics.sensor_bandwidth, 2 pi 100)")
+      ->type_name("RAD_PER_S");
   cmd->add_option("--method", args->method,
                   "Integrator: adams (CVODES Adams, fixed-point) or bdf (CVODES BDF, Newton)")
       ->capture_default_str()

@@ -28,7 +28,21 @@ nlohmann::json run_summary(const Scenario& sc, const ScenarioSetup& setup,
                  {"events", traj.stats.events},
                  {"restarts", traj.stats.restarts},
                  {"loop_solves", traj.stats.loop_solves},
-                 {"loop_newton_iterations", traj.stats.loop_iterations}};
+                 {"loop_newton_iterations", traj.stats.loop_iterations},
+                 {"loop_solve_s", traj.stats.loop_solve_s},
+                 {"root_count_s", traj.stats.root_count_s}};
+  // The time mode (control/controller.h) and its parameters.
+  nlohmann::json mode = {{"name", sc.numerics.mode}};
+  if (sc.numerics.mode == "sampled") {
+    mode["Ts"] = sc.numerics.Ts;
+    mode["sample_force"] = sc.numerics.sample_force;
+    mode["hold"] = "zero-order hold on u; samples at k Ts are integrator restarts";
+  }
+  if (sc.numerics.mode == "sensor") {
+    mode["sensor_bandwidth"] = sc.numerics.sensor_bandwidth;
+    mode["sensor"] = "first-order: f_m' = omega_s (J^T lambda - f_m), f_m(0) = J^T lambda_d(0)";
+  }
+  j["mode"] = mode;
   j["wall_time_s"] = traj.wall_time_s;
   j["start_note"] = traj.start_note;
   j["stopped_early"] = traj.stopped_early;

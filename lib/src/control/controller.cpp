@@ -1,7 +1,9 @@
 #include "hinfcon/control/controller.h"
 
 #include <Eigen/Cholesky>
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "hinfcon/common/error.h"
 
@@ -27,14 +29,34 @@ void check_diagonal_positive(const Eigen::MatrixXd& G, long size, const char* wh
 
 }  // namespace
 
+std::vector<std::string> time_mode_names() { return {"continuous", "sampled", "sensor"}; }
+
+std::string time_mode_name(TimeModeKind k) {
+  switch (k) {
+    case TimeModeKind::kContinuous: return "continuous";
+    case TimeModeKind::kSampled: return "sampled";
+    case TimeModeKind::kSensor: return "sensor";
+  }
+  return "?";
+}
+
+TimeModeKind parse_time_mode(const std::string& name, const char* what) {
+  if (name == "continuous") return TimeModeKind::kContinuous;
+  if (name == "sampled") return TimeModeKind::kSampled;
+  if (name == "sensor") return TimeModeKind::kSensor;
+  throw ConfigError(std::string(what) + ": unknown time mode '" + name +
+                    "' (known: continuous, sampled, sensor)");
+}
+
 AdaptiveController::AdaptiveController(std::unique_ptr<ControllerDesign> design,
                                        std::shared_ptr<const RobotModel> robot,
                                        std::shared_ptr<const DesiredTrajectory> desired,
                                        Partition partition, ControllerGains gains,
-                                       AdaptationSettings adaptation, ActuatorModel actuator)
+                                       AdaptationSettings adaptation, ActuatorModel actuator,
+                                       TimeMode mode)
     : design_(std::move(design)), robot_(std::move(robot)), desired_(std::move(desired)),
       P_(std::move(partition)), g_(std::move(gains)), a_(std::move(adaptation)),
-      act_(std::move(actuator)) {
+      act_(std::move(actuator)), mode_(mode) {
   n_ = robot_->dof();
   r_ = static_cast<int>(P_.independent.size());
   p_ = robot_->num_params();
@@ -81,18 +103,33 @@ AdaptiveController::AdaptiveController(std::unique_ptr<ControllerDesign> design,
     if (act_.kind == ActuatorKind::kBacklash && !(a_.tau_d_filter > 0.0))
       throw ConfigError("controller: the tau_d derivative filter time constant must be positive");
   }
+  if (mode_.kind == TimeModeKind::kSampled && !(mode_.Ts > 0.0 && std::isfinite(mode_.Ts)))
+    throw ConfigError("numerics.Ts: the controller period must be positive, got " +
+                      std::to_string(mode_.Ts) + " s");
+  if (mode_.kind == TimeModeKind::kSensor &&
+      !(mode_.sensor_bandwidth > 0.0 && std::isfinite(mode_.sensor_bandwidth)))
+    throw ConfigError("numerics.sensor_bandwidth: must be positive, got " +
+                      std::to_string(mode_.sensor_bandwidth) + " rad/s");
   // state layout
   i_mu_ = 0;
   i_phi1_ = i_mu_ + n_;
   i_phi2_ = i_phi1_ + p_;
   i_bl_ = i_phi2_ + n2_;
   i_filt_ = i_bl_ + (act_.kind == ActuatorKind::kBacklash ? n_ : 0);
-  i_acc_ = i_filt_ + (inverse_ && act_.kind == ActuatorKind::kBacklash ? n_ : 0);
+  i_mode_ = i_filt_ + (inverse_ && act_.kind == ActuatorKind::kBacklash ? n_ : 0);
+  i_acc_ = i_mode_ + (mode_.kind == TimeModeKind::kSampled  ? 3 * n_
+                      : mode_.kind == TimeModeKind::kSensor ? n_
+                                                            : 0);
   n_states_ = i_acc_ + kAccounting;
 }
 
 void AdaptiveController::compute(const Measurement& m, const VecC& lambda,
                                  ControllerSignals& s) const {
+  compute(m, lambda, s, false);
+}
+
+void AdaptiveController::compute(const Measurement& m, const VecC& lambda, ControllerSignals& s,
+                                 bool fresh) const {
   const double* z = m.z;
   desired_->evaluate(m.t, s.d);
   s.lambda_d = desired_->lambda_d(m.input_time);
@@ -108,7 +145,15 @@ void AdaptiveController::compute(const Measurement& m, const VecC& lambda,
     s.s[j] = m.qd[k] - qr1[j];                                                 // (27)
   }
   s.f_d = m.c.J.transpose() * s.lambda_d;
-  s.f_err = m.c.J.transpose() * lambda - s.f_d;   // (28)
+  const Vec f = m.c.J.transpose() * lambda;  // (4), the plant's constraint force
+  if (mode_.kind == TimeModeKind::kSensor) {
+    const Eigen::Map<const Eigen::VectorXd> f_m(z + i_mode_, n_);
+    s.f_err = f_m - s.f_d;  // (28) with the sensor's f_m
+    s.sensor_err = f - f_m;
+  } else {
+    s.f_err = f - s.f_d;  // (28)
+    s.sensor_err.setZero(n_);
+  }
   s.mu = mu;
   s.sigma = m.L * s.s + s.mu;                      // (30)
   s.nu = m.L * qr1 - s.mu;                         // (31), (26)
@@ -116,24 +161,36 @@ void AdaptiveController::compute(const Measurement& m, const VecC& lambda,
   robot_->regressor(m.q, m.qd, s.nu_dot, s.nu, s.Omega1);              // (36)
   design_->stabilizer(s);
   s.tau_d = -s.f_d + g_.alpha * s.f_err + s.Omega1.transpose() * phi1 + s.v;  // (35), (72)
+  s.tau_d_dot.setZero(n_);
+  if (inverse_ && act_.kind == ActuatorKind::kBacklash)
+    for (int i = 0; i < n_; ++i)
+      s.tau_d_dot[i] = (s.tau_d[i] - z[i_filt_ + i]) / a_.tau_d_filter;  // filtered τ̇_d
   s.u.resize(n_);
   s.tau.resize(n_);
   s.dist.resize(n_);
-  if (!inverse_) {
-    s.u = s.tau_d;  // Section III, or an ideal actuator
-  } else if (act_.kind == ActuatorKind::kDeadzone) {
-    for (int i = 0; i < n_; ++i)
-      s.u[i] = smooth_deadzone_inverse(Eigen::Vector4d(Eigen::Map<const Eigen::Vector4d>(
-                                           z + i_phi2_ + 4 * i)),
-                                       s.tau_d[i], a_.e0);  // (53)
+  const bool held = mode_.kind == TimeModeKind::kSampled && !fresh;
+  if (held) {  // the zero-order hold: u, and the τ_d, τ̇_d it was computed for, from t_k
+    s.u = Eigen::Map<const Eigen::VectorXd>(z + i_mode_, n_);
+    s.tau_d_u = Eigen::Map<const Eigen::VectorXd>(z + i_mode_ + n_, n_);
+    s.tau_d_dot_u = Eigen::Map<const Eigen::VectorXd>(z + i_mode_ + 2 * n_, n_);
   } else {
-    for (int i = 0; i < n_; ++i) {
-      const double tdd = (s.tau_d[i] - z[i_filt_ + i]) / a_.tau_d_filter;  // filtered τ̇_d
-      s.u[i] = smooth_backlash_inverse(
-          Eigen::Vector3d(Eigen::Map<const Eigen::Vector3d>(z + i_phi2_ + 3 * i)), s.tau_d[i],
-          tdd, a_.e0);  // (59), NOTES
+    s.tau_d_u = s.tau_d;
+    s.tau_d_dot_u = s.tau_d_dot;
+    if (!inverse_) {
+      s.u = s.tau_d;  // Section III, or an ideal actuator
+    } else if (act_.kind == ActuatorKind::kDeadzone) {
+      for (int i = 0; i < n_; ++i)
+        s.u[i] = smooth_deadzone_inverse(Eigen::Vector4d(Eigen::Map<const Eigen::Vector4d>(
+                                             z + i_phi2_ + 4 * i)),
+                                         s.tau_d[i], a_.e0);  // (53)
+    } else {
+      for (int i = 0; i < n_; ++i)
+        s.u[i] = smooth_backlash_inverse(
+            Eigen::Vector3d(Eigen::Map<const Eigen::Vector3d>(z + i_phi2_ + 3 * i)), s.tau_d[i],
+            s.tau_d_dot[i], a_.e0);  // (59), NOTES
     }
   }
+  s.hold = s.tau_d_u - s.tau_d;  // zero unless the input is held
   for (int i = 0; i < n_; ++i) {
     switch (act_.kind) {
       case ActuatorKind::kIdeal: s.tau[i] = s.u[i]; break;
@@ -142,18 +199,17 @@ void AdaptiveController::compute(const Measurement& m, const VecC& lambda,
     }
   }
   if (!inverse_) {
-    s.dist = s.tau - s.tau_d;
+    s.dist = s.tau - s.tau_d_u;
   } else {
     for (int i = 0; i < n_; ++i) {
       if (act_.kind == ActuatorKind::kDeadzone) {
         s.dist[i] = deadzone_disturbance(
             act_.deadzone[i], Eigen::Map<const Eigen::Vector4d>(z + i_phi2_ + 4 * i), s.u[i],
-            s.tau_d[i], a_.e0);  // (69)
+            s.tau_d_u[i], a_.e0);  // (69)
       } else {
-        const double tdd = (s.tau_d[i] - z[i_filt_ + i]) / a_.tau_d_filter;
         s.dist[i] = backlash_disturbance(
             act_.backlash[i], Eigen::Map<const Eigen::Vector3d>(z + i_phi2_ + 3 * i), s.tau[i],
-            s.u[i], s.tau_d[i], tdd, a_.e0);  // (69)
+            s.u[i], s.tau_d_u[i], s.tau_d_dot_u[i], a_.e0);  // (69)
       }
     }
   }
@@ -181,29 +237,118 @@ void AdaptiveController::initial_states(const Measurement& m0, double* z0) const
   for (int k = 0; k < n2_; ++k) z0[i_phi2_ + k] = a_.phi2_hat0[k];
   Measurement m = m0;
   m.z = z0;
+  // λ at t = 0 is taken as λ_d (no torque has acted yet) wherever the law needs a measured force
+  // before the first solved instant: the backlash start, the first sample, the sensor's f_m(0).
+  const VecC lambda0 = desired_->lambda_d(m0.input_time);
+  if (mode_.kind == TimeModeKind::kSensor)
+    Eigen::Map<Eigen::VectorXd>(z0 + i_mode_, n_) = m0.c.J.transpose() * lambda0;
+  ControllerSignals s;
+  if (act_.kind == ActuatorKind::kBacklash && inverse_) {
+    // The τ_d filter starts at τ_d(0) (τ̇_d estimate 0; τ_d does not depend on the filter).
+    compute(m, lambda0, s, true);
+    for (int i = 0; i < n_; ++i) z0[i_filt_ + i] = s.tau_d[i];
+  }
+  if (mode_.kind == TimeModeKind::kSampled) sample(m, lambda0, z0);  // u_0 at t_0 = 0
   if (act_.kind == ActuatorKind::kBacklash) {
-    // The τ_d filter starts at τ_d(0) (τ̇_d estimate 0; τ_d does not depend on the filter), and the
-    // play starts unloaded: its memory is 0 clamped into the band of the first command u(0).
-    // λ at t = 0 is taken as λ_d (no torque has acted yet).
-    ControllerSignals s;
-    const VecC lambda0 = desired_->lambda_d(m0.input_time);
-    compute(m, lambda0, s);
-    if (inverse_)
-      for (int i = 0; i < n_; ++i) z0[i_filt_ + i] = s.tau_d[i];
+    // The play starts unloaded: its memory is 0 clamped into the band of the first command u(0).
     compute(m, lambda0, s);
     for (int i = 0; i < n_; ++i) z0[i_bl_ + i] = backlash_step(act_.backlash[i], 0.0, s.u[i]);
   }
-  ControllerSignals s;
-  compute(m, desired_->lambda_d(m0.input_time), s);
+  compute(m, lambda0, s);
   const double S0 = storage(m, s);
   z0[i_acc_ + 0] = S0;   // E = S(t) − ∫Ṡ with the integral started at S(0)
   z0[i_acc_ + 1] = -S0;  // D = S(t) + ∫w with the integral started at −S(0)
 }
 
+namespace {
+
+// The last two evaluations of compute() per thread: the simulator asks for the same instant
+// several times (the loop solve's last Newton iterate, its slope check, torque(), then
+// state_derivative(), events() and signals() at the solved λ). Keyed on everything compute()
+// reads: the law, t, input_time, θ, θ̇, λ, the law's states z and the fresh flag (the geometry in
+// Measurement is a function of θ, θ̇). thread_local: a law may be shared by threads.
+struct SignalCache {
+  struct Entry {
+    const void* owner = nullptr;
+    double t = 0.0, input_time = 0.0;
+    Vec q, qd;
+    VecC lambda;
+    std::vector<double> z;
+    bool fresh = false;
+    ControllerSignals s;
+  };
+  Entry e[2];
+  int next = 0;  // the entry to overwrite
+};
+
+bool same(const SignalCache::Entry& c, const void* owner, const Measurement& m,
+          const VecC& lambda, int nz, bool fresh) {
+  return c.owner == owner && c.fresh == fresh && c.t == m.t && c.input_time == m.input_time &&
+         c.q.size() == m.q.size() && c.q == m.q && c.qd == m.qd &&
+         c.lambda.size() == lambda.size() && c.lambda == lambda &&
+         static_cast<int>(c.z.size()) == nz &&
+         std::equal(c.z.begin(), c.z.end(), m.z);
+}
+
+}  // namespace
+
+const ControllerSignals& AdaptiveController::evaluate(const Measurement& m, const VecC& lambda,
+                                                      bool fresh) const {
+  thread_local SignalCache cache;
+  for (const auto& c : cache.e)
+    if (same(c, this, m, lambda, n_states_, fresh)) return c.s;
+  SignalCache::Entry& c = cache.e[cache.next];
+  cache.next = 1 - cache.next;
+  c.owner = nullptr;  // invalid while it is being filled (compute may throw)
+  compute(m, lambda, c.s, fresh);
+  c.t = m.t;
+  c.input_time = m.input_time;
+  c.q = m.q;
+  c.qd = m.qd;
+  c.lambda = lambda;
+  c.z.assign(m.z, m.z + n_states_);
+  c.fresh = fresh;
+  c.owner = this;
+  return c.s;
+}
+
+void AdaptiveController::sample_torque(const Measurement& m, const VecC& lambda, Vec& tau) const {
+  tau = evaluate(m, lambda, true).tau;
+}
+
+bool AdaptiveController::on_sample_grid(double t) const {
+  const double k = std::round(t / mode_.Ts);
+  return std::abs(t - k * mode_.Ts) <= 1e-9 * std::max(1.0, std::abs(t));
+}
+
+std::vector<double> AdaptiveController::breakpoints(double T) const {
+  std::vector<double> b = desired_->breakpoints(T);
+  if (mode_.kind != TimeModeKind::kSampled) return b;
+  const long last = static_cast<long>(std::ceil(T / mode_.Ts)) + 1;
+  for (long k = 1; k <= last; ++k) {
+    const double t = static_cast<double>(k) * mode_.Ts;  // not accumulated: no drift
+    if (T - t > 1e-9 * std::max(1.0, std::abs(T))) b.push_back(t);
+  }
+  std::sort(b.begin(), b.end());
+  // A λ_d step that falls on a sample instant (to 1e-9 relative) is one breakpoint.
+  std::vector<double> out;
+  for (double t : b)
+    if (out.empty() || t - out.back() > 1e-9 * std::max(1.0, std::abs(t))) out.push_back(t);
+  return out;
+}
+
+void AdaptiveController::sample(const Measurement& m, const VecC& lambda, double* z) const {
+  if (mode_.kind != TimeModeKind::kSampled || !on_sample_grid(m.t)) return;
+  const ControllerSignals& s = evaluate(m, lambda, true);
+  for (int i = 0; i < n_; ++i) {
+    z[i_mode_ + i] = s.u[i];
+    z[i_mode_ + n_ + i] = s.tau_d[i];
+    z[i_mode_ + 2 * n_ + i] = s.tau_d_dot[i];
+  }
+}
+
 void AdaptiveController::torque(const Measurement& m, const VecC& lambda, Vec& tau) const {
-  ControllerSignals s;
-  compute(m, lambda, s);
-  tau = s.tau;
+  tau = evaluate(m, lambda, false).tau;
 }
 
 void AdaptiveController::rates(const Measurement& m, const ControllerSignals& s,
@@ -221,14 +366,12 @@ void AdaptiveController::rates(const Measurement& m, const ControllerSignals& s,
     const Eigen::Map<const Eigen::VectorXd> phi2(z + i_phi2_, n2_);
     Eigen::Map<Eigen::VectorXd> phi2_dot(zdot + i_phi2_, n2_);
     for (int i = 0; i < n_; ++i) {
-      double tdd = 0.0;
       Eigen::Vector4d w = Eigen::Vector4d::Zero();
       if (act_.kind == ActuatorKind::kDeadzone) {
-        w = deadzone_regressor(s.u[i], s.tau_d[i], a_.e0);  // (57)
+        w = deadzone_regressor(s.u[i], s.tau_d_u[i], a_.e0);  // (57), of the applied input
       } else {
-        tdd = (s.tau_d[i] - z[i_filt_ + i]) / a_.tau_d_filter;
-        w.head<3>() = backlash_regressor(s.u[i], tdd, a_.e0);  // (62)
-        zdot[i_filt_ + i] = tdd;
+        w.head<3>() = backlash_regressor(s.u[i], s.tau_d_dot_u[i], a_.e0);  // (62)
+        zdot[i_filt_ + i] = s.tau_d_dot[i];  // the τ_d filter follows the current τ_d
       }
       for (int k = 0; k < per; ++k)  // Γ2 Ω2 σ, Ω2 = blockdiag(ω2i) (67)
         phi2_dot[per * i + k] = a_.Gamma2(per * i + k, per * i + k) * w[k] * s.sigma[i];
@@ -241,11 +384,17 @@ void AdaptiveController::rates(const Measurement& m, const ControllerSignals& s,
     for (int i = 0; i < n_; ++i)
       zdot[i_bl_ + i] = backlash_relaxed_rate(act_.backlash[i], z[i_bl_ + i], s.u[i],
                                               act_.backlash_relax);
+  if (mode_.kind == TimeModeKind::kSampled)
+    for (int i = 0; i < 3 * n_; ++i) zdot[i_mode_ + i] = 0.0;  // held between samples
+  if (mode_.kind == TimeModeKind::kSensor)
+    for (int i = 0; i < n_; ++i) zdot[i_mode_ + i] = mode_.sensor_bandwidth * s.sensor_err[i];
   // accounting
   const Eigen::VectorXd e1 = phi1 - phi1_true_;
   const double ap1 = 1.0 + g_.alpha;
+  // τ − τ_d(t) = (τ − τ_d of the applied input) + hold error; + σᵀe_s in sensor mode (header).
   double S_dot = ap1 * (s.sigma - s.mu).dot(s.f_err) + s.sigma.dot(s.Omega1.transpose() * e1) +
-                 s.sigma.dot(s.v) + s.sigma.dot(s.tau - s.tau_d) - ap1 * s.mu.squaredNorm();
+                 s.sigma.dot(s.v) + s.sigma.dot(s.tau - s.tau_d_u) + s.sigma.dot(s.hold) +
+                 s.sigma.dot(s.sensor_err) - ap1 * s.mu.squaredNorm();
   if (design_->storage_has_phi1())
     S_dot += e1.dot(a_.Gamma1.diagonal().cwiseInverse().cwiseProduct(phi1_dot));
   S_dot += phi2_term;
@@ -262,20 +411,19 @@ void AdaptiveController::rates(const Measurement& m, const ControllerSignals& s,
 void AdaptiveController::state_derivative(const Measurement& m, const VecC& lambda,
                                           const Vec& /*tau*/, const Vec& /*qdd*/,
                                           double* zdot) const {
-  ControllerSignals s;
-  compute(m, lambda, s);
-  rates(m, s, zdot);
+  rates(m, evaluate(m, lambda, false), zdot);
 }
 
 int AdaptiveController::num_events() const {
-  return act_.kind == ActuatorKind::kDeadzone ? 2 * n_ : 0;
+  // A held u cannot cross a kink between samples: no events in sampled mode.
+  return act_.kind == ActuatorKind::kDeadzone && mode_.kind != TimeModeKind::kSampled ? 2 * n_
+                                                                                         : 0;
 }
 
 void AdaptiveController::events(const Measurement& m, const VecC& lambda, const Vec& /*tau*/,
                                 double* g) const {
   // The dead-zone's kinks (47): u_i = b_ri and u_i = b_li.
-  ControllerSignals s;
-  compute(m, lambda, s);
+  const ControllerSignals& s = evaluate(m, lambda, false);
   for (int i = 0; i < n_; ++i) {
     g[2 * i] = s.u[i] - act_.deadzone[i].b_r;
     g[2 * i + 1] = s.u[i] - act_.deadzone[i].b_l;
@@ -302,6 +450,11 @@ std::vector<std::string> AdaptiveController::signal_names() const {
   add("phi1_err", p_);
   add("phi2_hat", n2_);
   add("phi2_err", n2_);
+  if (mode_.kind == TimeModeKind::kSampled) add("hold_err", n_);
+  if (mode_.kind == TimeModeKind::kSensor) {
+    add("f_m", n_);
+    add("sensor_err", n_);
+  }
   for (const char* s : {"V0", "storage", "q", "vRv", "int_f_err2", "int_phi1_err2", "int_d2",
                         "int_z2", "energy_balance", "dissipation_residual"})
     c.push_back(s);
@@ -310,8 +463,7 @@ std::vector<std::string> AdaptiveController::signal_names() const {
 
 void AdaptiveController::signals(const Measurement& m, const VecC& lambda, const Vec& /*tau*/,
                                  const Vec& /*qdd*/, double* out) const {
-  ControllerSignals s;
-  compute(m, lambda, s);
+  const ControllerSignals& s = evaluate(m, lambda, false);
   const double* z = m.z;
   int k = 0;
   auto put = [&](const Eigen::Ref<const Eigen::VectorXd>& v) {
@@ -335,6 +487,11 @@ void AdaptiveController::signals(const Measurement& m, const VecC& lambda, const
     const Eigen::Map<const Eigen::VectorXd> phi2(z + i_phi2_, n2_);
     put(phi2);
     put(phi2 - phi2_true_);
+  }
+  if (mode_.kind == TimeModeKind::kSampled) put(s.hold);
+  if (mode_.kind == TimeModeKind::kSensor) {
+    put(Eigen::Map<const Eigen::VectorXd>(z + i_mode_, n_));
+    put(s.sensor_err);
   }
   Mat M;
   robot_->mass_matrix(m.q, M);

@@ -26,7 +26,18 @@ std::unique_ptr<ClosedLoopLaw> make_controller(const Scenario& sc, const Scenari
                                                const ControllerRequest& req) {
   const ControllerSpec& c = sc.controller;
   const int n = setup.robot->dof();
+  TimeMode mode;  // numerics.mode, Ts, sensor_bandwidth (checked again by the controller)
+  mode.kind = parse_time_mode(sc.numerics.mode, "numerics.mode");
+  mode.Ts = sc.numerics.Ts;
+  mode.sensor_bandwidth = sc.numerics.sensor_bandwidth;
+  if (sc.numerics.sample_force == "held")
+    mode.sample_force = SampleForce::kHeld;
+  else if (sc.numerics.sample_force != "solved")
+    throw ConfigError("numerics.sample_force: expected solved or held, got '" +
+                      sc.numerics.sample_force + "'");
   if (req.controller == "computed-torque") {
+    if (mode.kind != TimeModeKind::kContinuous)
+      throw ConfigError("--mode: computed-torque is a baseline in continuous mode only");
     if (req.actuator != "ideal")
       throw ConfigError("--actuator: computed-torque is a baseline on the ideal actuator only");
     return std::make_unique<ComputedTorque>(setup.robot, setup.desired, setup.partition,
@@ -102,7 +113,7 @@ std::unique_ptr<ClosedLoopLaw> make_controller(const Scenario& sc, const Scenari
   g.K = c.K;
   g.K_R = c.K_R;
   return std::make_unique<AdaptiveController>(std::move(design), setup.robot, setup.desired,
-                                              setup.partition, g, ad, act);
+                                              setup.partition, g, ad, act, mode);
 }
 
 }  // namespace hinfcon

@@ -776,11 +776,23 @@ void read_controller(const Table& t, int n, int gamma2_size, const Eigen::Vector
 }
 
 void read_numerics(const Table& t, NumericsSpec& out) {
-  t.allow({"T", "rtol", "atol", "output_rate"});
+  t.allow({"T", "rtol", "atol", "output_rate", "mode", "Ts", "sample_force", "sensor_bandwidth"});
   t.positive("T", out.T);
   t.positive("rtol", out.rtol);
   t.positive("atol", out.atol);
   t.positive("output_rate", out.output_rate);
+  if (t.find("mode")) {
+    out.mode = t.string("mode");
+    if (out.mode != "continuous" && out.mode != "sampled" && out.mode != "sensor")
+      t.fail("mode", "unknown time mode '" + out.mode + "' (known: continuous, sampled, sensor)");
+  }
+  t.positive("Ts", out.Ts);                              // controller period, s
+  if (t.find("sample_force")) {
+    out.sample_force = t.string("sample_force");
+    if (out.sample_force != "solved" && out.sample_force != "held")
+      t.fail("sample_force", "expected solved or held, got '" + out.sample_force + "'");
+  }
+  t.positive("sensor_bandwidth", out.sensor_bandwidth);  // rad/s
 }
 
 // cos θ2 of the inverse kinematics of p; |cos θ2| ≤ 1 − kReachMargin means reachable.

@@ -65,9 +65,12 @@ struct Simulator::Impl {
   Vec q_guess;
   VecC lambda_guess;
   bool have_lambda = false;
+  VecC sample_lambda;  // the last root solved at a sample instant (sampled-data laws)
+  bool have_sample_lambda = false;
   double segment_start = 0.0;
   Instant scratch;
   long loop_solves = 0, loop_iterations = 0;
+  double loop_solve_s = 0.0, root_count_s = 0.0;
   Simulator* self = nullptr;
 
   static int rhs(sunrealtype t, N_Vector yv, N_Vector ydot, void* user);
@@ -116,7 +119,9 @@ void Simulator::set_continuation(const Vec& q) {
   impl_->have_lambda = false;
 }
 
-void Simulator::solve_instant(double t, const double* y, Instant& out) {
+void Simulator::solve_instant(double t, const double* y, Instant& out) { solve(t, y, out, false); }
+
+void Simulator::solve(double t, const double* y, Instant& out, bool at_sample) {
   if (impl_->q_guess.size() != plant_.robot->dof())
     throw ConfigError("simulator: solve_instant needs set_continuation(theta) or run() first");
   const RobotModel& robot = *plant_.robot;
@@ -177,20 +182,40 @@ void Simulator::solve_instant(double t, const double* y, Instant& out) {
     return Alu.solve(-Jdqd - MinvJT.transpose() * (tau - h));
   };
 
+  const auto loop_t0 = std::chrono::steady_clock::now();
   VecC& lam = out.lambda;
   out.tau.resize(n);
   out.loop_iterations = 0;
-  if (!law_.torque_depends_on_force()) {
+  // At a sample instant of a law whose sample sees its own new input, the loop is that of the
+  // law's sample_torque().
+  const bool sampling = at_sample && law_.sample_solves_loop();
+  auto torque = [&](const VecC& l, Vec& tau) {
+    if (sampling)
+      law_.sample_torque(ms, l, tau);
+    else
+      law_.torque(ms, l, tau);
+  };
+  const bool depends = sampling || law_.torque_depends_on_force();
+  if (!depends) {
     lam = VecC::Zero(m);
-    law_.torque(ms, lam, out.tau);
+    torque(lam, out.tau);
     lam = plant_lambda(out.tau);
     out.loop_slope = A.determinant();
   } else {
     // Newton on G(λ) = λ − λ_plant(τ(λ)) (= A⁻¹F); Jacobian by forward differences of τ.
-    if (impl_->have_lambda) {
+    auto start_guess = [&](VecC& l) {
+      if (!law_.multiplier_guess(ms, l)) l = plant_lambda(Vec::Zero(n));
+    };
+    // At samples the root is continued from the previous sample's root (not from the multiplier
+    // under the held input: near t = 0 that one lies closer to the spurious root).
+    bool from_continuation = false;
+    if (sampling && impl_->have_sample_lambda) {
+      lam = impl_->sample_lambda;
+      from_continuation = true;
+    } else if (!sampling && impl_->have_lambda) {
       lam = impl_->lambda_guess;
-    } else if (!law_.multiplier_guess(ms, lam)) {
-      lam = plant_lambda(Vec::Zero(n));
+    } else {
+      start_guess(lam);
     }
     Vec tau_h(n);
     MatC D(m, m);
@@ -201,25 +226,39 @@ void Simulator::solve_instant(double t, const double* y, Instant& out) {
         VecC lp = lam;
         const double dl = 1e-7 * (1.0 + std::abs(lam[j]));
         lp[j] += dl;
-        law_.torque(ms, lp, tau_h);
+        torque(lp, tau_h);
         D.col(j) = VecC::Unit(m, j) + Alu.solve(MinvJT.transpose() * ((tau_h - out.tau) / dl));
       }
     };
     bool converged = false;
     double res = 0.0;
-    for (int it = 0; it < 60; ++it) {
-      law_.torque(ms, lam, out.tau);
-      const VecC g = lam - plant_lambda(out.tau);
-      res = g.lpNorm<Eigen::Infinity>();
-      if (res <= opt_.loop_tol * (1.0 + lam.lpNorm<Eigen::Infinity>())) {
-        converged = true;
-        out.loop_iterations = it;
-        break;
+    auto newton = [&]() {
+      converged = false;
+      for (int it = 0; it < 60; ++it) {
+        torque(lam, out.tau);
+        const VecC g = lam - plant_lambda(out.tau);
+        res = g.lpNorm<Eigen::Infinity>();
+        if (res <= opt_.loop_tol * (1.0 + lam.lpNorm<Eigen::Infinity>())) {
+          converged = true;
+          out.loop_iterations = it;
+          break;
+        }
+        loop_jacobian();
+        const VecC step = D.partialPivLu().solve(g);
+        if (!step.allFinite()) break;
+        lam -= step;
       }
+      if (!converged) return false;
+      // slope of the loop function at the root: det(I + A⁻¹ J M⁻¹ ∂τ/∂λ) > 0 on the physical
+      // branch
       loop_jacobian();
-      const VecC step = D.partialPivLu().solve(g);
-      if (!step.allFinite()) break;
-      lam -= step;
+      out.loop_slope = D.determinant();
+      return out.loop_slope > 0.0;
+    };
+    // A sample at a λ_d step: the root jumps, so a failed continuation is retried from the guess.
+    if (!newton() && sampling && from_continuation) {
+      start_guess(lam);
+      newton();
     }
     if (!converged)
       throw NumericalError(
@@ -229,9 +268,6 @@ void Simulator::solve_instant(double t, const double* y, Instant& out) {
           t, "theta = " + format_vector(ms.q) + ", theta_dot = " + format_vector(ms.qd) +
                  ", lambda = " + format_vector(lam),
           "loop solve");
-    // slope of the loop function at the root: det(I + A⁻¹ J M⁻¹ ∂τ/∂λ) > 0 on the physical branch
-    loop_jacobian();
-    out.loop_slope = D.determinant();
     if (!(out.loop_slope > 0.0))
       throw NumericalError(
           "force loop root has non-positive slope det(dF/dlambda) = " +
@@ -240,13 +276,20 @@ void Simulator::solve_instant(double t, const double* y, Instant& out) {
           t, "theta = " + format_vector(ms.q) + ", theta_dot = " + format_vector(ms.qd) +
                  ", lambda = " + format_vector(lam),
           "loop solve");
-    law_.torque(ms, lam, out.tau);
-    impl_->lambda_guess = lam;
-    impl_->have_lambda = true;
+    torque(lam, out.tau);
+    if (sampling) {
+      impl_->sample_lambda = lam;
+      impl_->have_sample_lambda = true;
+    } else {
+      impl_->lambda_guess = lam;
+      impl_->have_lambda = true;
+    }
   }
   out.loop_residual = (lam - plant_lambda(out.tau)).lpNorm<Eigen::Infinity>();
+  const auto loop_t1 = std::chrono::steady_clock::now();
+  impl_->loop_solve_s += std::chrono::duration<double>(loop_t1 - loop_t0).count();
   out.loop_roots = 1;
-  if (count_roots_ && m == 1 && law_.torque_depends_on_force()) {
+  if (count_roots_ && m == 1 && depends) {
     // Sign changes of g(λ) = λ − λ_plant(τ(λ)) on a grid around the root found.
     const double W = 20.0 + 2.0 * std::abs(lam[0]);
     const int N = 400;
@@ -256,12 +299,14 @@ void Simulator::solve_instant(double t, const double* y, Instant& out) {
     int changes = 0;
     for (int k = 0; k <= N; ++k) {
       ls[0] = lam[0] - W + 2.0 * W * k / N;
-      law_.torque(ms, ls, tau_s);
+      torque(ls, tau_s);
       const double g = ls[0] - plant_lambda(tau_s)[0];
       if (k > 0 && ((g > 0.0) != (g_prev > 0.0))) ++changes;
       g_prev = g;
     }
     out.loop_roots = changes;
+    impl_->root_count_s +=
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - loop_t1).count();
   }
   out.qdd = chol.solve(out.tau + JT * lam - h);
   ++impl_->loop_solves;
@@ -365,6 +410,14 @@ Trajectory Simulator::run(const Vec& q0_in, const Vec& qd0_in) {
     con.evaluate(q0, qd0, m0.c);
     lagrangian_basis(P, m0.c, m0.L, m0.L_dot);
     if (nz > 0) law_.initial_states(m0, y0.data() + 2 * r);
+  }
+  std::vector<double> z_sample(static_cast<size_t>(nz));
+  if (law_.has_samples() && law_.sample_solves_loop()) {
+    // The first sample, at t0, sees the force of its own input as every later one does.
+    solve(opt_.t0, y0.data(), impl_->scratch, true);
+    std::copy(y0.data() + 2 * r, y0.data() + N, z_sample.begin());
+    law_.sample(impl_->scratch.m, impl_->scratch.lambda, z_sample.data());
+    std::copy(z_sample.begin(), z_sample.end(), y0.data() + 2 * r);
   }
 
   // Columns.
@@ -506,6 +559,16 @@ Trajectory Simulator::run(const Vec& q0_in, const Vec& qd0_in) {
         if (flag == CV_ROOT_RETURN) ++traj.stats.events;
         if (t >= opt_.T - 1e-13) break;
 
+        if (flag == CV_TSTOP_RETURN && law_.has_samples()) {
+          // A sample instant of a sampled-data law: the measurement at t_k is the instant solved
+          // with the input held over the interval that ends here; the law writes its new held
+          // values, and the integration restarts from them.
+          double* yv = N_VGetArrayPointer(I.y);
+          solve(t, yv, I.scratch, true);
+          std::copy(yv + 2 * r, yv + N, z_sample.begin());
+          law_.sample(I.scratch.m, I.scratch.lambda, z_sample.data());
+          std::copy(z_sample.begin(), z_sample.end(), yv + 2 * r);
+        }
         accumulate_stats();
         check_flag(CVodeReInit(I.mem, t, I.y), "CVodeReInit", t, "");
         ++traj.stats.restarts;
@@ -527,6 +590,8 @@ Trajectory Simulator::run(const Vec& q0_in, const Vec& qd0_in) {
   accumulate_stats();
   traj.stats.loop_solves = I.loop_solves;
   traj.stats.loop_iterations = I.loop_iterations;
+  traj.stats.loop_solve_s = I.loop_solve_s;
+  traj.stats.root_count_s = I.root_count_s;
   return traj;
 }
 

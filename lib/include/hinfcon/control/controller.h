@@ -19,6 +19,44 @@
 //                     (+ Φ̃1ᵀΓ1⁻¹Φ̂̇1) (+ Φ̃2ᵀΓ2⁻¹Φ̂̇2),
 //   energy balance E(t) = S(t) − S(0) − ∫Ṡ (an equality: integration-error level),
 //   dissipation residual D(t) = S(t) − S(0) + ∫ w, with w the design's supply deficit, ≤ 0.
+//
+// Time modes (TimeMode below; paper/NOTES.md: the algebraic loop and how it is broken).
+//   continuous  the controller and the contact force are solved together at every evaluation
+//               (the simulator's loop solve; the loop may fold, see simulator.h).
+//   sampled     sampled-data controller, period Ts, zero-order hold on u. At t_k = k·Ts the law
+//               evaluates u_k = N̂⁻¹(τ_d(t_k)) (u_k = τ_d(t_k) for Section III) from the measurement
+//               at t_k and holds u_k together with the τ_d(t_k) and τ̇_d(t_k) it was computed for
+//               (states with zero derivative, set at the sample instant, which is an integrator
+//               restart). Which force does the sample see? (TimeMode::sample_force)
+//                 kSolved (default): the force of the new input, i.e. the controller-contact loop
+//                   is solved at t_k (u_k is the continuous law's u at t_k, then held). This is the
+//                   sample-and-hold of the continuous law; it converges to it as Ts → 0.
+//                 kHeld: the force under the input held over [t_{k−1}, t_k) (closed form: the held
+//                   torque no longer depends on λ). This is the causal sampled loop, and with rigid
+//                   contact it is a discrete iteration λ_{k+1} = λ_plant(τ(λ_k)) whose multiplier
+//                   is 1 − det dF/dλ = −(loop slope − 1): on the reference scenario the slope is 4
+//                   to 14 along the run, so this loop diverges for every Ts (a finding: the force
+//                   feedthrough α f̃ + κM̂ f̃ needs sensor dynamics or compliance to be sampled).
+//               At t = 0 the first sample solves the loop too (kSolved; the simulator samples at
+//               t0) or measures λ_d(0) (kHeld), as the backlash start does (no torque has acted
+//               yet). The continuous states (μ, Φ̂1, Φ̂2, the τ_d filter, the actuator's
+//               play, the accounting) keep integrating with the current measurement: μ̇, ν̇, Ω1, v
+//               and τ_d(t) are evaluated at the current instant, Φ̂̇2 uses the regressor of the held
+//               input Ω2(u_k, τ_d(t_k)).
+//               Accounting: with τ_d(t) the continuous law at the current instant,
+//                 τ − τ_d(t) = [τ − τ_d(t_k)] + [τ_d(t_k) − τ_d(t)],
+//               the second bracket (the hold error, signal hold_err) is a separate term of Ṡ, so
+//               the energy balance stays an exact identity. D(t) uses the paper's d (69) of the
+//               held input only, d = τ − τ_d(t_k) − Ω2ᵀ(Φ2 − Φ̂2), so the hold error is not covered
+//               by the inequality: it shows up as D > 0, shrinking with Ts.
+//   sensor      the controller measures f_m, a first-order force sensor
+//               ḟ_m = ω_s (Jᵀλ − f_m), f_m(0) = J(θ(0))ᵀλ_d(0), and uses f̃_m = f_m − f_d in place
+//               of f̃ everywhere (μ̇ (29), ν̇ (33), τ_d (35)); τ no longer depends on λ (the loop is
+//               broken). The closed loop becomes
+//                 M σ̇ + C σ = (1+α) f̃_m + Ω1ᵀ Φ̃1 + v + (τ − τ_d) + e_s,  e_s = Jᵀλ − f_m,
+//               so Ṡ gets the explicit sensor-error term σᵀe_s (signal sensor_err) and the energy
+//               balance stays exact; the designs' f̃ channel (hinf1's γ1) is the measured f̃_m, and
+//               σᵀe_s is not covered by the inequality (D > 0 possible, shrinking as ω_s grows).
 #include <memory>
 #include <string>
 #include <vector>
@@ -41,6 +79,13 @@ struct ControllerSignals {
   Vec theta_err, s, sigma, mu, nu, nu_dot, f_d, f_err;
   Regressor Omega1;
   Vec v, tau_d, u, tau, dist;  // dist = d of (69) (τ − τ_d for an uncompensated actuator)
+  // τ̇_d estimate of the backlash inverse (filtered, NOTES (59)); 0 otherwise.
+  Vec tau_d_dot;
+  // The τ_d and τ̇_d that the applied input u was computed for: τ_d, τ̇_d in continuous and
+  // sensor modes, the held τ_d(t_k), τ̇_d(t_k) in sampled mode.
+  Vec tau_d_u, tau_d_dot_u;
+  Vec hold;        // sampled: hold error τ_d(t_k) − τ_d(t); 0 otherwise
+  Vec sensor_err;  // sensor: e_s = Jᵀλ − f_m; 0 otherwise
   Mat Rinv;                    // R⁻¹ of the design (K for III and V)
   double q = 0.0, vRv = 0.0;   // q(x) and vᵀRv (VI, VII)
 };
@@ -83,6 +128,25 @@ struct AdaptationSettings {
   double tau_d_filter = 0.01;  // s, first-order filter giving τ̇_d for the backlash inverse
 };
 
+// How the controller meets the plant in time (the header comment above).
+enum class TimeModeKind { kContinuous, kSampled, kSensor };
+
+// Sampled mode: the force a sample measures (header comment).
+enum class SampleForce { kSolved, kHeld };
+
+struct TimeMode {
+  TimeModeKind kind = TimeModeKind::kContinuous;
+  SampleForce sample_force = SampleForce::kSolved;
+  double Ts = 1e-3;                               // s, sampled: controller period
+  double sensor_bandwidth = 2.0 * 3.14159265358979323846 * 100.0;  // rad/s, sensor: ω_s
+};
+
+// "continuous", "sampled", "sensor".
+std::vector<std::string> time_mode_names();
+std::string time_mode_name(TimeModeKind k);
+// Throws ConfigError naming `what` for an unknown name.
+TimeModeKind parse_time_mode(const std::string& name, const char* what);
+
 struct ActuatorModel {
   ActuatorKind kind = ActuatorKind::kIdeal;
   std::vector<DeadzoneParams> deadzone;  // true parameters, per joint
@@ -95,13 +159,16 @@ class AdaptiveController final : public ClosedLoopLaw {
   AdaptiveController(std::unique_ptr<ControllerDesign> design,
                      std::shared_ptr<const RobotModel> robot,
                      std::shared_ptr<const DesiredTrajectory> desired, Partition partition,
-                     ControllerGains gains, AdaptationSettings adaptation, ActuatorModel actuator);
+                     ControllerGains gains, AdaptationSettings adaptation, ActuatorModel actuator,
+                     TimeMode mode = TimeMode{});
 
   std::string name() const override { return design_->name(); }
   const ControllerDesign& design() const { return *design_; }
   int num_states() const override { return n_states_; }
   void initial_states(const Measurement& m0, double* z0) const override;
-  bool torque_depends_on_force() const override { return act_.kind != ActuatorKind::kBacklash; }
+  bool torque_depends_on_force() const override {
+    return act_.kind != ActuatorKind::kBacklash && mode_.kind == TimeModeKind::kContinuous;
+  }
   void torque(const Measurement& m, const VecC& lambda, Vec& tau) const override;
   bool multiplier_guess(const Measurement& m, VecC& lambda) const override {
     lambda = desired_->lambda_d(m.input_time);
@@ -112,9 +179,21 @@ class AdaptiveController final : public ClosedLoopLaw {
   std::vector<std::string> signal_names() const override;
   void signals(const Measurement& m, const VecC& lambda, const Vec& tau, const Vec& qdd,
                double* out) const override;
-  std::vector<double> breakpoints(double T) const override { return desired_->breakpoints(T); }
+  // λ_d steps, and in sampled mode the sample instants k·Ts in (0, T).
+  std::vector<double> breakpoints(double T) const override;
   int num_events() const override;
   void events(const Measurement& m, const VecC& lambda, const Vec& tau, double* g) const override;
+  bool has_samples() const override { return mode_.kind == TimeModeKind::kSampled; }
+  // Sampled mode: at t = k·Ts, hold u, τ_d, τ̇_d of the continuous law at (m, λ); a breakpoint
+  // that is not a sample instant (a λ_d step off the grid) leaves z unchanged.
+  void sample(const Measurement& m, const VecC& lambda, double* z) const override;
+  bool sample_solves_loop() const override {
+    return mode_.kind == TimeModeKind::kSampled && mode_.sample_force == SampleForce::kSolved &&
+           act_.kind != ActuatorKind::kBacklash;  // backlash: τ is the play's memory, not λ's
+  }
+  // The torque of the continuous law's input at this instant (what a sample would hold).
+  void sample_torque(const Measurement& m, const VecC& lambda, Vec& tau) const override;
+  const TimeMode& time_mode() const { return mode_; }
 
   // Everything at one instant (for analyses and tests).
   void compute(const Measurement& m, const VecC& lambda, ControllerSignals& s) const;
@@ -124,6 +203,13 @@ class AdaptiveController final : public ClosedLoopLaw {
 
  private:
   void rates(const Measurement& m, const ControllerSignals& s, double* zdot) const;
+  // fresh: the input u of the continuous law at this instant even in sampled mode (what a sample
+  // would hold), instead of the held one.
+  void compute(const Measurement& m, const VecC& lambda, ControllerSignals& s, bool fresh) const;
+  bool on_sample_grid(double t) const;
+  // compute() through a small per-thread cache of the last evaluations (controller.cpp); the
+  // reference stays valid until the next two evaluate() calls on this thread.
+  const ControllerSignals& evaluate(const Measurement& m, const VecC& lambda, bool fresh) const;
 
   std::unique_ptr<ControllerDesign> design_;
   std::shared_ptr<const RobotModel> robot_;  // the controller uses only its structure (regressor);
@@ -133,10 +219,13 @@ class AdaptiveController final : public ClosedLoopLaw {
   ControllerGains g_;
   AdaptationSettings a_;
   ActuatorModel act_;
+  TimeMode mode_;
   bool inverse_ = false;
   int n_ = 0, r_ = 0, p_ = 0, n2_ = 0;
   // state layout
-  int i_mu_ = 0, i_phi1_ = 0, i_phi2_ = 0, i_bl_ = 0, i_filt_ = 0, i_acc_ = 0, n_states_ = 0;
+  // i_mode_: sampled: held u, τ_d, τ̇_d (3n); sensor: f_m (n)
+  int i_mu_ = 0, i_phi1_ = 0, i_phi2_ = 0, i_bl_ = 0, i_filt_ = 0, i_mode_ = 0, i_acc_ = 0,
+      n_states_ = 0;
   ParamVec phi1_true_;
   Eigen::VectorXd phi2_true_;
 };

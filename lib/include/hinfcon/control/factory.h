@@ -18,6 +18,7 @@ struct ControllerRequest {
 std::vector<std::string> controller_names();
 std::vector<std::string> actuator_names();
 
+// The time mode comes from the scenario's numerics.mode, Ts, sensor_bandwidth.
 // Throws ConfigError for an unknown name, a scenario without the actuator's parameters, or
 // settings a controller cannot use.
 std::unique_ptr<ClosedLoopLaw> make_controller(const Scenario& sc, const ScenarioSetup& setup,

@@ -128,6 +128,11 @@ struct NumericsSpec {
   double T = 20.0;            // horizon, s
   double rtol = 1e-8, atol = 1e-10;
   double output_rate = 100.0; // samples per second
+  // Time mode of the controller (control/controller.h): continuous | sampled | sensor.
+  std::string mode = "continuous";
+  double Ts = 1e-3;                                           // s, sampled-data period
+  std::string sample_force = "solved";  // sampled: the force a sample sees, solved | held
+  double sensor_bandwidth = 2.0 * 3.14159265358979323846 * 100.0;  // rad/s, force sensor ω_s
 };
 
 struct Scenario {

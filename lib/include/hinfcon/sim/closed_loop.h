@@ -55,6 +55,19 @@ class ClosedLoopLaw {
   virtual int num_events() const { return 0; }
   virtual void events(const Measurement& /*m*/, const VecC& /*lambda*/, const Vec& /*tau*/,
                       double* /*g*/) const {}
+  // Discrete-time part of a law (a sampled-data controller with zero-order hold). When true, the
+  // simulator calls sample() at every breakpoint t_k (the integrator stops there anyway), after
+  // solving the instant with the states of the interval that ends at t_k, and restarts the
+  // integration from the states sample() wrote. The law's held values live in z with zero
+  // derivative, so torque() stays a pure function of (m, λ) between samples.
+  virtual bool has_samples() const { return false; }
+  virtual void sample(const Measurement& /*m*/, const VecC& /*lambda*/, double* /*z*/) const {}
+  // True when the force a sample measures is that of the new input (the sample solves the
+  // controller-contact loop at t_k, with sample_torque(): the torque the law would apply from a
+  // sample taken with multiplier λ); false when it is the force under the input held until t_k.
+  virtual bool sample_solves_loop() const { return false; }
+  virtual void sample_torque(const Measurement& /*m*/, const VecC& /*lambda*/,
+                             Vec& /*tau*/) const {}
 };
 
 }  // namespace hinfcon

@@ -11,6 +11,11 @@
 // linear solve. dF/dλ = J M⁻¹ (I + ∂τ/∂f) Jᵀ must stay nonsingular with positive determinant on the
 // physical root (NOTES: Theorem 1, condition 3); a loop with no root (a fold) stops the run with a
 // NumericalError naming the time and the state.
+//
+// Sampled-data laws (ClosedLoopLaw::has_samples): the law's breakpoints include its sample
+// instants; at each one the integration stops, the instant is solved (with the held input, or
+// with the loop of sample_torque() when the law's sample sees its own new input), the law writes
+// its held values (sample()) and the integrator restarts from them.
 #include <chrono>
 #include <memory>
 #include <optional>
@@ -56,6 +61,9 @@ struct SolverStats {
        nonlinear_failures = 0;
   long events = 0, restarts = 0;
   long loop_solves = 0, loop_iterations = 0;
+  // Wall time inside the force-loop solve (Newton, slope check; the closed form when τ does not
+  // depend on λ) and inside the root counting scans, both part of wall_time_s.
+  double loop_solve_s = 0.0, root_count_s = 0.0;
   double last_step = 0.0;
 };
 
@@ -105,6 +113,9 @@ class Simulator {
 
  private:
   struct Impl;
+  // solve_instant; at_sample: the instant at a sample of a sampled-data law (ClosedLoopLaw::
+  // sample_solves_loop), where the loop of the law's sample_torque() is solved instead.
+  void solve(double t, const double* y, Instant& out, bool at_sample);
   Plant plant_;
   const ClosedLoopLaw& law_;
   SimOptions opt_;
