@@ -2,7 +2,9 @@
 
 #include <Eigen/Cholesky>
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <cstdint>
 #include <vector>
 
 #include "hinfcon/common/error.h"
@@ -57,6 +59,8 @@ AdaptiveController::AdaptiveController(std::unique_ptr<ControllerDesign> design,
     : design_(std::move(design)), robot_(std::move(robot)), desired_(std::move(desired)),
       P_(std::move(partition)), g_(std::move(gains)), a_(std::move(adaptation)),
       act_(std::move(actuator)), mode_(mode) {
+  static std::atomic<std::uint64_t> next_serial{1};
+  serial_ = next_serial.fetch_add(1);
   n_ = robot_->dof();
   r_ = static_cast<int>(P_.independent.size());
   p_ = robot_->num_params();
@@ -131,7 +135,22 @@ void AdaptiveController::compute(const Measurement& m, const VecC& lambda,
 void AdaptiveController::compute(const Measurement& m, const VecC& lambda, ControllerSignals& s,
                                  bool fresh) const {
   const double* z = m.z;
-  desired_->evaluate(m.t, s.d);
+  {
+    // θ_d(t) by inverse kinematics is a sixth of a compute(), and the loop solve asks for one
+    // instant several times: keep the last one per thread (a law may be shared by threads).
+    thread_local struct {
+      std::uint64_t owner = 0;  // the law's serial_ (never reused, unlike an address)
+      double t = 0.0;
+      DesiredState d;
+    } last;
+    if (last.owner != serial_ || last.t != m.t) {
+      last.owner = 0;  // invalid while it is being filled (evaluate may throw)
+      desired_->evaluate(m.t, last.d);
+      last.t = m.t;
+      last.owner = serial_;
+    }
+    s.d = last.d;
+  }
   s.lambda_d = desired_->lambda_d(m.input_time);
   const Eigen::Map<const Eigen::VectorXd> mu(z + i_mu_, n_);
   const Eigen::Map<const Eigen::VectorXd> phi1(z + i_phi1_, p_);
@@ -269,7 +288,7 @@ namespace {
 // Measurement is a function of θ, θ̇). thread_local: a law may be shared by threads.
 struct SignalCache {
   struct Entry {
-    const void* owner = nullptr;
+    std::uint64_t owner = 0;  // the law's serial_ (never reused, unlike an address)
     double t = 0.0, input_time = 0.0;
     Vec q, qd;
     VecC lambda;
@@ -281,7 +300,7 @@ struct SignalCache {
   int next = 0;  // the entry to overwrite
 };
 
-bool same(const SignalCache::Entry& c, const void* owner, const Measurement& m,
+bool same(const SignalCache::Entry& c, std::uint64_t owner, const Measurement& m,
           const VecC& lambda, int nz, bool fresh) {
   return c.owner == owner && c.fresh == fresh && c.t == m.t && c.input_time == m.input_time &&
          c.q.size() == m.q.size() && c.q == m.q && c.qd == m.qd &&
@@ -296,10 +315,10 @@ const ControllerSignals& AdaptiveController::evaluate(const Measurement& m, cons
                                                       bool fresh) const {
   thread_local SignalCache cache;
   for (const auto& c : cache.e)
-    if (same(c, this, m, lambda, n_states_, fresh)) return c.s;
+    if (same(c, serial_, m, lambda, n_states_, fresh)) return c.s;
   SignalCache::Entry& c = cache.e[cache.next];
   cache.next = 1 - cache.next;
-  c.owner = nullptr;  // invalid while it is being filled (compute may throw)
+  c.owner = 0;  // invalid while it is being filled (compute may throw)
   compute(m, lambda, c.s, fresh);
   c.t = m.t;
   c.input_time = m.input_time;
@@ -308,7 +327,7 @@ const ControllerSignals& AdaptiveController::evaluate(const Measurement& m, cons
   c.lambda = lambda;
   c.z.assign(m.z, m.z + n_states_);
   c.fresh = fresh;
-  c.owner = this;
+  c.owner = serial_;
   return c.s;
 }
 

@@ -57,6 +57,7 @@
 //               so Ṡ gets the explicit sensor-error term σᵀe_s (signal sensor_err) and the energy
 //               balance stays exact; the designs' f̃ channel (hinf1's γ1) is the measured f̃_m, and
 //               σᵀe_s is not covered by the inequality (D > 0 possible, shrinking as ω_s grows).
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -220,6 +221,7 @@ class AdaptiveController final : public ClosedLoopLaw {
   AdaptationSettings a_;
   ActuatorModel act_;
   TimeMode mode_;
+  std::uint64_t serial_ = 0;  // unique per law object: the key of the evaluation caches
   bool inverse_ = false;
   int n_ = 0, r_ = 0, p_ = 0, n2_ = 0;
   // state layout
