@@ -26,10 +26,21 @@ std::unique_ptr<ClosedLoopLaw> make_controller(const Scenario& sc, const Scenari
                                                const ControllerRequest& req) {
   const ControllerSpec& c = sc.controller;
   const int n = setup.robot->dof();
+  TimeMode mode;  // numerics.mode, Ts, sensor_bandwidth (checked again by the controller)
+  mode.kind = parse_time_mode(sc.numerics.mode, "numerics.mode");
+  mode.Ts = sc.numerics.Ts;
+  mode.sensor_bandwidth = sc.numerics.sensor_bandwidth;
+  if (sc.numerics.sample_force == "held")
+    mode.sample_force = SampleForce::kHeld;
+  else if (sc.numerics.sample_force != "solved")
+    throw ConfigError("numerics.sample_force: expected solved or held, got '" +
+                      sc.numerics.sample_force + "'");
   if (req.controller == "computed-torque") {
     if (req.exogenous)
       throw ConfigError("--disturbance: the exogenous channels are implemented for the adaptive "
                         "controllers (adaptive, adaptive-inverse, hinf1, hinf2), not computed-torque");
+    if (mode.kind != TimeModeKind::kContinuous)
+      throw ConfigError("--mode: computed-torque is a baseline in continuous mode only");
     if (req.actuator != "ideal")
       throw ConfigError("--actuator: computed-torque is a baseline on the ideal actuator only");
     return std::make_unique<ComputedTorque>(setup.robot, setup.desired, setup.partition,
@@ -104,8 +115,11 @@ std::unique_ptr<ClosedLoopLaw> make_controller(const Scenario& sc, const Scenari
   g.alpha = c.alpha;
   g.K = c.K;
   g.K_R = c.K_R;
+  if (req.exogenous && mode.kind != TimeModeKind::kContinuous)
+    throw ConfigError("--disturbance: the exogenous channels are accounted in continuous mode only "
+                      "(use --mode continuous or drop the disturbance)");
   auto ctl = std::make_unique<AdaptiveController>(std::move(design), setup.robot, setup.desired,
-                                                  setup.partition, g, ad, act);
+                                                  setup.partition, g, ad, act, mode);
   if (req.exogenous) ctl->set_exogenous(req.exogenous, setup.constraint);
   return ctl;
 }
