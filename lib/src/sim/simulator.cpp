@@ -330,6 +330,12 @@ int Simulator::Impl::rhs(sunrealtype t, N_Vector yv, N_Vector ydot, void* user) 
     }
     s.law_.state_derivative(in.m, in.lambda, in.tau, in.qdd, yd + 2 * r);
     return 0;
+  } catch (const NumericalError& e) {
+    impl->pending = std::current_exception();
+    // A loop without a physical root at a trial stage of a step need not lie on the solution:
+    // recoverable, so CVODE retries with a smaller step. Only when the retries fail (the fold is
+    // on the trajectory) does CVode return an error, and the loop's exception is rethrown.
+    return e.flag() == "loop solve" ? 1 : -1;
   } catch (...) {
     impl->pending = std::current_exception();
     return -1;  // unrecoverable: CVode returns CV_RHSFUNC_FAIL and the exception is rethrown
@@ -543,6 +549,7 @@ Trajectory Simulator::run(const Vec& q0_in, const Vec& qd0_in) {
         check_flag(flag, ("CVode (" + I.last_message + ")").c_str(), t,
                    state_str(N_VGetArrayPointer(I.y)));
       }
+      I.pending = nullptr;  // a failed trial stage that the step-size control recovered from
       // At a jump of the law's inputs (λ_d) the loop equation itself jumps: its root is not
       // continued in time across it but started afresh from the law's guess, as at t = 0.
       if (flag == CV_TSTOP_RETURN) {
