@@ -7,7 +7,6 @@
 // exogenous channels, analysis/worstcase/closed_loop_response.h; bound: the integrated inequality
 // (96)/(107), i.e. the common scale c on the γ's may not exceed 1).
 #include <algorithm>
-#include <charconv>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -54,11 +53,6 @@ struct WorstCaseArgs {
   CLI::Option* budget_evals_option = nullptr;
   CLI::Option* budget_seconds_option = nullptr;
 };
-
-std::string num(double x) {
-  char buf[32];
-  return std::string(buf, std::to_chars(buf, buf + sizeof buf, x).ptr);
-}
 
 std::string shell_quoted(const std::string& s) {
   std::string q = "'";
@@ -114,7 +108,7 @@ Subject make_system(const WorstCaseArgs& a, DisturbanceBasis basis) {
                    ": gain = common scale c on the gammas, at most 1";
     s.reproduce = "--scenario " + shell_quoted(a.scenario) + " --controller " + a.controller +
                   " --actuator " + a.actuator + " --channels " + a.channels + " --T " +
-                  num(basis.horizon) + " --fd-step " + num(a.fd_step);
+                  format_number(basis.horizon) + " --fd-step " + format_number(a.fd_step);
     return s;
   }
   if (a.linear.empty())
@@ -136,12 +130,12 @@ std::string reproduction_command(const WorstCaseArgs& a, const Subject& subject,
   std::string c = "hinfcon worst-case " + subject.reproduce + " --algorithm " + a.algorithm;
   if (o.algorithm == Algorithm::kMlsl) c += " --local-algorithm " + a.local_algorithm;
   c += " --basis " + a.basis + " --K " + std::to_string(a.K);
-  if (!subject.closed_loop) c += " --horizon " + num(a.horizon);
+  if (!subject.closed_loop) c += " --horizon " + format_number(a.horizon);
   if (a.first_harmonic != 0) c += " --first-harmonic " + std::to_string(a.first_harmonic);
-  c += " --energy " + num(a.energy) + " --starts " + std::to_string(a.starts) + " --seed " +
+  c += " --energy " + format_number(a.energy) + " --starts " + std::to_string(a.starts) + " --seed " +
        std::to_string(a.seed);
   if (o.budget_evaluations) c += " --budget-evals " + std::to_string(*o.budget_evaluations);
-  if (o.budget_seconds) c += " --budget-seconds " + num(*o.budget_seconds);
+  if (o.budget_seconds) c += " --budget-seconds " + format_number(*o.budget_seconds);
   return c + " --out " + shell_quoted(a.out);
 }
 
@@ -182,7 +176,7 @@ void run_worstcase(const WorstCaseArgs& a) {
     const ClosedLoopResponse& cl = *subject.closed_loop;
     gain_command = "hinfcon gain --scenario " + shell_quoted(a.scenario) + " --controller " +
                    a.controller + " --actuator " + a.actuator + " --T " +
-                   num(cl.basis().horizon) + " --disturbance " +
+                   format_number(cl.basis().horizon) + " --disturbance " +
                    shell_quoted(cl.disturbance(s.coefficients).spec()) + " --out " +
                    shell_quoted(a.out + "/reproduce");
     nlohmann::json j = nlohmann::json::parse(json);

@@ -2,7 +2,6 @@
 
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -20,16 +19,11 @@ using nlohmann::json;
 
 constexpr std::size_t kMaxDrawn = 4000;  // history points drawn; the JSON keeps all
 
-std::string num(double x) {
-  char buf[32];
-  return std::string(buf, std::to_chars(buf, buf + sizeof buf, x).ptr);
-}
-
 using figure::quoted;
 
 void row(std::string& out, double t, const Eigen::VectorXd& w) {
-  out += num(t);
-  for (Eigen::Index i = 0; i < w.size(); ++i) out += "," + num(w[i]);
+  out += format_number(t);
+  for (Eigen::Index i = 0; i < w.size(); ++i) out += "," + format_number(w[i]);
   out += "\n";
 }
 
@@ -145,11 +139,11 @@ void write_history_figure(const std::string& path, const SearchSummary& s,
   const std::size_t stride =
       std::max<std::size_t>(1, (s.history.size() + kMaxDrawn - 1) / kMaxDrawn);
   for (std::size_t k = 0; k < s.history.size(); k += stride)
-    data << s.history[k].evaluation << " " << num(std::sqrt(s.history[k].ratio)) << "\n";
-  data << s.evaluations << " " << num(s.gain()) << "\ne\n";
+    data << s.history[k].evaluation << " " << format_number(std::sqrt(s.history[k].ratio)) << "\n";
+  data << s.evaluations << " " << format_number(s.gain()) << "\ne\n";
   script << "plot '-' using 1:2 with steps lw 2 title 'best gain found'";
   if (context.bound)
-    script << ", " << num(*context.bound) << " with lines dt 2 lw 2 title "
+    script << ", " << format_number(*context.bound) << " with lines dt 2 lw 2 title "
            << quoted(context.bound_name.empty() ? "bound" : context.bound_name) << " noenhanced";
   script << "\n" << data.str();
   figure::render(path, terminal, script.str());

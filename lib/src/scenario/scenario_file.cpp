@@ -6,7 +6,6 @@
 #include <Eigen/LU>
 #include <algorithm>
 #include <cerrno>
-#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -42,12 +41,6 @@ constexpr double kSingularJ2 = 1e-9;
 constexpr double kReachMargin = 1e-6;
 constexpr int kPathSamples = 2001;
 
-// The shortest decimal text that reads back as x, so messages show the numbers as written.
-std::string num(double x) {
-  char buf[32];
-  return std::string(buf, std::to_chars(buf, buf + sizeof buf, x).ptr);
-}
-
 // A computed value (not one from the file), to 6 digits.
 std::string approx(double x) {
   char buf[32];
@@ -58,7 +51,7 @@ std::string approx(double x) {
 template <class V>
 std::string num_list(const V& v) {
   std::string s = "[";
-  for (decltype(v.size()) i = 0; i < v.size(); ++i) s += (i ? ", " : "") + num(v[i]);
+  for (decltype(v.size()) i = 0; i < v.size(); ++i) s += (i ? ", " : "") + format_number(v[i]);
   return s + "]";
 }
 
@@ -107,7 +100,7 @@ class Reader {
       x = f->get();
     else
       fail(line_of(n), field, std::string("expected a number, got ") + type_name(n));
-    if (!std::isfinite(x)) fail(line_of(n), field, "expected a finite number, got " + num(x));
+    if (!std::isfinite(x)) fail(line_of(n), field, "expected a finite number, got " + format_number(x));
     return x;
   }
 
@@ -131,7 +124,7 @@ class Reader {
   Eigen::MatrixXd gain(const toml::node& n, const std::string& field, int size) const {
     if (n.is_number()) {
       const double s = number(n, field);
-      if (!(s > 0.0)) fail(line_of(n), field, "a scalar gain must be positive, got " + num(s));
+      if (!(s > 0.0)) fail(line_of(n), field, "a scalar gain must be positive, got " + format_number(s));
       return s * Eigen::MatrixXd::Identity(size, size);
     }
     const std::string shape = std::to_string(size) + "x" + std::to_string(size);
@@ -158,8 +151,8 @@ class Reader {
         if (A(i, j) != A(j, i))
           fail(line_of(n), field,
                "matrix must be symmetric, got (" + std::to_string(i + 1) + "," +
-                   std::to_string(j + 1) + ") = " + num(A(i, j)) + " but (" +
-                   std::to_string(j + 1) + "," + std::to_string(i + 1) + ") = " + num(A(j, i)));
+                   std::to_string(j + 1) + ") = " + format_number(A(i, j)) + " but (" +
+                   std::to_string(j + 1) + "," + std::to_string(i + 1) + ") = " + format_number(A(j, i)));
     const double lmin = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(A).eigenvalues().minCoeff();
     if (!(lmin > 0.0))
       fail(line_of(n), field,
@@ -221,7 +214,7 @@ class Table {
   double number(const char* key) const { return r_.number(need(key), field(key)); }
   double positive(const char* key) const {
     const double x = number(key);
-    if (!(x > 0.0)) fail(key, "must be positive, got " + num(x));
+    if (!(x > 0.0)) fail(key, "must be positive, got " + format_number(x));
     return x;
   }
   // Optional values leave `out` at its default when the key is absent.
@@ -238,7 +231,7 @@ class Table {
     const std::vector<double> v = numbers(key, size);
     for (size_t i = 0; i < v.size(); ++i)
       if (!(v[i] > 0.0))
-        fail(key, what + " must be positive, got " + num(v[i]) + " (entry " +
+        fail(key, what + " must be positive, got " + format_number(v[i]) + " (entry " +
                       std::to_string(i + 1) + ")");
     return v;
   }
@@ -288,16 +281,16 @@ void read_planar2(const Table& t, RobotSpec& out) {
                             I = t.numbers("I", 2), g = t.numbers("gravity", 2);
   for (size_t i = 0; i < 2; ++i) {
     const std::string link = " (link " + std::to_string(i + 1) + ")";
-    if (!(l[i] > 0.0)) t.fail("l", "link lengths must be positive, got " + num(l[i]) + link);
+    if (!(l[i] > 0.0)) t.fail("l", "link lengths must be positive, got " + format_number(l[i]) + link);
     if (!(lc[i] >= 0.0 && lc[i] <= l[i]))
-      t.fail("lc", "the centre of mass must lie on the link, 0 <= lc <= l = " + num(l[i]) +
-                       ", got " + num(lc[i]) + link);
-    if (!(m[i] > 0.0)) t.fail("m", "masses must be positive, got " + num(m[i]) + link);
+      t.fail("lc", "the centre of mass must lie on the link, 0 <= lc <= l = " + format_number(l[i]) +
+                       ", got " + format_number(lc[i]) + link);
+    if (!(m[i] > 0.0)) t.fail("m", "masses must be positive, got " + format_number(m[i]) + link);
     // With m > 0 and 0 <= lc <= l, I > 0 is what makes M(θ) positive definite for every θ:
     // det M >= (m1 lc1² + I1)(m2 lc2² + I2) + m2 l1² I2 > 0 and M22 = m2 lc2² + I2 > 0.
     if (!(I[i] > 0.0))
       t.fail("I",
-             "inertias must be positive (M(theta) positive definite), got " + num(I[i]) + link);
+             "inertias must be positive (M(theta) positive definite), got " + format_number(I[i]) + link);
   }
   Planar2Params& p = out.planar2;
   p.l1 = l[0];
@@ -545,11 +538,11 @@ void read_lambda_d(const Table& t, int m, TaskSpec& out) {
     const std::vector<double> v = t.reader().numbers(row, field, width);
     const double time = v[0];
     if (out.lambda_d.time.empty() && time != 0.0)
-      t.reader().fail(line, field, "the first time must be 0, got " + num(time));
+      t.reader().fail(line, field, "the first time must be 0, got " + format_number(time));
     if (!out.lambda_d.time.empty() && !(time > out.lambda_d.time.back()))
       t.reader().fail(line, field,
-                      "times must increase strictly, got " + num(time) + " after " +
-                          num(out.lambda_d.time.back()));
+                      "times must increase strictly, got " + format_number(time) + " after " +
+                          format_number(out.lambda_d.time.back()));
     VecC value(m);
     for (int i = 0; i < m; ++i) value[i] = v[static_cast<size_t>(i) + 1];
     out.lambda_d.time.push_back(time);
@@ -627,10 +620,10 @@ void read_actuator(const Table& t, int n, ActuatorSpec& out) {
       const std::string joint = " (joint " + std::to_string(i + 1) + ")";
       if (!(d.b_r[i] > 0.0))
         dz->fail("b_r", "the right breakpoint must be positive (b_l < 0 < b_r), got " +
-                            num(d.b_r[i]) + joint);
+                            format_number(d.b_r[i]) + joint);
       if (!(d.b_l[i] < 0.0))
         dz->fail("b_l", "the left breakpoint must be negative (b_l < 0 < b_r), got " +
-                            num(d.b_l[i]) + joint);
+                            format_number(d.b_l[i]) + joint);
     }
     out.deadzone = d;
   }
@@ -644,10 +637,10 @@ void read_actuator(const Table& t, int n, ActuatorSpec& out) {
       const std::string joint = " (joint " + std::to_string(i + 1) + ")";
       if (!(b.b_r[i] > 0.0))
         bl->fail("b_r",
-                 "the right gap must be positive (b_l < 0 < b_r), got " + num(b.b_r[i]) + joint);
+                 "the right gap must be positive (b_l < 0 < b_r), got " + format_number(b.b_r[i]) + joint);
       if (!(b.b_l[i] < 0.0))
         bl->fail("b_l",
-                 "the left gap must be negative (b_l < 0 < b_r), got " + num(b.b_l[i]) + joint);
+                 "the left gap must be negative (b_l < 0 < b_r), got " + format_number(b.b_l[i]) + joint);
     }
     out.backlash = b;
   }
@@ -664,9 +657,9 @@ Eigen::Vector2d read_interval(const Table& t, const char* key, const Eigen::Vect
 void check_inside(const Table& t, const char* key, double x, const Eigen::Vector2d& box,
                   const char* box_key) {
   if (!(box[0] <= x && x <= box[1]))
-    t.fail(t.find(key) ? key : box_key, "initial estimate " + num(x) + " lies outside " +
-                                            t.field(box_key) + " = [" + num(box[0]) + ", " +
-                                            num(box[1]) + "]");
+    t.fail(t.find(key) ? key : box_key, "initial estimate " + format_number(x) + " lies outside " +
+                                            t.field(box_key) + " = [" + format_number(box[0]) + ", " +
+                                            format_number(box[1]) + "]");
 }
 
 // `gamma2_size` is the size of the actuator parameter vector Φ2 that Gamma2 adapts.
@@ -717,7 +710,7 @@ void read_controller(const Table& t, int n, int gamma2_size, const Eigen::Vector
     if (t.find("phi1_box_margin")) {
       margin = t.number("phi1_box_margin");
       if (!(margin >= 0.0))
-        t.fail("phi1_box_margin", "must be non-negative, got " + num(margin));
+        t.fail("phi1_box_margin", "must be non-negative, got " + format_number(margin));
     }
     out.phi1_box.lower = (s[0] * phi1).cwiseMin(s[1] * phi1).array() - margin;
     out.phi1_box.upper = (s[0] * phi1).cwiseMax(s[1] * phi1).array() + margin;
@@ -727,7 +720,7 @@ void read_controller(const Table& t, int n, int gamma2_size, const Eigen::Vector
     const double lo = out.phi1_box.lower[k], hi = out.phi1_box.upper[k];
     if (!(lo < hi))
       t.fail(box_key,
-             "the box needs lower < upper, got [" + num(lo) + ", " + num(hi) + "]" + component(k) +
+             "the box needs lower < upper, got [" + format_number(lo) + ", " + format_number(hi) + "]" + component(k) +
                  (t.find("phi1_box") ? ""
                                      : "; Phi1 has a zero entry there: set controller."
                                        "phi1_box_margin > 0"));
@@ -738,8 +731,8 @@ void read_controller(const Table& t, int n, int gamma2_size, const Eigen::Vector
   for (int k = 0; k < p; ++k) {
     const double lo = out.phi1_box.lower[k], hi = out.phi1_box.upper[k], x = out.phi1_hat0[k];
     if (!(lo <= x && x <= hi))
-      t.fail(hat_key, "Phi1_hat(0) = " + num(x) + " lies outside the box [" + num(lo) + ", " +
-                          num(hi) + "]" + component(k));
+      t.fail(hat_key, "Phi1_hat(0) = " + format_number(x) + " lies outside the box [" + format_number(lo) + ", " +
+                          format_number(hi) + "]" + component(k));
   }
 
   t.number("slope_hat0", out.slope_hat0);
@@ -748,7 +741,7 @@ void read_controller(const Table& t, int n, int gamma2_size, const Eigen::Vector
   // (65): the slope estimates stay positive, the smooth inverses (54) divide by them.
   if (!(out.slope_box[0] > 0.0))
     t.fail("slope_box",
-           "slope estimates must stay positive, got lower bound " + num(out.slope_box[0]));
+           "slope estimates must stay positive, got lower bound " + format_number(out.slope_box[0]));
   out.mb_r_box = read_interval(t, "mb_r_box", out.mb_r_box);
   out.mb_l_box = read_interval(t, "mb_l_box", out.mb_l_box);
   check_inside(t, "slope_hat0", out.slope_hat0, out.slope_box, "slope_box");
@@ -771,7 +764,7 @@ void read_controller(const Table& t, int n, int gamma2_size, const Eigen::Vector
   t.positive("ct_kd", out.ct_kd);
   if (t.find("ct_kf")) {
     out.ct_kf = t.number("ct_kf");
-    if (!(out.ct_kf >= 0.0)) t.fail("ct_kf", "must be non-negative, got " + num(out.ct_kf));
+    if (!(out.ct_kf >= 0.0)) t.fail("ct_kf", "must be non-negative, got " + format_number(out.ct_kf));
   }
 }
 
@@ -882,9 +875,9 @@ std::string reach_problem(const Planar2Params& a, const Eigen::Vector2d& p) {
   const double c2 = elbow_cosine(a, p);
   if (std::abs(c2) <= 1.0 - kReachMargin) return "";
   return "the point (" + approx(p.x()) + ", " + approx(p.y()) + ") at distance " +
-         approx(p.norm()) + " from the base is out of reach of links " + num(a.l1) + " and " +
-         num(a.l2) + " (|cos theta2| = " + approx(std::abs(c2)) + ", needs <= 1 - " +
-         num(kReachMargin) + ")";
+         approx(p.norm()) + " from the base is out of reach of links " + format_number(a.l1) + " and " +
+         format_number(a.l2) + " (|cos theta2| = " + approx(std::abs(c2)) + ", needs <= 1 - " +
+         format_number(kReachMargin) + ")";
 }
 
 // The start θ(0) of start.theta, checked to be on the constraint (or projected when allowed).
@@ -897,7 +890,7 @@ Vec checked_start_theta(const Table& start, const Scenario& sc, const Constraint
   if (off > kOnConstraintTol) {
     if (!sc.start.project)
       start.fail("theta", "theta(0) = " + num_list(q) + " is off the constraint: |Psi| = " +
-                              approx(off) + " > " + num(kOnConstraintTol) +
+                              approx(off) + " > " + format_number(kOnConstraintTol) +
                               " (set start.project = true to project it onto Psi = 0)");
     try {
       solve_dependent(c, sc.constraint.partition ? *sc.constraint.partition : best_partition(J),
@@ -922,7 +915,7 @@ Vec check_path_form(const Table& start, const Table& task, const Scenario& sc,
     const std::string problem = reach_problem(a, p);
     if (!problem.empty())
       start.fail("path_parameter",
-                 "start at s = " + num(*sc.start.path_parameter) + ": " + problem);
+                 "start at s = " + format_number(*sc.start.path_parameter) + ": " + problem);
     q = desired.theta_at(*sc.start.path_parameter);
   } else {
     q = checked_start_theta(start, sc, c);
@@ -936,7 +929,7 @@ Vec check_path_form(const Table& start, const Table& task, const Scenario& sc,
     desired.point(s, 0.0, 0.0, p, pd, pdd);
     const std::string problem = reach_problem(a, p);
     if (!problem.empty())
-      task.fail("path", "the desired path leaves the workspace at t = " + num(t) +
+      task.fail("path", "the desired path leaves the workspace at t = " + format_number(t) +
                             " s (s = " + approx(s) + "): " + problem);
   }
   return q;
@@ -966,7 +959,7 @@ Vec check_joint_form(const Table& start, const Table& task, const Scenario& sc,
     try {
       desired->evaluate(t, d);
     } catch (const NumericalError& e) {
-      joint.fail("amplitude", "the desired motion fails at t = " + num(t) + " s: " + e.what());
+      joint.fail("amplitude", "the desired motion fails at t = " + format_number(t) + " s: " + e.what());
     }
     if (k == 0 && sc.start.desired) q = d.theta;
   }
@@ -995,7 +988,7 @@ void check_motion(const Table& top, const Scenario& sc) {
   const double det = J2.determinant();
   if (!(std::abs(det) >= kSingularJ2)) {
     const std::string what = "J2 is singular at the start theta = " + format_vector(q) +
-                             " (|det J2| = " + approx(std::abs(det)) + " < " + num(kSingularJ2) +
+                             " (|det J2| = " + approx(std::abs(det)) + " < " + format_number(kSingularJ2) +
                              ")";
     if (sc.constraint.partition) constraint.fail("theta1", what + "; choose other independent joints");
     start.fail(start_key, what + " for every partition; choose another start");
