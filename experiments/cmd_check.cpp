@@ -66,14 +66,7 @@ void run_conditions(const ConditionsArgs& a) {
   if (!a.region.empty()) trace_options.region = parse_region(a.region, constraint->dof());
   ensure_directory(a.out);  // before the work, so that a bad --out fails fast
 
-  ConditionsOptions o;
-  o.partition = setup.partition;
-  o.alpha = sc.controller.alpha;
-  o.kappa = sc.controller.kappa;
-  o.box_lower = sc.controller.phi1_box.lower;
-  o.box_upper = sc.controller.phi1_box.upper;
-  o.phi_true = setup.robot->parameters();
-  o.phi_hat0 = sc.controller.phi1_hat0;
+  const ConditionsOptions o = conditions_options(sc, setup);
   ConditionsReport report =
       check_conditions(*setup.robot, *constraint, trace_manifold(*constraint, trace_options), o);
   report.path = check_desired_path(*setup.robot, *constraint, *setup.desired, sc.numerics.T, o);

@@ -35,14 +35,7 @@ Output conditions(const Context& ctx, const std::string& name, const Variant& v,
     to.seed_lines = 24;
     to.seed_samples = 360;
   }
-  ConditionsOptions o;
-  o.partition = setup.partition;
-  o.alpha = sc.controller.alpha;
-  o.kappa = sc.controller.kappa;
-  o.box_lower = sc.controller.phi1_box.lower;
-  o.box_upper = sc.controller.phi1_box.upper;
-  o.phi_true = setup.robot->parameters();
-  o.phi_hat0 = sc.controller.phi1_hat0;
+  const ConditionsOptions o = conditions_options(sc, setup);
   ConditionsReport rep =
       check_conditions(*setup.robot, *setup.constraint, trace_manifold(*setup.constraint, to), o);
   rep.path = check_desired_path(*setup.robot, *setup.constraint, *setup.desired, sc.numerics.T, o);

@@ -550,4 +550,16 @@ PathResult check_desired_path(const RobotModel& robot, const Constraint& c,
   return r;
 }
 
+ConditionsOptions conditions_options(const Scenario& sc, const ScenarioSetup& setup) {
+  ConditionsOptions o;
+  o.partition = setup.partition;
+  o.alpha = sc.controller.alpha;
+  o.kappa = sc.controller.kappa;
+  o.box_lower = sc.controller.phi1_box.lower;
+  o.box_upper = sc.controller.phi1_box.upper;
+  o.phi_true = setup.robot->parameters();
+  o.phi_hat0 = sc.controller.phi1_hat0;
+  return o;
+}
+
 }  // namespace hinfcon::conditions

@@ -19,7 +19,9 @@
 #include "hinfcon/analysis/conditions/manifold_trace.h"
 #include "hinfcon/constraint/reduced_model.h"
 #include "hinfcon/robot/robot_model.h"
+#include "hinfcon/scenario/build.h"
 #include "hinfcon/scenario/desired.h"
+#include "hinfcon/scenario/scenario.h"
 
 namespace hinfcon::conditions {
 
@@ -33,6 +35,10 @@ struct ConditionsOptions {
   // Throws ConfigError naming the first invalid field.
   void validate(const RobotModel& robot, const Constraint& c) const;
 };
+
+// The options of a scenario: its controller's partition, α, κ, Φ̂1 box and Φ̂1(0), and its robot's
+// true Φ1 as the reference values.
+ConditionsOptions conditions_options(const Scenario& sc, const ScenarioSetup& setup);
 
 // Every partition of n joints into n − m independent and m dependent ones.
 std::vector<Partition> all_partitions(int n, int m);
