@@ -127,15 +127,7 @@ Output run_dissipation(const Context& ctx) {
                                           {"tight", &tight_run.traj}, kTighten));
   out.answers.text("verdict.energy_balance", verdict_text(s.claims.back().verdict));
   out.answers.order("energy_balance.tight", tight_run.traj.max_abs("energy_balance"));
-  s.claims.push_back(not_applicable(
-      {"D <= 0 under the worst-case disturbance (closed-loop search)", "(96), (107)",
-       "dissipation"},
-      "needs the closed-loop worst-case search (hinfcon worst-case on a scenario), not in this "
-      "build"));
-  s.claims.push_back(not_applicable(
-      {"empirical L2 gain of each disturbance channel <= its prescribed gamma (gain plots)",
-       "Remarks after (96), (107)", "dissipation"},
-      "needs the disturbance channels and hinfcon gain, not in this build"));
+  // Under the worst-case search and the gain plots: experiments worst-case and gain-plots.
 
   // Figure: D(t)/max|D| per run (the sign is what matters) and |E(t)| on a log axis.
   std::string script = "set multiplot layout 2,1\nset grid\nset key outside right top\n"

@@ -97,11 +97,7 @@ Output run_force_loop(const Context& ctx) {
     out.answers.text("verdict." + laws[j], verdict_text(s.claims.back().verdict));
     out.answers.number("fold_t." + laws[j], ok ? -1.0 : fold_t, 3);
   }
-  s.claims.push_back(not_applicable(
-      {"the sampled-data and force-sensor modes have no fold; how small Ts must be for (107) to "
-       "hold within 1 %",
-       "(107); paper/NOTES.md (force loop)", "force-loop"},
-      "needs the sampled-data and sensor simulation modes (--mode), not in this build"));
+  // The sampled-data and sensor modes, and Ts for (107): experiment time-modes.
 
   Figure f;
   f.name = "force-loop";

@@ -14,6 +14,10 @@ const std::vector<Experiment>& registry() {
        run_theorem4},
       {"dissipation", "(42), (79), (96), (107): D(t) <= 0 on every run; the energy balance",
        run_dissipation},
+      {"worst-case", "(96), (107) under the worst-case torque disturbance (closed-loop search)",
+       run_worst_case},
+      {"gain-plots", "Remarks after (96), (107): incremental L2 gain per channel <= gamma",
+       run_gain_plots},
       {"violation91", "(88), (91): q(x) > 0 needs gamma1^2 > (1 + alpha)/2 (hinf1)",
        run_violation91},
       {"compensation-deadzone", "Section V, (53): the adaptive dead-zone inverse improves tracking",
@@ -22,6 +26,8 @@ const std::vector<Experiment>& registry() {
        run_compensation_backlash},
       {"force-loop", "Theorems 1, 3, 4: the controller-contact loop has a solution (fold)",
        run_force_loop},
+      {"time-modes", "(107), force loop: sampled and sensor modes; Ts for (107) within 1 %; "
+       "the held-force sampled loop", run_time_modes},
       {"conditions-wall", "Theorem 1, 1)-3) on the reference wall", run_conditions_wall},
       {"conditions-circle", "Theorem 1, 1)-3) on a circular constraint", run_conditions_circle},
   };

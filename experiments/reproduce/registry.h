@@ -45,6 +45,9 @@ Output run_violation91(const Context&);
 Output run_compensation_deadzone(const Context&);
 Output run_compensation_backlash(const Context&);
 Output run_force_loop(const Context&);
+Output run_time_modes(const Context&);
+Output run_gain_plots(const Context&);
+Output run_worst_case(const Context&);
 Output run_conditions_wall(const Context&);
 Output run_conditions_circle(const Context&);
 

@@ -51,6 +51,11 @@ void set_value(toml::table& t, const std::string& section, const std::string& ke
   section_of(t, section).insert_or_assign(key, v);
 }
 
+void set_text(toml::table& t, const std::string& section, const std::string& key,
+              const std::string& v) {
+  section_of(t, section).insert_or_assign(key, v);
+}
+
 void set_array(toml::table& t, const std::string& section, const std::string& key,
                const std::vector<double>& v) {
   toml::array a;
@@ -88,10 +93,20 @@ std::vector<RunResult> run_all(const std::vector<RunSpec>& specs, int threads) {
         ScenarioSetup setup = build_setup(sc);
         setup.options.root_count_every = s.root_count_every;
         const auto law = make_controller(
-            sc, setup, ControllerRequest{s.controller, s.actuator, s.allow_violation});
+            sc, setup, ControllerRequest{s.controller, s.actuator, s.allow_violation,
+                                  s.disturbance.empty() ? nullptr
+                                                        : make_exogenous(s.disturbance, setup)});
         Simulator sim(setup.plant(), *law, setup.options);
         out[k].spec = s;
-        out[k].traj = sim.run(setup.q0, setup.qd0);
+        try {
+          out[k].traj = sim.run(setup.q0, setup.qd0);
+        } catch (const NumericalError& e) {
+          if (!s.failure_is_stop) throw;
+          out[k].traj = Trajectory{};
+          out[k].traj.stopped_early = true;
+          out[k].traj.stop_time = e.time();
+          out[k].traj.stop_message = e.what();
+        }
         out[k].wall_s =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       } catch (...) {
@@ -125,6 +140,7 @@ std::string run_command(const RunSpec& s) {
   std::string c = "hinfcon simulate --scenario " + scenario + " --controller " + s.controller +
                   " --actuator " + s.actuator;
   if (s.allow_violation) c += " --allow-violation";
+  if (!s.disturbance.empty()) c += " --disturbance '" + s.disturbance.spec() + "'";
   return c;
 }
 

@@ -32,6 +32,8 @@ Variant make_variant(const std::string& base, const std::string& name, const std
 
 // toml::table edits: set `section.key`, creating the section if missing.
 void set_value(toml::table& t, const std::string& section, const std::string& key, double v);
+void set_text(toml::table& t, const std::string& section, const std::string& key,
+              const std::string& v);
 void set_array(toml::table& t, const std::string& section, const std::string& key,
                const std::vector<double>& v);
 // Replaces entry `index` (0-based) of the numeric array `section.key`; ConfigError if missing.
@@ -43,6 +45,11 @@ struct RunSpec {
   std::string controller, actuator;  // empty controller: a condition check, not a run
   bool allow_violation = false;
   int root_count_every = 0;  // force-loop root scans (off: they cost time and are not used)
+  DisturbanceSpec disturbance = {};  // exogenous input (control/exogenous.h); empty: none
+  // A NumericalError of the run (e.g. the loop folding at a sample instant of the sampled mode,
+  // which the simulator raises instead of stopping early) is recorded as a stop: stopped_early,
+  // stop_time = the error's time, stop_message = its text. Otherwise it is rethrown.
+  bool failure_is_stop = false;
 };
 
 struct RunResult {

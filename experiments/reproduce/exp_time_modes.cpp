@@ -1,0 +1,335 @@
+// The force loop against the time modes (control/controller.h; paper/NOTES.md, force loop):
+//  1. the large-error starts of force-loop, y(0) = 0.20 and 0.30 m, in the continuous mode, the
+//     sampled mode (Ts = 1 ms, sample_force = solved: sample-and-hold of the continuous law) and
+//     the sensor mode (first-order force sensor, the scenario's 2π·100 rad/s): which run through;
+//  2. how small Ts must be for (107) to hold within 1 %: hinf2 on the dead-zone from the
+//     reference start, Ts swept; the measure is the relative change of the common γ scale c of
+//     (107) (analysis/gain/closed_loop_gain.h) against the continuous run, δ = |c(Ts)/c_cont − 1|;
+//  3. the causal sampled loop (sample_force = held): a short run, its growth factor per sample
+//     against the loop slope it is predicted from (|1 − slope|, controller.h).
+#include <cmath>
+
+#include "hinfcon/analysis/gain/closed_loop_gain.h"
+#include "hinfcon/reports/claims.h"
+#include "registry.h"
+#include "runs.h"
+
+namespace hinfcon::cli::reproduce {
+
+namespace {
+
+// The "within 1 %" of the issue (issue 8: "how small Ts must be for (107) to hold within 1 %").
+constexpr double kWithin = 0.01;
+// "at about |1 - slope| per sample": the first growth factor (the linearised iteration, before
+// the error grows large enough for the loop's nonlinearity to take over) within 10 % of the
+// prediction of control/controller.h; a tolerance chosen here, not from the paper.
+constexpr double kGrowthTol = 0.10;
+
+std::string file_id(double x) {
+  std::string s = reports::fmt(x);
+  for (char& c : s)
+    if (c == '.') c = 'p';
+  return s;
+}
+
+}  // namespace
+
+Output run_time_modes(const Context& ctx) {
+  using namespace reports;
+  Output out;
+  Section& s = out.section;
+
+  // ---- 1. large-error starts in the three modes ----
+  const double T1 = ctx.quick ? 0.5 : 1.0;
+  const std::vector<double> starts = {0.20, 0.30};
+  const std::vector<std::string> laws = {"hinf1", "hinf2"};
+  struct ModeCase {
+    std::string mode, label;
+  };
+  const std::vector<ModeCase> modes = {
+      {"continuous", "continuous"}, {"sampled", "sampled Ts = 1 ms"}, {"sensor", "sensor"}};
+  std::vector<RunSpec> specs;
+  std::vector<std::string> skipped;
+  for (double y0 : starts)
+    for (const ModeCase& m : modes) {
+      // The sensor mode from 0.30 m is left out: its integration crawls (more than 10 min of CPU
+      // for less than 0.5 s simulated, measured on hinf1), a cost the reproduction cannot carry.
+      if (m.mode == "sensor" && y0 > 0.25) {
+        skipped.push_back("sensor from y(0) = " + fmt(y0) + " m");
+        continue;
+      }
+      const Variant v = make_variant(
+          "planar2-wall", "planar2-wall-y0-" + file_id(y0) + "-" + m.mode,
+          "y(0) = " + fmt(y0) + " m, " + m.label,
+          [T1, y0, m](toml::table& t) {
+            set_value(t, "numerics", "T", T1);
+            set_value(t, "start", "path_parameter", y0);
+            set_text(t, "numerics", "mode", m.mode);
+            if (m.mode == "sampled") set_value(t, "numerics", "Ts", 1e-3);
+          },
+          "y(0) = " + fmt(y0) + " m, mode " + m.label + ", T = " + fmt(T1) + " s");
+      for (const std::string& law : laws) {
+        RunSpec r{v, law, "deadzone"};
+        r.failure_is_stop = true;
+        specs.push_back(r);
+      }
+    }
+
+  // ---- 2. Ts sweep for (107) ----
+  const double T2 = ctx.quick ? 2.0 : 5.0;
+  const std::vector<double> Ts = ctx.quick
+                                     ? std::vector<double>{0.25e-3, 0.5e-3, 1e-3, 2e-3, 4e-3, 8e-3}
+                                     : std::vector<double>{0.125e-3, 0.25e-3, 0.5e-3, 1e-3, 2e-3,
+                                                           4e-3, 8e-3, 16e-3};
+  const std::size_t first_sweep = specs.size();
+  specs.push_back(RunSpec{make_variant("planar2-wall", "planar2-wall-T" + file_id(T2),
+                                       "continuous, T = " + fmt(T2) + " s",
+                                       [T2](toml::table& t) { set_value(t, "numerics", "T", T2); }),
+                          "hinf2", "deadzone"});
+  for (double ts : Ts)
+    specs.push_back(RunSpec{
+        make_variant("planar2-wall", "planar2-wall-T" + file_id(T2) + "-Ts" + file_id(ts * 1e3),
+                     "sampled Ts = " + fmt(ts * 1e3) + " ms, T = " + fmt(T2) + " s",
+                     [T2, ts](toml::table& t) {
+                       set_value(t, "numerics", "T", T2);
+                       set_text(t, "numerics", "mode", "sampled");
+                       set_value(t, "numerics", "Ts", ts);
+                     }),
+        "hinf2", "deadzone"});
+
+  // ---- 3. the causal sampled loop ----
+  const double T3 = 0.01, Ts3 = 1e-3, rate3 = 10000.0;  // ten output rows per sample period
+  const std::size_t held_index = specs.size();
+  specs.push_back(RunSpec{
+      make_variant("planar2-wall", "planar2-wall-held", "sampled Ts = 1 ms, sample_force = held",
+                   [&](toml::table& t) {
+                     set_value(t, "numerics", "T", T3);
+                     set_value(t, "numerics", "output_rate", rate3);
+                     set_text(t, "numerics", "mode", "sampled");
+                     set_value(t, "numerics", "Ts", Ts3);
+                     set_text(t, "numerics", "sample_force", "held");
+                   }),
+      "hinf2", "deadzone"});
+  write_variants(specs, ctx.report_dir, "time-modes");
+  const std::vector<RunResult> runs = run_all(specs, ctx.threads);
+
+  s.title = "The force loop against the time modes: sampled data, force sensor, and Ts for (107)";
+  s.summary =
+      "hinf1 and hinf2 on the dead-zone plant from the large initial errors y(0) = 0.20 and "
+      "0.30 m (T = " + fmt(T1) + " s) in the continuous mode (the loop solved at every "
+      "evaluation), the sampled mode (Ts = 1 ms, zero-order hold, the loop solved at each sample: "
+      "sample_force = solved) and the sensor mode (first-order force sensor, omega_s = 2 pi 100 "
+      "rad/s, the loop broken). Verdict rule: a mode removes the fold when every one of its runs "
+      "reaches T. Then hinf2 from the reference start over T = " + fmt(T2) + " s, sampled with Ts "
+      "from " + fmt(Ts.front() * 1e3) + " to " + fmt(Ts.back() * 1e3) + " ms against the "
+      "continuous run: delta(Ts) = |c(Ts)/c_cont - 1|, c the common gamma scale of (107) "
+      "(sqrt((Y - Pi)/sum gamma_i^2 W_i), hinfcon gain). Verdict rule: (107) holds within 1 % for "
+      "small Ts when delta <= 0.01 at the smallest Ts and delta decreases with Ts (log-log slope > "
+      "0); the measured figure is the largest swept Ts within 1 % and the crossing Ts* "
+      "interpolated on log-log axes. Last, the causal sampled loop (sample_force = held, Ts = 1 "
+      "ms, T = " + fmt(T3) + " s): its growth factor per sample, |dlambda_(k+1)/dlambda_k| for the "
+      "change of the multiplier over each sample period, against |1 - slope| predicted from the "
+      "loop slope at t = 0 of the continuous run. Verdict rule: it diverges as predicted when the "
+      "run stops before T or its last growth factor exceeds 1, and the first growth factor is "
+      "within 10 % of |1 - slope|." +
+      (skipped.empty() ? std::string() : " Left out: " + skipped.front() +
+                                             " (its integration crawls: more than 10 min of CPU "
+                                             "for less than 0.5 s simulated).");
+
+  s.table = {{"run", "controller", "reached t (s)", "c (107)/(96)", "max D", "stop", "command"}};
+  // 1.
+  bool modes_ok = true;
+  std::string modes_measured, cont_measured;
+  bool cont_folds = false;
+  std::vector<std::vector<double>> bars;  // x index, reached t per (mode) for hinf1, hinf2
+  for (std::size_t k = 0; k < first_sweep; ++k) {
+    const RunResult& r = runs[k];
+    const Trajectory& tr = r.traj;
+    const double reached = tr.stopped_early ? tr.stop_time : T1;
+    s.table.push_back({r.spec.variant.label, r.spec.controller, fmt(reached), "", "",
+                       tr.stopped_early ? tr.stop_message.substr(0, 120) : "none",
+                       run_command(r.spec)});
+    const std::string mode = r.spec.variant.scenario.numerics.mode;
+    const std::string key = mode + "." + r.spec.controller + "_" +
+                            fmt(r.spec.variant.scenario.start.path_parameter.value_or(NAN));
+    out.answers.number("reached_t." + key, reached, 3);
+    const std::string what = r.spec.controller + " " + r.spec.variant.label;
+    if (mode == "continuous") {
+      cont_folds = cont_folds || tr.stopped_early;
+      if (tr.stopped_early) cont_measured += (cont_measured.empty() ? "" : "; ") + what;
+    } else if (tr.stopped_early) {
+      modes_ok = false;
+      modes_measured += (modes_measured.empty() ? "" : "; ") + what + ": stops at t = " +
+                        fmt(tr.stop_time) + " s";
+    }
+  }
+  {
+    const std::string measured =
+        (modes_ok ? std::string("every sampled and sensor run reaches T = ") + fmt(T1) + " s"
+                  : "stopped: " + modes_measured) +
+        (cont_folds ? "; continuous folds: " + cont_measured : "; no continuous run folds");
+    s.claims.push_back(boolean_claim(
+        {"the sampled-data (Ts = 1 ms, loop solved at the samples) and force-sensor modes have no "
+         "fold from the starts where the continuous loop folds",
+         "Theorems 3, 4; paper/NOTES.md (force loop)", "time-modes"},
+        modes_ok, measured,
+        modes_ok ? "every run of the two modes reached T"
+                 : "a sampled or sensor run stopped: the mode does not remove the fold there"));
+    out.answers.text("verdict.modes_no_fold", verdict_text(s.claims.back().verdict));
+  }
+
+  // 2.
+  const gain::ClosedLoopGain cont =
+      gain::evaluate_gain(runs[first_sweep].traj, "hinf2", runs[first_sweep].spec.variant.scenario.controller,
+                          DisturbanceSpec{}, nullptr);
+  s.table.push_back({runs[first_sweep].spec.variant.label, "hinf2", fmt(T2), fmt(cont.scale),
+                     fmt(cont.max_residual), "none", run_command(runs[first_sweep].spec)});
+  out.answers.number("c.continuous", cont.scale, 4);
+  std::vector<double> xs, deltas;
+  std::vector<std::vector<double>> rows;
+  double largest_ok = NAN;
+  std::string sweep_stop;
+  for (std::size_t i = 0; i < Ts.size(); ++i) {
+    const RunResult& r = runs[first_sweep + 1 + i];
+    const Trajectory& tr = r.traj;
+    if (tr.stopped_early) {
+      sweep_stop += (sweep_stop.empty() ? "" : "; ") + std::string("Ts = ") + fmt(Ts[i] * 1e3) +
+                    " ms stops at t = " + fmt(tr.stop_time) + " s";
+      s.table.push_back({r.spec.variant.label, "hinf2", fmt(tr.stop_time), "", "",
+                         tr.stop_message.substr(0, 120), run_command(r.spec)});
+      rows.push_back({Ts[i] * 1e3, NAN, NAN});
+      continue;
+    }
+    const gain::ClosedLoopGain g = gain::evaluate_gain(
+        tr, "hinf2", r.spec.variant.scenario.controller, DisturbanceSpec{}, nullptr);
+    const double delta = std::abs(g.scale / cont.scale - 1.0);
+    s.table.push_back({r.spec.variant.label, "hinf2", fmt(T2), fmt(g.scale), fmt(g.max_residual),
+                       "none", run_command(r.spec)});
+    out.answers.number("delta_c.Ts_" + fmt(Ts[i] * 1e3) + "ms", delta, 3);
+    xs.push_back(Ts[i]);
+    deltas.push_back(delta);
+    rows.push_back({Ts[i] * 1e3, log_safe(delta, 1e-12), log_safe(g.max_residual, 1e-16)});
+    if (delta <= kWithin && (std::isnan(largest_ok) || Ts[i] > largest_ok)) largest_ok = Ts[i];
+  }
+  {
+    bool ok = deltas.size() >= 2 && !deltas.empty() && deltas.front() <= kWithin;
+    std::string measured;
+    double crossing = NAN;
+    if (deltas.size() >= 2) {
+      const LogLogFit fit = fit_loglog(xs, deltas);
+      ok = ok && fit.slope > 0.0;
+      // Ts* with delta = 1 %: interpolated on log–log axes between the bracketing points.
+      for (std::size_t i = 0; i + 1 < xs.size(); ++i)
+        if (deltas[i] <= kWithin && deltas[i + 1] > kWithin) {
+          const double a = std::log(deltas[i]), b = std::log(deltas[i + 1]);
+          crossing = std::exp(std::log(xs[i]) + (std::log(kWithin) - a) / (b - a) *
+                                                    (std::log(xs[i + 1]) - std::log(xs[i])));
+        }
+      measured = "largest swept Ts with |c/c_cont - 1| <= 1 %: " +
+                 (std::isnan(largest_ok) ? std::string("none") : fmt(largest_ok * 1e3) + " ms") +
+                 (std::isnan(crossing) ? std::string() : " (crossing Ts* = " +
+                                                             fmt(crossing * 1e3) + " ms)") +
+                 "; log-log slope " + fmt(fit.slope) + " +- " + fmt(fit.slope_se) +
+                 "; c_cont = " + fmt(cont.scale);
+      out.answers.number("delta_slope", fit.slope, 3);
+    } else {
+      measured = "fewer than two sampled runs reached T";
+    }
+    if (!sweep_stop.empty()) measured += "; " + sweep_stop;
+    s.claims.push_back(boolean_claim(
+        {"(107) holds within 1 % in the sampled mode for small enough Ts (how small Ts must be)",
+         "(107); paper/NOTES.md (force loop)", "time-modes"},
+        ok, measured,
+        ok ? "delta <= 1 % at the smallest Ts and delta decreases as Ts -> 0"
+           : "delta above 1 % at the smallest Ts or not decreasing with Ts"));
+    out.answers.text("verdict.Ts_107", verdict_text(s.claims.back().verdict));
+    out.answers.number("Ts_within_1pct_ms", std::isnan(largest_ok) ? -1.0 : largest_ok * 1e3, 3);
+  }
+
+  // 3.
+  const RunResult& held = runs[held_index];
+  const Trajectory& ht = held.traj;
+  double slope0 = NAN;
+  {
+    const Series sl = series_of(runs[first_sweep].traj, "loop_slope");
+    if (!sl.y.empty()) slope0 = sl.y.front();
+  }
+  // λ at the middle of each sample period (the held input acts over it), and its changes.
+  std::vector<double> lam_mid;
+  std::vector<std::vector<double>> held_rows;
+  {
+    const Series l = series_of(ht, "lambda1");
+    for (int k = 0;; ++k) {
+      const double tm = (k + 0.5) * Ts3;
+      std::size_t best = l.t.size();
+      for (std::size_t i = 0; i < l.t.size(); ++i)
+        if (std::abs(l.t[i] - tm) < 0.25 * Ts3) best = i;
+      if (best == l.t.size()) break;
+      lam_mid.push_back(l.y[best]);
+    }
+  }
+  std::vector<double> growth;
+  for (std::size_t k = 2; k < lam_mid.size(); ++k) {
+    const double a = lam_mid[k - 1] - lam_mid[k - 2], b = lam_mid[k] - lam_mid[k - 1];
+    if (a != 0.0) growth.push_back(std::abs(b / a));
+    held_rows.push_back({static_cast<double>(k), log_safe(b, 1e-14)});
+  }
+  {
+    const double predicted = std::abs(1.0 - slope0);
+    const bool diverges = (ht.stopped_early || (!growth.empty() && growth.back() > 1.0)) &&
+                          !growth.empty() &&
+                          std::abs(growth.front() / predicted - 1.0) <= kGrowthTol;
+    std::string g_text;
+    for (std::size_t i = 0; i < growth.size(); ++i) g_text += (i ? ", " : "") + fmt(growth[i]);
+    const std::string measured =
+        std::string(ht.stopped_early ? "stops at t = " + fmt(ht.stop_time) + " s"
+                                     : "runs to T = " + fmt(T3) + " s") +
+        " (" + std::to_string(lam_mid.size()) + " sample periods); growth factors per sample " +
+        (g_text.empty() ? std::string("n/a") : g_text) + "; predicted |1 - slope| = " +
+        fmt(std::abs(1.0 - slope0)) + " from the loop slope " + fmt(slope0) + " at t = 0";
+    s.table.push_back({held.spec.variant.label, "hinf2",
+                       fmt(ht.stopped_early ? ht.stop_time : T3), "", "",
+                       ht.stopped_early ? ht.stop_message.substr(0, 120) : "none",
+                       run_command(held.spec)});
+    s.claims.push_back(boolean_claim(
+        {"the causal sampled loop (force measured under the held input) diverges with rigid "
+         "contact, at about |1 - slope| per sample",
+         "paper/NOTES.md (force loop); control/controller.h", "time-modes"},
+        diverges, measured,
+        diverges ? "the run blew up within a few samples, its first growth factor within 10 % of "
+                   "|1 - slope|"
+                 : "the held-force loop stayed bounded, or its first growth factor is more than "
+                   "10 % from |1 - slope|"));
+    out.answers.text("verdict.held_diverges", verdict_text(s.claims.back().verdict));
+    if (!growth.empty()) out.answers.number("held.first_growth", growth.front(), 2);
+    out.answers.number("held.slope0", slope0, 3);
+  }
+
+  // ---- figure: δ and max D against Ts (log axes), and the held loop's |Δλ| per sample ----
+  Figure f;
+  f.name = "time-modes";
+  f.caption =
+      "Top: hinf2 on the dead-zone, sampled mode against the continuous run (T = " + fmt(T2) +
+      " s): delta(Ts) = |c(Ts)/c_cont - 1|, the relative change of the common gamma scale c of "
+      "(107) (the factor on the gammas at which the integrated inequality is tight on the run; "
+      "dimensionless; max_t D(t) of each run is in the table), against the period Ts (ms); the dashed line is the 1 % of the claim. Bottom: the causal sampled loop "
+      "(sample_force = held, Ts = 1 ms): |lambda_k - lambda_(k-1)| (N), the change of the contact "
+      "multiplier over sample period k, on a log axis.";
+  f.script = data_block("d", rows) + data_block("h", held_rows) +
+             "set multiplot layout 2,1\nset grid\nset key outside right top\n"
+             "set logscale xy\nset format y '10^{%L}'\nset xlabel 'Ts (ms)'\n"
+             "set ylabel 'delta(Ts) = |c(Ts)/c_{cont} - 1|'\n"
+             "plot $d u 1:2 w lp lw 1.3 pt 7 t '|c(Ts)/c_{cont} - 1|', " + fmt(kWithin) +
+             " w l dt 2 lc rgb 'black' t '1 %'\n"
+             "unset logscale x\nset format x '%g'\nset xlabel 'sample period k'\n"
+             "set ylabel '|lambda_k - lambda_{k-1}| (N)'\n"
+             "plot $h u 1:2 w lp lw 1.3 pt 7 t 'sample_force = held' noenhanced\n"
+             "unset multiplot\n";
+  f.width = 900;
+  f.height = 760;
+  s.figures.push_back(f);
+  s.scenarios = scenario_refs(specs);
+  return out;
+}
+
+}  // namespace hinfcon::cli::reproduce
