@@ -504,6 +504,7 @@ Trajectory Simulator::run(const Vec& q0_in, const Vec& qd0_in) {
   }
   const int nev = law_.num_events();
   if (nev > 0) check_flag(CVodeRootInit(I.mem, nev, &Impl::roots), "CVodeRootInit", opt_.t0, "");
+  std::vector<int> root_info(static_cast<size_t>(nev), 0), root_direction(static_cast<size_t>(nev), 0);
   traj.stats.method = adams ? "CVODES Adams-Moulton, fixed-point iteration"
                             : "CVODES BDF, Newton with dense direct solver";
 
@@ -563,7 +564,17 @@ Trajectory Simulator::run(const Vec& q0_in, const Vec& qd0_in) {
         ++next;
       }
       if (flag == CV_ROOT_RETURN || flag == CV_TSTOP_RETURN) {
-        if (flag == CV_ROOT_RETURN) ++traj.stats.events;
+        if (flag == CV_ROOT_RETURN) {
+          ++traj.stats.events;
+          // An event function changes sign at each crossing, so after a crossing only the
+          // opposite direction is watched for that function. Otherwise the restart, where g is
+          // zero to round-off and may land back on its old side, reports the same crossing again.
+          check_flag(CVodeGetRootInfo(I.mem, root_info.data()), "CVodeGetRootInfo", t, "");
+          for (int k = 0; k < nev; ++k)
+            if (root_info[k] != 0) root_direction[k] = -root_info[k];
+          check_flag(CVodeSetRootDirection(I.mem, root_direction.data()), "CVodeSetRootDirection",
+                     t, "");
+        }
         if (t >= opt_.T - 1e-13) break;
 
         if (flag == CV_TSTOP_RETURN && law_.has_samples()) {
