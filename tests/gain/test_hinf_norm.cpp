@@ -8,6 +8,7 @@
 #include <limits>
 #include <string>
 
+#include "common/linear_systems.h"
 #include "common/test_utils.h"
 #include "hinfcon/analysis/gain/hinf_norm.h"
 #include "hinfcon/analysis/gain/linear_system.h"
@@ -15,6 +16,8 @@
 
 using namespace hinfcon;
 using namespace hinfcon::gain;
+
+using test::second_order;
 
 namespace {
 
@@ -26,19 +29,6 @@ LinearSystem first_order(double a) {
   s.A = Eigen::MatrixXd::Constant(1, 1, -a);
   s.B = Eigen::MatrixXd::Ones(1, 1);
   s.C = Eigen::MatrixXd::Ones(1, 1);
-  s.D = Eigen::MatrixXd::Zero(1, 1);
-  return s;
-}
-
-// ωn² / (s² + 2ζωn s + ωn²) in companion form.
-LinearSystem second_order(double zeta, double wn) {
-  LinearSystem s;
-  s.A.resize(2, 2);
-  s.A << 0, 1, -wn * wn, -2 * zeta * wn;
-  s.B.resize(2, 1);
-  s.B << 0, wn * wn;
-  s.C.resize(1, 2);
-  s.C << 1, 0;
   s.D = Eigen::MatrixXd::Zero(1, 1);
   return s;
 }

@@ -134,6 +134,22 @@ Scenario load_urdf_scenario(const std::string& urdf, const std::string& stem,
   return load_scenario((dir / (stem + ".toml")).string());
 }
 
+// Expects loading the URDF scenario `stem` (robot text `urdf`) to fail with a message at the
+// scenario's robot.file line (3) that contains `fragment`.
+void expect_urdf_error(const std::string& urdf, const std::string& stem,
+                       const std::string& fragment) {
+  try {
+    load_urdf_scenario(urdf, stem);
+    BOOST_ERROR("no ConfigError for the URDF scenario " + stem);
+  } catch (const ConfigError& e) {
+    const std::string msg = e.what();
+    BOOST_TEST_CONTEXT(msg) {
+      BOOST_TEST(msg.find(stem + ".toml:3: robot.file: ") != std::string::npos);
+      BOOST_TEST(msg.find(fragment) != std::string::npos);
+    }
+  }
+}
+
 Vec random_vec(int n, double lo, double hi) {
   Vec v(n);
   for (int i = 0; i < n; ++i) v[i] = hinfcon::test::uniform(lo, hi);
@@ -385,16 +401,7 @@ BOOST_AUTO_TEST_CASE(urdf_prismatic_joint) {
   std::string urdf = kUrdf;
   const std::string revolute = "name=\"j2\" type=\"revolute\"";
   urdf.replace(urdf.find(revolute), revolute.size(), "name=\"j2\" type=\"prismatic\"");
-  try {
-    load_urdf_scenario(urdf, "prismatic");
-    BOOST_ERROR("prismatic joint accepted");
-  } catch (const ConfigError& e) {
-    const std::string msg = e.what();
-    BOOST_TEST_CONTEXT(msg) {
-      BOOST_TEST(msg.find("prismatic.toml:3: robot.file: ") != std::string::npos);
-      BOOST_TEST(msg.find("joint 'j2' is prismatic") != std::string::npos);
-    }
-  }
+  expect_urdf_error(urdf, "prismatic", "joint 'j2' is prismatic");
 }
 
 BOOST_AUTO_TEST_CASE(urdf_branch) {
@@ -402,33 +409,14 @@ BOOST_AUTO_TEST_CASE(urdf_branch) {
   urdf.insert(urdf.find("</robot>"),
               "  <link name=\"side\"/>\n  <joint name=\"j4\" type=\"fixed\"><parent link=\"link1\"/>"
               "<child link=\"side\"/></joint>\n");
-  try {
-    load_urdf_scenario(urdf, "branch");
-    BOOST_ERROR("branch accepted");
-  } catch (const ConfigError& e) {
-    const std::string msg = e.what();
-    BOOST_TEST_CONTEXT(msg) {
-      BOOST_TEST(msg.find("branch.toml:3: robot.file: ") != std::string::npos);
-      BOOST_TEST(msg.find("link 'link1' has 2 child joints") != std::string::npos);
-    }
-  }
+  expect_urdf_error(urdf, "branch", "link 'link1' has 2 child joints");
 }
 
 BOOST_AUTO_TEST_CASE(urdf_missing_inertia) {
   std::string urdf = kUrdf;
   const size_t a = urdf.find("<inertial><origin xyz=\"0.3 0 0\"/>");
   urdf.erase(a, urdf.find("</inertial>", a) + 11 - a);
-  try {
-    load_urdf_scenario(urdf, "noinertia");
-    BOOST_ERROR("missing inertia accepted");
-  } catch (const ConfigError& e) {
-    const std::string msg = e.what();
-    BOOST_TEST_CONTEXT(msg) {
-      BOOST_TEST(msg.find("noinertia.toml:3: robot.file: ") != std::string::npos);
-      BOOST_TEST(msg.find("link 'link2' (turned by joint 'j2') has no <inertial>") !=
-                 std::string::npos);
-    }
-  }
+  expect_urdf_error(urdf, "noinertia", "link 'link2' (turned by joint 'j2') has no <inertial>");
 }
 
 BOOST_AUTO_TEST_CASE(urdf_missing_file) {

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "common/linear_systems.h"
 #include "common/test_utils.h"
 #include "hinfcon/analysis/gain/hinf_norm.h"
 #include "hinfcon/analysis/gain/linear_system.h"
@@ -21,23 +22,13 @@ using namespace hinfcon;
 using namespace hinfcon::worstcase;
 using gain::LinearSystem;
 
+using test::second_order;
+
 namespace {
 
 // A finite-horizon energy ratio from x(0) = 0 never exceeds ‖G‖∞²; the exact simulation and the
 // 1e-10 bisection leave round-off only.
 constexpr double kNoExcess = 1e-9;
-
-LinearSystem second_order(double zeta, double wn) {
-  LinearSystem s;
-  s.A.resize(2, 2);
-  s.A << 0, 1, -wn * wn, -2 * zeta * wn;
-  s.B.resize(2, 1);
-  s.B << 0, wn * wn;
-  s.C.resize(1, 2);
-  s.C << 1, 0;
-  s.D = Eigen::MatrixXd::Zero(1, 1);
-  return s;
-}
 
 // Two inputs, two outputs, a feedthrough and a terminal storage: every term of the exact
 // simulation is exercised.
