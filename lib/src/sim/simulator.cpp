@@ -19,6 +19,10 @@ namespace hinfcon {
 
 namespace {
 
+// The solver flag of a NumericalError from the force-loop solve (a fold), which the RHS treats as
+// recoverable at a trial stage.
+constexpr const char* kLoopSolveFlag = "loop solve";
+
 // Turns a SUNDIALS return flag into a NumericalError in one place.
 void check_flag(int flag, const char* call, double t, const std::string& state) {
   if (flag < 0)
@@ -267,7 +271,7 @@ void Simulator::solve(double t, const double* y, Instant& out, bool at_sample) {
               std::to_string(res) + " N after 60 Newton steps",
           t, "theta = " + format_vector(ms.q) + ", theta_dot = " + format_vector(ms.qd) +
                  ", lambda = " + format_vector(lam),
-          "loop solve");
+          kLoopSolveFlag);
     if (!(out.loop_slope > 0.0))
       throw NumericalError(
           "force loop root has non-positive slope det(dF/dlambda) = " +
@@ -275,7 +279,7 @@ void Simulator::solve(double t, const double* y, Instant& out, bool at_sample) {
               " (continuation left the physical branch: a fold of the controller-contact loop)",
           t, "theta = " + format_vector(ms.q) + ", theta_dot = " + format_vector(ms.qd) +
                  ", lambda = " + format_vector(lam),
-          "loop solve");
+          kLoopSolveFlag);
     torque(lam, out.tau);
     if (sampling) {
       impl_->sample_lambda = lam;
@@ -335,7 +339,7 @@ int Simulator::Impl::rhs(sunrealtype t, N_Vector yv, N_Vector ydot, void* user) 
     // A loop without a physical root at a trial stage of a step need not lie on the solution:
     // recoverable, so CVODE retries with a smaller step. Only when the retries fail (the fold is
     // on the trajectory) does CVode return an error, and the loop's exception is rethrown.
-    return e.flag() == "loop solve" ? 1 : -1;
+    return e.flag() == kLoopSolveFlag ? 1 : -1;
   } catch (...) {
     impl->pending = std::current_exception();
     return -1;  // unrecoverable: CVode returns CV_RHSFUNC_FAIL and the exception is rethrown
