@@ -19,7 +19,14 @@ namespace {
 struct Case {
   std::string controller, actuator, inequality;
   bool in_claim = true;  // false: shown for contrast, outside the section's assumptions
+  // The inequality holds with equality ((42) for Section III on the ideal actuator: V̇1 is exactly
+  // −σᵀKσ − (1+α)‖μ‖²), so D is integration error only.
+  bool equality = false;
 };
+
+// |D| of an equality case at rtol 1e-8: integration error, measured 1e-10 to 3e-9 (the energy
+// balance's level, paper/NOTES.md), so 1e-8 as in issue 5's acceptance.
+constexpr double kZeroBound = 1e-8;
 
 }  // namespace
 
@@ -28,7 +35,7 @@ Output run_dissipation(const Context& ctx) {
   const double T = ctx.quick ? 10.0 : 20.0;
   constexpr double kTighten = 100.0;
   const std::vector<Case> cases = {
-      {"adaptive", "ideal", "(42)"},
+      {"adaptive", "ideal", "(42)", true, true},
       {"adaptive", "deadzone", "(42)", false},
       {"adaptive-inverse", "deadzone", "(79)"},
       {"adaptive-inverse", "backlash", "(79)"},
@@ -89,7 +96,10 @@ Output run_dissipation(const Context& ctx) {
                        fmt(dmax.value), fmt(dmax.t), fmt(dmin), fmt(tr.max_abs("energy_balance")),
                        fmt(tr.max_abs("storage")), run_command(runs[k].spec)});
     const std::string key = cases[k].controller + "_" + cases[k].actuator;
-    out.answers.number("min_D." + key, dmin, 4);
+    if (cases[k].equality)  // D ≡ 0 in exact arithmetic: its minimum is integration error
+      out.answers.below("min_D." + key, dmin, kZeroBound);
+    else
+      out.answers.number("min_D." + key, dmin, 4);
     out.answers.order("max_abs_E." + key, tr.max_abs("energy_balance"));
     if (cases[k].in_claim) all.push_back({label, &tr});
   }

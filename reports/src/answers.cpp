@@ -37,6 +37,8 @@ std::string describe(const Answer& a) {
       return number_text(a.value, a.digits + 2) + " (" + std::to_string(a.digits) + " digits)";
     case Answer::Kind::kOrder:
       return number_text(a.value, 3) + " (order of magnitude)";
+    case Answer::Kind::kBelow:
+      return number_text(a.value, 3) + " (magnitude below " + number_text(a.bound, 3) + ")";
     case Answer::Kind::kText:
       return "\"" + a.text + "\"";
   }
@@ -71,6 +73,18 @@ void AnswerFile::order(const std::string& key, double value) {
   add(a);
 }
 
+void AnswerFile::below(const std::string& key, double value, double bound) {
+  if (!(bound > 0.0))
+    throw ConfigError("answer " + key + ": the bound must be positive, got " +
+                      number_text(bound, 3));
+  Answer a;
+  a.key = key;
+  a.kind = Answer::Kind::kBelow;
+  a.value = value;
+  a.bound = bound;
+  add(a);
+}
+
 void AnswerFile::text(const std::string& key, const std::string& value) {
   if (value.find_first_of("\n;#") != std::string::npos || trimmed(value) != value)
     throw ConfigError("answer " + key + ": text must be one line without ';', '#' or surrounding "
@@ -94,6 +108,9 @@ std::string AnswerFile::to_text(const std::string& header) const {
         break;
       case Answer::Kind::kOrder:
         os << number_text(a.value, 3) << " ; order";
+        break;
+      case Answer::Kind::kBelow:
+        os << number_text(a.value, 3) << " ; below " << number_text(a.bound, 3);
         break;
       case Answer::Kind::kText:
         os << a.text;
@@ -135,6 +152,13 @@ AnswerFile AnswerFile::parse(const std::string& text, const std::string& source)
         throw ConfigError("expected a number before ';', got \"" + value + "\"");
       if (rule == "order") {
         f.order(a.key, v);
+      } else if (rule.rfind("below", 0) == 0) {
+        const std::string b = trimmed(rule.substr(5));
+        char* bend = nullptr;
+        const double bound = std::strtod(b.c_str(), &bend);
+        if (b.empty() || *bend != '\0')
+          throw ConfigError("expected 'below BOUND', got \"" + rule + "\"");
+        f.below(a.key, v, bound);
       } else if (rule.rfind("digits", 0) == 0) {
         const std::string d = trimmed(rule.substr(6));
         char* dend = nullptr;
@@ -143,7 +167,8 @@ AnswerFile AnswerFile::parse(const std::string& text, const std::string& source)
           throw ConfigError("expected 'digits N', got \"" + rule + "\"");
         f.number(a.key, v, static_cast<int>(digits));
       } else {
-        throw ConfigError("expected 'digits N' or 'order' after ';', got \"" + rule + "\"");
+        throw ConfigError("expected 'digits N', 'order' or 'below BOUND' after ';', got \"" +
+                          rule + "\"");
       }
     } catch (const ConfigError& e) {
       throw ConfigError(where + e.what());
@@ -156,6 +181,8 @@ bool agrees(const Answer& expected, const Answer& got) {
   if (expected.kind == Answer::Kind::kText || got.kind == Answer::Kind::kText)
     return expected.kind == got.kind && expected.text == got.text;
   const double a = expected.value, b = got.value;
+  if (expected.kind == Answer::Kind::kBelow)
+    return got.kind == Answer::Kind::kBelow && std::abs(b) <= expected.bound;  // NaN: false
   if (!std::isfinite(a) || !std::isfinite(b)) return a == b;
   if (expected.kind == Answer::Kind::kOrder) {
     constexpr double kTiny = 1e-300;

@@ -155,6 +155,32 @@ BOOST_AUTO_TEST_CASE(template_model_differentiates) {
   BOOST_TEST(test::matrices_near(left.v, Eigen::Vector4d(0.0, 0.0, -0.5, -0.9), kRoundoff));
 }
 
+BOOST_AUTO_TEST_CASE(inverse_derivative_and_slope_match_central_differences) {
+  // d/dτ_d of (53) against central differences across the tanh switch (|τ_d| of a few e0, where
+  // the χ_r χ_l term matters) and beyond it. Step h = 1e-5: truncation h²/6 |u'''| ≲ 1e-7 for
+  // |u'''| ~ 1/e0³ = 125 here, rounding ε|u|/h ~ 1e-10; 1e-6 bounds both.
+  constexpr double kTol = 1e-6;
+  const Eigen::Vector4d phi_hat(1.1, -2.5, 0.8, 1.1);  // [m̂_r, −(m_r b_r)^, m̂_l, −(m_l b_l)^]
+  const double e0 = 0.2, h = 1e-5;
+  for (double tau_d = -1.5; tau_d <= 1.5; tau_d += 0.0625) {
+    const double fd = (smooth_deadzone_inverse(phi_hat, tau_d + h, e0) -
+                       smooth_deadzone_inverse(phi_hat, tau_d - h, e0)) /
+                      (2.0 * h);
+    BOOST_TEST_CONTEXT("tau_d = " << tau_d) {
+      BOOST_TEST(std::abs(smooth_deadzone_inverse_derivative(phi_hat, tau_d, e0) - fd) <= kTol);
+    }
+  }
+  // (47): the branch slopes, and 0 inside the band; at a kink the branch deadzone() takes.
+  BOOST_TEST(deadzone_slope(kJoint1, 3.0) == kJoint1.m_r);
+  BOOST_TEST(deadzone_slope(kJoint1, kJoint1.b_r) == kJoint1.m_r);
+  BOOST_TEST(deadzone_slope(kJoint1, 0.3) == 0.0);
+  BOOST_TEST(deadzone_slope(kJoint1, -4.0) == kJoint1.m_l);
+  for (double u : {-3.0, -0.5, 0.7, 2.5}) {
+    const double fd = (deadzone(kJoint1, u + h) - deadzone(kJoint1, u - h)) / (2.0 * h);
+    BOOST_TEST(std::abs(deadzone_slope(kJoint1, u) - fd) <= kTol);
+  }
+}
+
 BOOST_AUTO_TEST_CASE(bad_parameters_are_refused) {
   BOOST_CHECK_EXCEPTION(
       (DeadzoneParams{1.0, -0.1, 1.0, -1.0}.validate("actuator.deadzone joint 1")), ConfigError,

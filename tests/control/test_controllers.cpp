@@ -152,3 +152,69 @@ BOOST_AUTO_TEST_CASE(large_initial_error_keeps_the_physical_root_here) {
     }
   }
 }
+
+BOOST_AUTO_TEST_CASE(torque_jacobian_matches_central_differences) {
+  // The force loop's Newton solve uses the law's own ∂τ/∂λ (controller.h). Checked against
+  // central differences of torque() at generic instants (the start state with θ¹, θ̇¹, μ and the
+  // estimates moved off their initial values). Step h = 1e-4 (1 + |λ|): the truncation error
+  // h²/6 |τ'''| and the rounding error ε|τ|/h are both below 1e-9 of |∂τ/∂λ| here, so 1e-6
+  // relative leaves a wide margin and still catches any missing term of the chain.
+  constexpr double kRelTol = 1e-6;
+  for (const auto& [c, a] : std::vector<std::pair<std::string, std::string>>{
+           {"adaptive", "ideal"}, {"adaptive", "deadzone"}, {"adaptive-inverse", "deadzone"},
+           {"hinf1", "deadzone"}, {"hinf2", "deadzone"}}) {
+    Scenario sc = load_scenario("planar2-wall");
+    ScenarioSetup st = build_setup(sc);
+    const auto law = make_controller(sc, st, ControllerRequest{c, a, false});
+    Simulator sim(st.plant(), *law, st.options);
+    const Partition& P = st.partition;
+    const int r = static_cast<int>(P.independent.size());
+    Eigen::VectorXd y(sim.state_size());
+    for (int j = 0; j < r; ++j) {
+      y[j] = st.q0[P.independent[j]];
+      y[r + j] = st.qd0[P.independent[j]];
+    }
+    Measurement m0;
+    m0.q = st.q0;
+    m0.qd = st.qd0;
+    st.constraint->evaluate(st.q0, st.qd0, m0.c);
+    lagrangian_basis(P, m0.c, m0.L, m0.L_dot);
+    law->initial_states(m0, y.data() + 2 * r);
+    for (int trial = 0; trial < 3; ++trial) {
+      Eigen::VectorXd yk = y;
+      for (int j = 0; j < r; ++j) {
+        yk[j] += 0.01 * (trial + 1);
+        yk[r + j] += 0.1 * (trial + 1);
+      }
+      for (int k = 2 * r; k < yk.size() - 6; ++k)  // μ and the estimates (not the accounting)
+        yk[k] = yk[k] * (1.0 + 0.02 * (trial + 1)) + 0.005 * (k % 3);
+      sim.set_continuation(st.q0);
+      Simulator::Instant in;
+      sim.solve_instant(0.3 * (trial + 1), yk.data(), in);
+      Vec tau;
+      MatNC dtau;
+      BOOST_TEST_CONTEXT(c << " on " << a << ", trial " << trial) {
+        BOOST_REQUIRE(law->torque_jacobian(in.m, in.lambda, tau, dtau));
+        Vec tau_ref;
+        law->torque(in.m, in.lambda, tau_ref);
+        BOOST_TEST((tau - tau_ref).cwiseAbs().maxCoeff() == 0.0);
+        const int mc = static_cast<int>(in.lambda.size());
+        MatNC fd(tau.size(), mc);
+        for (int j = 0; j < mc; ++j) {
+          const double h = 1e-4 * (1.0 + std::abs(in.lambda[j]));
+          VecC lp = in.lambda, lm = in.lambda;
+          lp[j] += h;
+          lm[j] -= h;
+          Vec tp, tm;
+          law->torque(in.m, lp, tp);
+          law->torque(in.m, lm, tm);
+          fd.col(j) = (tp - tm) / (2.0 * h);
+        }
+        const double scale = std::max(1.0, fd.cwiseAbs().maxCoeff());
+        BOOST_TEST((dtau - fd).cwiseAbs().maxCoeff() <= kRelTol * scale,
+                   "analytic " << dtau.transpose() << " vs central differences "
+                               << fd.transpose());
+      }
+    }
+  }
+}

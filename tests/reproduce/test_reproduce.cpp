@@ -168,6 +168,28 @@ BOOST_AUTO_TEST_CASE(answer_files_round_trip_and_compare_to_the_stated_digits) {
   BOOST_TEST(missing.size() == 3u);  // energy and verdict missing, extra unexpected
 }
 
+BOOST_AUTO_TEST_CASE(below_answers_bound_the_magnitude_only) {
+  // A quantity that is zero but for integration error: the committed value is shown, the bound
+  // is what is compared, whatever the sign and decade of the new value.
+  AnswerFile a;
+  a.below("min_D", -1.8e-9, 1e-8);
+  const AnswerFile b = AnswerFile::parse(a.to_text("h"), "a.txt");
+  BOOST_TEST(compare_answers(a, b).empty());
+  BOOST_TEST(b.entries().front().bound == 1e-8);
+  AnswerFile ok, too_big, nan;
+  ok.below("min_D", 3e-11, 1e-8);
+  too_big.below("min_D", -2e-8, 1e-8);
+  nan.below("min_D", std::nan(""), 1e-8);
+  BOOST_TEST(compare_answers(b, ok).empty());
+  BOOST_TEST(compare_answers(b, too_big).size() == 1u);
+  BOOST_TEST(compare_answers(b, nan).size() == 1u);
+  AnswerFile as_digits;
+  as_digits.number("min_D", -1.8e-9, 4);
+  BOOST_TEST(compare_answers(b, as_digits).size() == 1u);  // the rule is part of the answer
+  BOOST_CHECK_THROW(AnswerFile::parse("x = 1 ; below\n", "f"), ConfigError);
+  BOOST_CHECK_THROW(AnswerFile::parse("x = 1 ; below -1\n", "f"), ConfigError);
+}
+
 BOOST_AUTO_TEST_CASE(answer_file_errors_name_the_line) {
   try {
     AnswerFile::parse("# c\nx = 1 ; digits 3\ny = abc ; digits 2\n", "f.txt");

@@ -177,6 +177,8 @@ BOOST_AUTO_TEST_CASE(causal_sampled_loop_diverges_with_rigid_contact) {
   const Trajectory tr = simulate(r);
   BOOST_TEST(tr.stopped_early);
   BOOST_TEST(tr.stop_time < 0.05);
+  // stopped by the simulator's divergence guard (SimOptions::divergence_limit), with the time
+  BOOST_TEST(tr.stop_message.find("diverged") != std::string::npos, tr.stop_message);
 }
 
 BOOST_AUTO_TEST_CASE(bad_mode_settings_are_refused) {

@@ -64,6 +64,20 @@ double smooth_deadzone_inverse(const Eigen::Vector4d& phi_hat, double tau_d, dou
          (tau_d - phi_hat[3]) / phi_hat[2] * chi_l(tau_d, e0);
 }
 
+double smooth_deadzone_inverse_derivative(const Eigen::Vector4d& phi_hat, double tau_d,
+                                          double e0) {
+  check_slopes(phi_hat);
+  const double cr = chi_r(tau_d, e0), cl = chi_l(tau_d, e0);
+  const double ar = (tau_d - phi_hat[1]) / phi_hat[0], al = (tau_d - phi_hat[3]) / phi_hat[2];
+  return cr / phi_hat[0] + cl / phi_hat[2] + (ar - al) * (2.0 / e0) * cr * cl;  // d/dτ_d (53)
+}
+
+double deadzone_slope(const DeadzoneParams& p, double u) {
+  if (u >= p.b_r) return p.m_r;  // the branches of deadzone() (47)
+  if (u <= p.b_l) return p.m_l;
+  return 0.0;
+}
+
 Eigen::Vector4d deadzone_regressor(double u, double tau_d, double e0) {
   const double cr = chi_r(tau_d, e0), cl = chi_l(tau_d, e0);
   return {u * cr, cr, u * cl, cl};  // (57)

@@ -128,6 +128,22 @@ AdaptiveController::AdaptiveController(std::unique_ptr<ControllerDesign> design,
   n_states_ = i_acc_ + kAccounting;
 }
 
+struct AdaptiveController::Prepared {
+  DesiredState d;
+  VecC lambda_d;
+  Vec theta_err, s, sigma, sigma_x, mu, nu, f_d;
+  Vec w_tau, w_vel;
+  VecC w_force;
+  Vec f_err_sensor, f_m;   // sensor mode: f̃ = f_m − f_d does not depend on λ
+  Vec nu_dot0;             // ν̇ (33) at f̃ = 0 (λ = λ_d − w_λ)
+  Regressor Omega1_0;      // Ω1 (36) at ν̇⁰
+  // Ω1ʲ: the regressor's part that is linear in the acceleration argument, at κ J_jᵀ (the
+  // difference Ω1(ν̇⁰ + κ J_jᵀ) − Ω1(ν̇⁰)); empty in sensor mode (there ν̇ does not see λ).
+  Regressor Omega1_lam[kMaxConstraints];
+  int m = 0;
+  bool lambda_enters = true;
+};
+
 void AdaptiveController::compute(const Measurement& m, const VecC& lambda,
                                  ControllerSignals& s) const {
   compute(m, lambda, s, false);
@@ -135,10 +151,16 @@ void AdaptiveController::compute(const Measurement& m, const VecC& lambda,
 
 void AdaptiveController::compute(const Measurement& m, const VecC& lambda, ControllerSignals& s,
                                  bool fresh) const {
+  Prepared p;
+  prepare(m, p);
+  finish(m, p, lambda, s, fresh, true, false);
+}
+
+void AdaptiveController::prepare(const Measurement& m, Prepared& p) const {
   const double* z = m.z;
   {
-    // θ_d(t) by inverse kinematics is a sixth of a compute(), and the loop solve asks for one
-    // instant several times: keep the last one per thread (a law may be shared by threads).
+    // θ_d(t) by inverse kinematics is a sixth of an instant, and an instant is asked for at
+    // several states of one time: keep the last one per thread (a law may be shared by threads).
     thread_local struct {
       std::uint64_t owner = 0;  // the law's serial_ (never reused, unlike an address)
       double t = 0.0;
@@ -150,67 +172,109 @@ void AdaptiveController::compute(const Measurement& m, const VecC& lambda, Contr
       last.t = m.t;
       last.owner = serial_;
     }
-    s.d = last.d;
+    p.d = last.d;
   }
-  s.lambda_d = desired_->lambda_d(m.input_time);
-  const Eigen::Map<const Eigen::VectorXd> mu(z + i_mu_, n_);
-  const Eigen::Map<const Eigen::VectorXd> phi1(z + i_phi1_, p_);
-  s.theta_err = m.q - s.d.theta;  // (23), (24)
+  p.lambda_d = desired_->lambda_d(m.input_time);
+  p.m = static_cast<int>(p.lambda_d.size());
+  p.mu = Eigen::Map<const Eigen::VectorXd>(z + i_mu_, n_);
+  p.theta_err = m.q - p.d.theta;  // (23), (24)
   // Exogenous channels (exogenous.h): the controller reads θ̇ + w_v and λ + w_λ.
   const Vec* qd = &m.qd;
   const Mat* L_dot = &m.L_dot;
   Vec qd_meas;
   Mat L_meas, L_dot_meas;
+  p.w_force.setZero(p.m);
   if (exo_) {
-    s.w_tau.setZero(n_);
-    s.w_vel.setZero(n_);
-    s.w_force.setZero(lambda.size());
+    p.w_tau.setZero(n_);
+    p.w_vel.setZero(n_);
     if (exo_->active(ExoChannel::kTorque))
-      exo_->value(ExoChannel::kTorque, m.t, m.input_time, s.w_tau.data());
+      exo_->value(ExoChannel::kTorque, m.t, m.input_time, p.w_tau.data());
     if (exo_->active(ExoChannel::kForce))
-      exo_->value(ExoChannel::kForce, m.t, m.input_time, s.w_force.data());
+      exo_->value(ExoChannel::kForce, m.t, m.input_time, p.w_force.data());
     if (exo_vel_) {
-      exo_->value(ExoChannel::kVelocity, m.t, m.input_time, s.w_vel.data());
-      qd_meas = m.qd + s.w_vel;
+      exo_->value(ExoChannel::kVelocity, m.t, m.input_time, p.w_vel.data());
+      qd_meas = m.qd + p.w_vel;
       ConstraintEval ce;
       constraint_->evaluate(m.q, qd_meas, ce);  // J̇ at the measured θ̇
       lagrangian_basis(P_, ce, L_meas, L_dot_meas);
       qd = &qd_meas;
       L_dot = &L_dot_meas;
     }
+  } else {
+    p.w_tau.resize(0);
+    p.w_vel.resize(0);
   }
   Vec qr1(r_), ar1(r_);
-  s.s.resize(r_);
+  p.s.resize(r_);
   for (int j = 0; j < r_; ++j) {
     const int k = P_.independent[j];
-    qr1[j] = s.d.theta_dot[k] - g_.Lambda * s.theta_err[k];                   // (25)
-    ar1[j] = s.d.theta_ddot[k] - g_.Lambda * ((*qd)[k] - s.d.theta_dot[k]);   // NOTES (33)
-    s.s[j] = (*qd)[k] - qr1[j];                                                // (27)
+    qr1[j] = p.d.theta_dot[k] - g_.Lambda * p.theta_err[k];                   // (25)
+    ar1[j] = p.d.theta_ddot[k] - g_.Lambda * ((*qd)[k] - p.d.theta_dot[k]);   // NOTES (33)
+    p.s[j] = (*qd)[k] - qr1[j];                                                // (27)
   }
-  s.f_d = m.c.J.transpose() * s.lambda_d;
-  const Vec f = m.c.J.transpose() * lambda;  // (4), the plant's constraint force
-  if (mode_.kind == TimeModeKind::kSensor) {
-    const Eigen::Map<const Eigen::VectorXd> f_m(z + i_mode_, n_);
-    s.f_err = f_m - s.f_d;  // (28) with the sensor's f_m
-    s.sensor_err = f - f_m;
-  } else {
-    if (exo_)
-      s.f_err = m.c.J.transpose() * (lambda + s.w_force) - s.f_d;  // (28), measured λ
-    else
-      s.f_err = f - s.f_d;  // (28)
-    s.sensor_err.setZero(n_);
+  p.f_d = m.c.J.transpose() * p.lambda_d;
+  p.sigma = m.L * p.s + p.mu;  // (30)
+  p.nu = m.L * qr1 - p.mu;     // (31), (26)
+  p.lambda_enters = mode_.kind != TimeModeKind::kSensor;
+  // (33) at f̃ = 0: ν̇ = L θ̈_r¹ + L̇ θ̇_r¹ + κ(μ + f̃), f̃ = Jᵀ(λ + w_λ − λ_d) (28), or f_m − f_d.
+  // Expanding about f̃ = 0 rather than λ = 0 keeps the two parts of Ω1 small where f̃ is: about
+  // λ = 0 they are of the size of κ f_d and cancel, and the rounding noise of that cancellation
+  // (1e-14 relative) held CVODE's Adams steps to 1 ms on the reference run.
+  p.nu_dot0 = m.L * ar1 + *L_dot * qr1 + g_.kappa * p.mu;
+  if (!p.lambda_enters) {
+    p.f_m = Eigen::Map<const Eigen::VectorXd>(z + i_mode_, n_);
+    p.f_err_sensor = p.f_m - p.f_d;  // (28) with the sensor's f_m
+    p.nu_dot0 += g_.kappa * p.f_err_sensor;
   }
-  s.mu = mu;
-  s.sigma = m.L * s.s + s.mu;                      // (30)
-  s.nu = m.L * qr1 - s.mu;                         // (31), (26)
-  s.nu_dot = m.L * ar1 + *L_dot * qr1 + g_.kappa * (s.mu + s.f_err);  // (33)
-  robot_->regressor(m.q, *qd, s.nu_dot, s.nu, s.Omega1);              // (36)
+  robot_->regressor(m.q, *qd, p.nu_dot0, p.nu, p.Omega1_0);  // (36)
+  if (p.lambda_enters) {
+    // (36) is linear in its acceleration argument (M(θ) a of (8)).
+    for (int j = 0; j < p.m; ++j) {
+      const Vec a = p.nu_dot0 + g_.kappa * m.c.J.row(j).transpose();
+      robot_->regressor(m.q, *qd, a, p.nu, p.Omega1_lam[j]);
+      p.Omega1_lam[j] -= p.Omega1_0;
+    }
+  }
   if (exo_vel_) {
     Vec s_true(r_);
     for (int j = 0; j < r_; ++j) s_true[j] = m.qd[P_.independent[j]] - qr1[j];
-    s.sigma_x = m.L * s_true + s.mu;  // σ of the true state
+    p.sigma_x = m.L * s_true + p.mu;  // σ of the true state
   } else {
-    s.sigma_x = s.sigma;
+    p.sigma_x = p.sigma;
+  }
+}
+
+void AdaptiveController::finish(const Measurement& m, const Prepared& p, const VecC& lambda,
+                                ControllerSignals& s, bool fresh, bool disturbance,
+                                bool has_fixed) const {
+  const double* z = m.z;
+  if (!has_fixed) {  // the signals that do not depend on λ
+    s.d = p.d;
+    s.lambda_d = p.lambda_d;
+    s.theta_err = p.theta_err;
+    s.s = p.s;
+    s.sigma = p.sigma;
+    s.sigma_x = p.sigma_x;
+    s.mu = p.mu;
+    s.nu = p.nu;
+    s.f_d = p.f_d;
+    s.w_tau = p.w_tau;
+    s.w_vel = p.w_vel;
+    s.w_force = exo_ ? p.w_force : VecC();
+  }
+  const Eigen::Map<const Eigen::VectorXd> phi1(z + i_phi1_, p_);
+  if (p.lambda_enters) {
+    const VecC dl = lambda + p.w_force - p.lambda_d;  // f̃ = Jᵀ(λ + w_λ − λ_d)
+    s.f_err = m.c.J.transpose() * dl;                  // (28), measured λ
+    s.sensor_err.setZero(n_);
+    s.nu_dot = p.nu_dot0 + g_.kappa * s.f_err;  // (33)
+    s.Omega1 = p.Omega1_0;                      // (36)
+    for (int j = 0; j < p.m; ++j) s.Omega1 += dl[j] * p.Omega1_lam[j];
+  } else {
+    s.f_err = p.f_err_sensor;
+    s.sensor_err = m.c.J.transpose() * lambda - p.f_m;  // e_s = Jᵀλ − f_m
+    s.nu_dot = p.nu_dot0;
+    s.Omega1 = p.Omega1_0;
   }
   design_->stabilizer(s);
   s.tau_d = -s.f_d + g_.alpha * s.f_err + s.Omega1.transpose() * phi1 + s.v;  // (35), (72)
@@ -220,7 +284,6 @@ void AdaptiveController::compute(const Measurement& m, const VecC& lambda, Contr
       s.tau_d_dot[i] = (s.tau_d[i] - z[i_filt_ + i]) / a_.tau_d_filter;  // filtered τ̇_d
   s.u.resize(n_);
   s.tau.resize(n_);
-  s.dist.resize(n_);
   const bool held = mode_.kind == TimeModeKind::kSampled && !fresh;
   if (held) {  // the zero-order hold: u, and the τ_d, τ̇_d it was computed for, from t_k
     s.u = Eigen::Map<const Eigen::VectorXd>(z + i_mode_, n_);
@@ -252,24 +315,30 @@ void AdaptiveController::compute(const Measurement& m, const VecC& lambda, Contr
     }
   }
   if (exo_ && exo_->active(ExoChannel::kTorque)) s.tau += s.w_tau;  // τ = N(u) + w_τ
+  if (disturbance) finish_disturbance(m, s);
+}
+
+void AdaptiveController::finish_disturbance(const Measurement& m, ControllerSignals& s) const {
+  const double* z = m.z;
+  s.dist.resize(n_);
   if (!inverse_) {
     s.dist = s.tau - s.tau_d_u;
-  } else {
-    for (int i = 0; i < n_; ++i) {
-      if (act_.kind == ActuatorKind::kDeadzone) {
-        s.dist[i] = deadzone_disturbance(
-            act_.deadzone[i], Eigen::Map<const Eigen::Vector4d>(z + i_phi2_ + 4 * i), s.u[i],
-            s.tau_d_u[i], a_.e0);  // (69)
-      } else {
-        s.dist[i] = backlash_disturbance(
-            act_.backlash[i], Eigen::Map<const Eigen::Vector3d>(z + i_phi2_ + 3 * i), s.tau[i],
-            s.u[i], s.tau_d_u[i], s.tau_d_dot_u[i], a_.e0);  // (69)
-      }
-    }
-    // (69) with τ = N(u) + w_τ: the backlash's call above already saw it through s.tau.
-    if (exo_ && exo_->active(ExoChannel::kTorque) && act_.kind == ActuatorKind::kDeadzone)
-      s.dist += s.w_tau;
+    return;
   }
+  for (int i = 0; i < n_; ++i) {
+    if (act_.kind == ActuatorKind::kDeadzone) {
+      s.dist[i] = deadzone_disturbance(act_.deadzone[i],
+                                       Eigen::Map<const Eigen::Vector4d>(z + i_phi2_ + 4 * i),
+                                       s.u[i], s.tau_d_u[i], a_.e0);  // (69)
+    } else {
+      s.dist[i] = backlash_disturbance(
+          act_.backlash[i], Eigen::Map<const Eigen::Vector3d>(z + i_phi2_ + 3 * i), s.tau[i],
+          s.u[i], s.tau_d_u[i], s.tau_d_dot_u[i], a_.e0);  // (69)
+    }
+  }
+  // (69) with τ = N(u) + w_τ: the backlash's call above already saw it through s.tau.
+  if (exo_ && exo_->active(ExoChannel::kTorque) && act_.kind == ActuatorKind::kDeadzone)
+    s.dist += s.w_tau;
 }
 
 double AdaptiveController::storage(const Measurement& m, const ControllerSignals& s) const {
@@ -319,58 +388,96 @@ void AdaptiveController::initial_states(const Measurement& m0, double* z0) const
 
 namespace {
 
-// The last two evaluations of compute() per thread: the simulator asks for the same instant
-// several times (the loop solve's last Newton iterate, its slope check, torque(), then
-// state_derivative(), events() and signals() at the solved λ). Keyed on everything compute()
-// reads: the law, t, input_time, θ, θ̇, λ, the law's states z and the fresh flag (the geometry in
-// Measurement is a function of θ, θ̇). thread_local: a law may be shared by threads.
-struct SignalCache {
-  struct Entry {
-    std::uint64_t owner = 0;  // the law's serial_ (never reused, unlike an address)
-    double t = 0.0, input_time = 0.0;
-    Vec q, qd;
-    VecC lambda;
-    std::vector<double> z;
-    bool fresh = false;
-    ControllerSignals s;
-  };
-  Entry e[2];
-  int next = 0;  // the entry to overwrite
-};
+// Per-thread caches of the last two prepared instants and the last two evaluations. The simulator
+// asks for one instant several times: the loop solve's trial λ (each a finish() of the same
+// prepared instant), its slope check, torque(), then state_derivative(), events() and signals()
+// at the solved λ. Keyed on everything prepare() and finish() read: the law, t, input_time, θ, θ̇,
+// the law's states z, and for an evaluation λ and the fresh flag (the geometry in Measurement is
+// a function of θ, θ̇). thread_local: a law may be shared by threads.
+struct InstantKey {
+  std::uint64_t owner = 0;  // the law's serial_ (never reused, unlike an address)
+  double t = 0.0, input_time = 0.0;
+  Vec q, qd;
+  std::vector<double> z;
 
-bool same(const SignalCache::Entry& c, std::uint64_t owner, const Measurement& m,
-          const VecC& lambda, int nz, bool fresh) {
-  return c.owner == owner && c.fresh == fresh && c.t == m.t && c.input_time == m.input_time &&
-         c.q.size() == m.q.size() && c.q == m.q && c.qd == m.qd &&
-         c.lambda.size() == lambda.size() && c.lambda == lambda &&
-         static_cast<int>(c.z.size()) == nz &&
-         std::equal(c.z.begin(), c.z.end(), m.z);
-}
+  bool matches(std::uint64_t o, const Measurement& m, int nz) const {
+    return owner == o && t == m.t && input_time == m.input_time && q.size() == m.q.size() &&
+           q == m.q && qd == m.qd && static_cast<int>(z.size()) == nz &&
+           std::equal(z.begin(), z.end(), m.z);
+  }
+  void set(std::uint64_t o, const Measurement& m, int nz) {
+    t = m.t;
+    input_time = m.input_time;
+    q = m.q;
+    qd = m.qd;
+    z.assign(m.z, m.z + nz);
+    owner = o;
+  }
+};
 
 }  // namespace
 
+struct AdaptiveController::PreparedEntry {
+  InstantKey key;
+  std::uint64_t generation = 0;  // unique per prepare() on this thread: the evaluations' key
+  Prepared value;
+};
+
+const AdaptiveController::PreparedEntry& AdaptiveController::prepared(const Measurement& m) const {
+  thread_local PreparedEntry entries[2];
+  thread_local int next = 0;
+  thread_local std::uint64_t generations = 0;
+  for (const auto& c : entries)
+    if (c.key.matches(serial_, m, n_states_)) return c;
+  PreparedEntry& c = entries[next];
+  next = 1 - next;
+  c.key.owner = 0;  // invalid while it is being filled (prepare may throw)
+  prepare(m, c.value);
+  c.key.set(serial_, m, n_states_);
+  c.generation = ++generations;
+  return c;
+}
+
 const ControllerSignals& AdaptiveController::evaluate(const Measurement& m, const VecC& lambda,
-                                                      bool fresh) const {
-  thread_local SignalCache cache;
-  for (const auto& c : cache.e)
-    if (same(c, serial_, m, lambda, n_states_, fresh)) return c.s;
-  SignalCache::Entry& c = cache.e[cache.next];
-  cache.next = 1 - cache.next;
-  c.owner = 0;  // invalid while it is being filled (compute may throw)
-  compute(m, lambda, c.s, fresh);
-  c.t = m.t;
-  c.input_time = m.input_time;
-  c.q = m.q;
-  c.qd = m.qd;
+                                                      bool fresh, bool disturbance) const {
+  struct Evaluation {
+    std::uint64_t generation = 0;  // of the prepared instant this evaluation finished (0: none)
+    bool valid = false;            // λ, fresh and s hold a finished evaluation
+    VecC lambda;
+    bool fresh = false;
+    bool has_disturbance = false;
+    ControllerSignals s;
+  };
+  thread_local Evaluation evals[2];
+  thread_local int evals_next = 0;
+  const PreparedEntry* p = &prepared(m);
+  for (auto& c : evals)
+    if (c.valid && c.generation == p->generation && c.fresh == fresh &&
+        c.lambda.size() == lambda.size() && c.lambda == lambda) {
+      if (disturbance && !c.has_disturbance) {
+        finish_disturbance(m, c.s);
+        c.has_disturbance = true;
+      }
+      return c.s;
+    }
+  // The older entry is overwritten; when it already holds this instant's λ-independent signals
+  // (a trial λ of the loop solve), only the λ-dependent part is computed.
+  Evaluation& c = evals[evals_next];
+  evals_next = 1 - evals_next;
+  const bool has_fixed = c.generation == p->generation;
+  c.valid = false;  // (finish may throw)
+  c.generation = 0;
+  finish(m, p->value, lambda, c.s, fresh, disturbance, has_fixed);
+  c.generation = p->generation;
   c.lambda = lambda;
-  c.z.assign(m.z, m.z + n_states_);
   c.fresh = fresh;
-  c.owner = serial_;
+  c.has_disturbance = disturbance;
+  c.valid = true;
   return c.s;
 }
 
 void AdaptiveController::sample_torque(const Measurement& m, const VecC& lambda, Vec& tau) const {
-  tau = evaluate(m, lambda, true).tau;
+  tau = evaluate(m, lambda, true, false).tau;
 }
 
 bool AdaptiveController::on_sample_grid(double t) const {
@@ -403,7 +510,7 @@ std::vector<double> AdaptiveController::breakpoints(double T) const {
 
 void AdaptiveController::sample(const Measurement& m, const VecC& lambda, double* z) const {
   if (mode_.kind != TimeModeKind::kSampled || !on_sample_grid(m.t)) return;
-  const ControllerSignals& s = evaluate(m, lambda, true);
+  const ControllerSignals& s = evaluate(m, lambda, true, false);
   for (int i = 0; i < n_; ++i) {
     z[i_mode_ + i] = s.u[i];
     z[i_mode_ + n_ + i] = s.tau_d[i];
@@ -412,7 +519,38 @@ void AdaptiveController::sample(const Measurement& m, const VecC& lambda, double
 }
 
 void AdaptiveController::torque(const Measurement& m, const VecC& lambda, Vec& tau) const {
-  tau = evaluate(m, lambda, false).tau;
+  tau = evaluate(m, lambda, false, false).tau;
+}
+
+bool AdaptiveController::torque_jacobian(const Measurement& m, const VecC& lambda, Vec& tau,
+                                         MatNC& dtau) const {
+  if (!torque_depends_on_force()) return false;
+  const ControllerSignals& s = evaluate(m, lambda, false, false);
+  const Prepared& p = prepared(m).value;  // the instant s was finished from
+  tau = s.tau;
+  const int mc = static_cast<int>(lambda.size());
+  // dτ/dτ_d per joint: N'(u) ∂u/∂τ_d (u = τ_d for Section III or an ideal actuator)
+  Vec chain(n_);
+  for (int i = 0; i < n_; ++i) {
+    const double du = inverse_ ? smooth_deadzone_inverse_derivative(
+                                     Eigen::Vector4d(Eigen::Map<const Eigen::Vector4d>(
+                                         m.z + i_phi2_ + 4 * i)),
+                                     s.tau_d[i], a_.e0)
+                               : 1.0;
+    const double dN = act_.kind == ActuatorKind::kDeadzone ? deadzone_slope(act_.deadzone[i], s.u[i])
+                                                           : 1.0;
+    chain[i] = dN * du;
+  }
+  const Eigen::Map<const Eigen::VectorXd> phi1(m.z + i_phi1_, p_);
+  dtau.resize(n_, mc);
+  Vec dv(n_);
+  for (int j = 0; j < mc; ++j) {
+    design_->stabilizer_derivative(s, p.Omega1_lam[j], dv);
+    const Vec dtau_d = g_.alpha * m.c.J.row(j).transpose() +
+                       p.Omega1_lam[j].transpose() * phi1 + dv;  // ∂(35)/∂λ_j
+    dtau.col(j) = chain.cwiseProduct(dtau_d);
+  }
+  return true;
 }
 
 void AdaptiveController::rates(const Measurement& m, const ControllerSignals& s,
@@ -581,7 +719,7 @@ int AdaptiveController::num_events() const {
 void AdaptiveController::events(const Measurement& m, const VecC& lambda, const Vec& /*tau*/,
                                 double* g) const {
   // The dead-zone's kinks (47): u_i = b_ri and u_i = b_li.
-  const ControllerSignals& s = evaluate(m, lambda, false);
+  const ControllerSignals& s = evaluate(m, lambda, false, false);
   for (int i = 0; i < n_; ++i) {
     g[2 * i] = s.u[i] - act_.deadzone[i].b_r;
     g[2 * i + 1] = s.u[i] - act_.deadzone[i].b_l;

@@ -19,6 +19,10 @@ class AdaptiveDesign final : public ControllerDesign {
     s.q = 0.0;
     s.vRv = 0.0;
   }
+  void stabilizer_derivative(const ControllerSignals& s, const Regressor&,
+                             Vec& dv) const override {
+    dv.setZero(s.sigma.size());  // −Kσ does not depend on Ω1
+  }
   double supply_deficit(const ControllerSignals& s, double, double, double) const override {
     return s.sigma.dot(K_ * s.sigma) + (1.0 + alpha_) * s.mu.squaredNorm();  // (42)
   }

@@ -35,6 +35,10 @@ class AdaptiveInverseDesign final : public ControllerDesign {
     s.q = 0.0;
     s.vRv = 0.0;
   }
+  void stabilizer_derivative(const ControllerSignals& s, const Regressor&,
+                             Vec& dv) const override {
+    dv.setZero(s.sigma.size());  // (78) −Kσ does not depend on Ω1
+  }
   double supply_deficit(const ControllerSignals& s, double, double, double d2) const override {
     // (79), second line
     return (1.0 + alpha_) * s.mu.squaredNorm() + 0.5 * kmin_ * s.sigma.squaredNorm() -

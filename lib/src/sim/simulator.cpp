@@ -22,6 +22,9 @@ namespace {
 // The solver flag of a NumericalError from the force-loop solve (a fold), which the RHS treats as
 // recoverable at a trial stage.
 constexpr const char* kLoopSolveFlag = "loop solve";
+// The flag of a NumericalError for a diverged closed loop (SimOptions::divergence_limit), also
+// recoverable at a trial stage.
+constexpr const char* kDivergenceFlag = "divergence";
 
 // Turns a SUNDIALS return flag into a NumericalError in one place.
 void check_flag(int flag, const char* call, double t, const std::string& state) {
@@ -222,10 +225,17 @@ void Simulator::solve(double t, const double* y, Instant& out, bool at_sample) {
       start_guess(lam);
     }
     Vec tau_h(n);
+    MatNC dtau(n, m);
     MatC D(m, m);
-    // D = dG/dλ = I + A⁻¹ J M⁻¹ ∂τ/∂λ at lam (∂λ_plant/∂λ_j = −A⁻¹ J M⁻¹ ∂τ/∂λ_j), by forward
-    // differences of τ; out.tau must hold τ(lam).
-    auto loop_jacobian = [&]() {
+    // τ(lam) into out.tau and D = dG/dλ = I + A⁻¹ J M⁻¹ ∂τ/∂λ at lam (∂λ_plant/∂λ_j =
+    // −A⁻¹ J M⁻¹ ∂τ/∂λ_j): with the law's own ∂τ/∂λ where it has one (not at a sample, whose loop
+    // is that of sample_torque()), else by forward differences of τ.
+    auto torque_and_slope = [&]() {
+      if (!sampling && law_.torque_jacobian(ms, lam, out.tau, dtau)) {
+        D = MatC::Identity(m, m) + Alu.solve(MinvJT.transpose() * dtau);
+        return;
+      }
+      torque(lam, out.tau);
       for (int j = 0; j < m; ++j) {
         VecC lp = lam;
         const double dl = 1e-7 * (1.0 + std::abs(lam[j]));
@@ -239,7 +249,7 @@ void Simulator::solve(double t, const double* y, Instant& out, bool at_sample) {
     auto newton = [&]() {
       converged = false;
       for (int it = 0; it < 60; ++it) {
-        torque(lam, out.tau);
+        torque_and_slope();
         const VecC g = lam - plant_lambda(out.tau);
         res = g.lpNorm<Eigen::Infinity>();
         if (res <= opt_.loop_tol * (1.0 + lam.lpNorm<Eigen::Infinity>())) {
@@ -247,15 +257,13 @@ void Simulator::solve(double t, const double* y, Instant& out, bool at_sample) {
           out.loop_iterations = it;
           break;
         }
-        loop_jacobian();
         const VecC step = D.partialPivLu().solve(g);
         if (!step.allFinite()) break;
         lam -= step;
       }
       if (!converged) return false;
       // slope of the loop function at the root: det(I + A⁻¹ J M⁻¹ ∂τ/∂λ) > 0 on the physical
-      // branch
-      loop_jacobian();
+      // branch (D is that of the last iterate, the root)
       out.loop_slope = D.determinant();
       return out.loop_slope > 0.0;
     };
@@ -313,6 +321,18 @@ void Simulator::solve(double t, const double* y, Instant& out, bool at_sample) {
         std::chrono::duration<double>(std::chrono::steady_clock::now() - loop_t1).count();
   }
   out.qdd = chol.solve(out.tau + JT * lam - h);
+  {
+    const Eigen::Map<const Eigen::VectorXd> yv(y, state_size());
+    const double big = std::max({yv.lpNorm<Eigen::Infinity>(), lam.lpNorm<Eigen::Infinity>(),
+                                 out.qdd.lpNorm<Eigen::Infinity>()});
+    if (!(big <= opt_.divergence_limit))  // also catches NaN
+      throw NumericalError(
+          "the closed loop diverged: a state, the multiplier or the acceleration reached " +
+              format_number(big) + " (limit " + format_number(opt_.divergence_limit) + ")",
+          t, "theta = " + format_vector(ms.q) + ", theta_dot = " + format_vector(ms.qd) +
+                 ", lambda = " + format_vector(lam),
+          kDivergenceFlag);
+  }
   ++impl_->loop_solves;
   impl_->loop_iterations += out.loop_iterations;
 }
@@ -336,10 +356,10 @@ int Simulator::Impl::rhs(sunrealtype t, N_Vector yv, N_Vector ydot, void* user) 
     return 0;
   } catch (const NumericalError& e) {
     impl->pending = std::current_exception();
-    // A loop without a physical root at a trial stage of a step need not lie on the solution:
-    // recoverable, so CVODE retries with a smaller step. Only when the retries fail (the fold is
+    // A loop without a physical root (or a diverged state) at a trial stage of a step need not
+    // lie on the solution: recoverable, so CVODE retries with a smaller step. Only when the retries fail (the fold is
     // on the trajectory) does CVode return an error, and the loop's exception is rethrown.
-    return e.flag() == kLoopSolveFlag ? 1 : -1;
+    return e.flag() == kLoopSolveFlag || e.flag() == kDivergenceFlag ? 1 : -1;
   } catch (...) {
     impl->pending = std::current_exception();
     return -1;  // unrecoverable: CVode returns CV_RHSFUNC_FAIL and the exception is rethrown

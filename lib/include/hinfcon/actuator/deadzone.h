@@ -30,6 +30,12 @@ double chi_l(double tau, double e0);
 // (53): u = (τ_d + (m_r b_r)^)/m̂_r χ_r(τ_d) + (τ_d + (m_l b_l)^)/m̂_l χ_l(τ_d), with
 // phi_hat = [m̂_r, −(m_r b_r)^, m̂_l, −(m_l b_l)^] (56).
 double smooth_deadzone_inverse(const Eigen::Vector4d& phi_hat, double tau_d, double e0);
+// d/dτ_d of (53), with χ_r' = (2/e0) χ_r χ_l = −χ_l':
+//   χ_r/m̂_r + χ_l/m̂_l + ((τ_d + (m_r b_r)^)/m̂_r − (τ_d + (m_l b_l)^)/m̂_l)(2/e0) χ_r χ_l.
+double smooth_deadzone_inverse_derivative(const Eigen::Vector4d& phi_hat, double tau_d, double e0);
+// dτ/du of (47): m_r for u ≥ b_r, m_l for u ≤ b_l, 0 inside the dead band (at a kink, the slope
+// of the branch deadzone() takes there).
+double deadzone_slope(const DeadzoneParams& p, double u);
 // (57): ω2i = [u χ_r(τ_d), χ_r(τ_d), u χ_l(τ_d), χ_l(τ_d)].
 Eigen::Vector4d deadzone_regressor(double u, double tau_d, double e0);
 // (55): ε_i = τ_d − φ̂2iᵀ ω2i at u = smooth_deadzone_inverse(φ̂, τ_d).

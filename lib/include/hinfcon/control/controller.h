@@ -115,6 +115,10 @@ class ControllerDesign {
   virtual bool storage_has_phi1() const = 0;
   // v, R⁻¹, q and vᵀRv from σ, μ and Ω1.
   virtual void stabilizer(ControllerSignals& s) const = 0;
+  // The derivative of v along a change dΩ1 of the regressor at the signals s (σ, μ fixed): what
+  // the force loop's Newton solve needs, since Ω1 depends on λ through ν̇ (33).
+  virtual void stabilizer_derivative(const ControllerSignals& s, const Regressor& dOmega1,
+                                     Vec& dv) const = 0;
   // Supply deficit w of the design's dissipation inequality, S(t) − S(0) + ∫w ≤ 0, given
   // ‖f̃‖², ‖Φ̃1‖², ‖d‖².
   virtual double supply_deficit(const ControllerSignals& s, double f2, double phi2,
@@ -182,6 +186,11 @@ class AdaptiveController final : public ClosedLoopLaw {
     return act_.kind != ActuatorKind::kBacklash && mode_.kind == TimeModeKind::kContinuous;
   }
   void torque(const Measurement& m, const VecC& lambda, Vec& tau) const override;
+  // Continuous mode (where τ depends on λ): the chain (28) → (36) → v → (35)/(72) → (53) → (47),
+  //   ∂τ_i/∂λ_j = N_i'(u_i) (∂u_i/∂τ_d,i) (α J_jᵀ + Ω1ʲᵀΦ̂1 + ∂v/∂Ω1[Ω1ʲ])_i,
+  // with Ω1ʲ = ∂Ω1/∂λ_j (prepare() below) and N' the dead-zone's branch slope.
+  bool torque_jacobian(const Measurement& m, const VecC& lambda, Vec& tau,
+                       MatNC& dtau) const override;
   bool multiplier_guess(const Measurement& m, VecC& lambda) const override {
     lambda = desired_->lambda_d(m.input_time);
     return true;
@@ -229,10 +238,29 @@ class AdaptiveController final : public ClosedLoopLaw {
   // fresh: the input u of the continuous law at this instant even in sampled mode (what a sample
   // would hold), instead of the held one.
   void compute(const Measurement& m, const VecC& lambda, ControllerSignals& s, bool fresh) const;
+  // An instant in two stages (controller.cpp), so that the force loop, which asks for τ at many
+  // trial λ of one instant, repeats only the part that depends on λ:
+  //   prepare  everything the measured force does not enter: θ̃, s, σ, ν, μ, the exogenous
+  //            inputs, ν̇ at f̃ = 0 and the regressor (36) split by its linearity in ν̇,
+  //            Ω1(λ) = Ω1(ν̇⁰) + Σ_j Δλ_j Ω1ʲ with Δλ = λ + w_λ − λ_d, ν̇ = ν̇⁰ + κ JᵀΔλ (33) and
+  //            Ω1ʲ the regressor's acceleration part at κ J_jᵀ;
+  //   finish   f̃ (28), ν̇ (33), Ω1 (36), v, τ_d (35)/(72), u (53)/(59), τ, and with
+  //            `disturbance` also d (69).
+  struct Prepared;
+  struct PreparedEntry;
+  void prepare(const Measurement& m, Prepared& p) const;
+  // The prepared instant of m through a per-thread cache of the last two (controller.cpp).
+  const PreparedEntry& prepared(const Measurement& m) const;
+  // has_fixed: s already holds the λ-independent signals of p (a previous finish of p).
+  void finish(const Measurement& m, const Prepared& p, const VecC& lambda, ControllerSignals& s,
+              bool fresh, bool disturbance, bool has_fixed) const;
+  void finish_disturbance(const Measurement& m, ControllerSignals& s) const;
   bool on_sample_grid(double t) const;
-  // compute() through a small per-thread cache of the last evaluations (controller.cpp); the
-  // reference stays valid until the next two evaluate() calls on this thread.
-  const ControllerSignals& evaluate(const Measurement& m, const VecC& lambda, bool fresh) const;
+  // compute() through small per-thread caches of the last prepared instants and the last
+  // evaluations (controller.cpp); the reference stays valid until the next two evaluate() calls
+  // on this thread. disturbance = false may leave s.dist unset (what torque() needs).
+  const ControllerSignals& evaluate(const Measurement& m, const VecC& lambda, bool fresh,
+                                    bool disturbance = true) const;
 
   std::unique_ptr<ControllerDesign> design_;
   std::shared_ptr<const RobotModel> robot_;  // the controller uses only its structure (regressor);

@@ -41,6 +41,12 @@ class ClosedLoopLaw {
   virtual bool multiplier_guess(const Measurement& /*m*/, VecC& /*lambda*/) const { return false; }
   // The joint torque for multiplier λ (measured force f = Jᵀλ).
   virtual void torque(const Measurement& m, const VecC& lambda, Vec& tau) const = 0;
+  // τ and its derivative ∂τ/∂λ (n×m) at λ, for the Newton solve of the loop. False: the law has
+  // no derivative here, and the simulator differentiates torque() by forward differences.
+  virtual bool torque_jacobian(const Measurement& /*m*/, const VecC& /*lambda*/, Vec& /*tau*/,
+                               MatNC& /*dtau*/) const {
+    return false;
+  }
   // ż at the solved loop; qdd is the plant's acceleration.
   virtual void state_derivative(const Measurement& m, const VecC& lambda, const Vec& tau,
                                 const Vec& qdd, double* zdot) const = 0;

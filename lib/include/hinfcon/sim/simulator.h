@@ -53,6 +53,9 @@ struct SimOptions {
   // Every k-th recorded sample (0: never), count the roots of a single-constraint loop by sign
   // changes of λ − λ_plant(τ(λ)) on 401 points over [λ* − W, λ* + W], W = 20 N + 2|λ*|.
   int root_count_every = 10;
+  // A state component, multiplier or acceleration beyond this magnitude (or not finite) stops the
+  // run: the closed loop diverged. A recoverable failure at a trial stage, like a fold.
+  double divergence_limit = 1e10;
 };
 
 struct SolverStats {
