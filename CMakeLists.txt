@@ -14,7 +14,32 @@ option(HINFCON_SANITIZE "Build with address and undefined-behaviour sanitizers" 
 option(HINFCON_EIGEN_NAN_INIT "Initialise Eigen matrices to NaN (debug aid)" OFF)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-find_package(SUNDIALS 6.4 REQUIRED COMPONENTS cvodes idas)
+# SUNDIALS: the -O3 build of cvodes and idas that .ci/build-sundials installs (static, from
+# Debian's source package) when it is there, else Debian's libsundials-dev, which is built without
+# optimisation (shared/TOOLCHAIN.md). Only SUNDIALS::cvodes and SUNDIALS::idas are linked, all
+# from one of the two, so no program holds two copies of a SUNDIALS library.
+set(HINFCON_SUNDIALS_O3_PREFIX "${PROJECT_SOURCE_DIR}/.deps/sundials-6.4.1-O3" CACHE PATH
+    "Install prefix of the -O3 SUNDIALS build (.ci/build-sundials); used when its stamp file exists")
+if(HINFCON_SUNDIALS_O3_PREFIX AND EXISTS "${HINFCON_SUNDIALS_O3_PREFIX}/hinfcon-sundials.stamp")
+  set(SUNDIALS_DIR "${HINFCON_SUNDIALS_O3_PREFIX}/lib/cmake/sundials" CACHE PATH
+      "The directory containing SUNDIALSConfig.cmake" FORCE)
+  find_package(SUNDIALS 6.4.1 EXACT REQUIRED COMPONENTS cvodes idas CONFIG NO_DEFAULT_PATH
+               PATHS "${SUNDIALS_DIR}")
+  set(HINFCON_SUNDIALS_KIND "-O3 build from .ci/build-sundials, static")
+else()
+  # A cached SUNDIALS_DIR into an -O3 build that is gone (or disabled) must not stick.
+  if(SUNDIALS_DIR AND (NOT EXISTS "${SUNDIALS_DIR}/SUNDIALSConfig.cmake"
+                       OR SUNDIALS_DIR MATCHES "/\\.deps/sundials-[^/]*-O3/"))
+    unset(SUNDIALS_DIR CACHE)
+  endif()
+  find_package(SUNDIALS 6.4 REQUIRED COMPONENTS cvodes idas)
+  if(SUNDIALS_DIR MATCHES "^/usr/lib/")
+    set(HINFCON_SUNDIALS_KIND "Debian's libsundials-dev, unoptimised (-O0); run .ci/build-sundials for the -O3 build")
+  else()
+    set(HINFCON_SUNDIALS_KIND "not the -O3 build of .ci/build-sundials")
+  endif()
+endif()
+message(STATUS "hinfcon: SUNDIALS ${SUNDIALS_VERSION} from ${SUNDIALS_DIR} (${HINFCON_SUNDIALS_KIND})")
 find_package(NLopt 2.7 REQUIRED CONFIG HINTS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/nlopt)
 if(NOT TARGET NLopt::nlopt AND TARGET NLopt::nlopt_cxx)
   add_library(NLopt::nlopt ALIAS NLopt::nlopt_cxx)
