@@ -40,6 +40,7 @@ else()
   endif()
 endif()
 message(STATUS "hinfcon: SUNDIALS ${SUNDIALS_VERSION} from ${SUNDIALS_DIR} (${HINFCON_SUNDIALS_KIND})")
+set(HINFCON_SUNDIALS_DESCRIPTION "${SUNDIALS_VERSION}, ${HINFCON_SUNDIALS_KIND}")  # for hinfcon bench
 find_package(NLopt 2.7 REQUIRED CONFIG HINTS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/nlopt)
 if(NOT TARGET NLopt::nlopt AND TARGET NLopt::nlopt_cxx)
   add_library(NLopt::nlopt ALIAS NLopt::nlopt_cxx)

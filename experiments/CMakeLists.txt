@@ -13,4 +13,5 @@ target_link_libraries(hinfcon_cli PRIVATE tomlplusplus::tomlplusplus)
 find_package(benchmark REQUIRED)
 target_link_libraries(hinfcon_cli PRIVATE benchmark::benchmark)
 set_property(SOURCE ${CMAKE_CURRENT_SOURCE_DIR}/cmd_bench.cpp APPEND PROPERTY
-             COMPILE_DEFINITIONS HINFCON_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
+             COMPILE_DEFINITIONS HINFCON_BUILD_TYPE="${CMAKE_BUILD_TYPE}"
+                                 HINFCON_SUNDIALS="${HINFCON_SUNDIALS_DESCRIPTION}")

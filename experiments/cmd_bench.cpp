@@ -26,6 +26,9 @@
 #ifndef HINFCON_BUILD_TYPE
 #define HINFCON_BUILD_TYPE "unknown"
 #endif
+#ifndef HINFCON_SUNDIALS
+#define HINFCON_SUNDIALS "unknown"
+#endif
 
 namespace hinfcon::cli {
 
@@ -298,11 +301,14 @@ void run_bench(const BenchArgs& a, const std::vector<std::string>& passthrough) 
                       std::to_string(a.min_time));
 
   const Machine m = machine();
-  std::printf("hinfcon bench: hinfcon %s, %s build; machine: nproc %d, %s; load average %s\n",
-              HINFCON_VERSION, HINFCON_BUILD_TYPE, m.nproc, m.cpu.c_str(), m.loadavg.c_str());
+  std::printf("hinfcon bench: hinfcon %s, %s build, SUNDIALS %s; machine: nproc %d, %s; load "
+              "average %s\n",
+              HINFCON_VERSION, HINFCON_BUILD_TYPE, HINFCON_SUNDIALS, m.nproc, m.cpu.c_str(),
+              m.loadavg.c_str());
   std::fflush(stdout);
   benchmark::AddCustomContext("hinfcon_version", HINFCON_VERSION);
   benchmark::AddCustomContext("hinfcon_build_type", HINFCON_BUILD_TYPE);
+  benchmark::AddCustomContext("sundials", HINFCON_SUNDIALS);
   benchmark::AddCustomContext("nproc", std::to_string(m.nproc));
   benchmark::AddCustomContext("cpu_model", m.cpu);
   benchmark::AddCustomContext("load_average_at_start", m.loadavg);
