@@ -3,8 +3,9 @@
 // must stay ≤ 0 up to integration error, and the energy balance E(t) = S(t) − S(0) − ∫Ṡ_pred,
 // an identity, must stay at integration-error level (paper/NOTES.md). Every controller runs on
 // the actuator its section assumes (Section III: ideal; V–VII: dead-zone and backlash with the
-// adaptive inverse); one run is repeated with tolerances 100× tighter to show that E is
-// integration error.
+// adaptive inverse); one run is repeated with tolerances 10× tighter to show that E is
+// integration error (one decade: two decades tighter, the hinf2 run's E stops falling at a floor
+// of a few 1e-10, measured 5.0e-10 at rtol 1e-9, 3.8e-10 at 3e-10, 4.7e-10 at 1e-10, T = 10 s).
 #include <cmath>
 #include <cstdio>
 
@@ -33,7 +34,7 @@ constexpr double kZeroBound = 1e-8;
 Output run_dissipation(const Context& ctx) {
   using namespace reports;
   const double T = ctx.quick ? 10.0 : 20.0;
-  constexpr double kTighten = 100.0;
+  constexpr double kTighten = 10.0;
   const std::vector<Case> cases = {
       {"adaptive", "ideal", "(42)", true, true},
       {"adaptive", "deadzone", "(42)", false},
@@ -55,7 +56,7 @@ Output run_dissipation(const Context& ctx) {
   const double rtol = sc.numerics.rtol, atol = sc.numerics.atol;
   const Variant tight = make_variant(
       "planar2-wall", std::string("planar2-wall-T") + tt + "-tight",
-      std::string("T = ") + tt + " s, tolerances / 100",
+      std::string("T = ") + tt + " s, tolerances / 10",
       [T, rtol, atol](toml::table& t) {
         set_value(t, "numerics", "T", T);
         set_value(t, "numerics", "rtol", rtol / kTighten);
@@ -76,7 +77,8 @@ Output run_dissipation(const Context& ctx) {
       "max(10 max|E|, 1e-10), with the same run's energy balance E as its integration error. The "
       "energy balance E(t) = S(t) - S(0) - integral of the predicted rate is an identity. Verdict "
       "rule: max|E| <= 100 rtol max(1, max S) on every run, and the hinf2 dead-zone run repeated "
-      "with tolerances / 100 lowers it by at least 10x. Adaptive without an inverse on the "
+      "with tolerances / 10 lowers it by at least sqrt(10) = 3.2x (one decade: two decades "
+      "tighter, E reaches a floor of a few 1e-10 on that run). Adaptive without an inverse on the "
       "dead-zone is outside Section III's assumptions (tau = u) and is shown for contrast only.";
   s.table.push_back({"controller", "actuator", "inequality", "max D", "t at max D (s)", "min D",
                      "max|E|", "max S", "run"});
@@ -104,7 +106,7 @@ Output run_dissipation(const Context& ctx) {
     if (cases[k].in_claim) all.push_back({label, &tr});
   }
   const RunResult& tight_run = runs.back();
-  s.table.push_back({"hinf2", "deadzone", "(107), tolerances / 100",
+  s.table.push_back({"hinf2", "deadzone", "(107), tolerances / 10",
                      fmt(maximum(series_of(tight_run.traj, "dissipation_residual")).value), "", "",
                      fmt(tight_run.traj.max_abs("energy_balance")),
                      fmt(tight_run.traj.max_abs("storage")), run_command(tight_run.spec)});

@@ -391,21 +391,25 @@ namespace {
 // Per-thread caches of the last two prepared instants and the last two evaluations. The simulator
 // asks for one instant several times: the loop solve's trial λ (each a finish() of the same
 // prepared instant), its slope check, torque(), then state_derivative(), events() and signals()
-// at the solved λ. Keyed on everything prepare() and finish() read: the law, t, input_time, θ, θ̇,
-// the law's states z, and for an evaluation λ and the fresh flag (the geometry in Measurement is
-// a function of θ, θ̇). thread_local: a law may be shared by threads.
+// at the solved λ. Keyed on the instant's number when the simulator gave it one, else on
+// everything prepare() and finish() read: the law, t, input_time, θ, θ̇, the law's states z (the
+// geometry in Measurement is a function of θ, θ̇); an evaluation also on λ and the fresh flag.
+// thread_local: a law may be shared by threads.
 struct InstantKey {
   std::uint64_t owner = 0;  // the law's serial_ (never reused, unlike an address)
+  std::uint64_t instant = 0;  // Measurement::instant (0: compare the fields)
   double t = 0.0, input_time = 0.0;
   Vec q, qd;
   std::vector<double> z;
 
   bool matches(std::uint64_t o, const Measurement& m, int nz) const {
-    return owner == o && t == m.t && input_time == m.input_time && q.size() == m.q.size() &&
-           q == m.q && qd == m.qd && static_cast<int>(z.size()) == nz &&
-           std::equal(z.begin(), z.end(), m.z);
+    if (owner != o) return false;
+    if (m.instant != 0) return instant == m.instant;  // numbered by the simulator
+    return t == m.t && input_time == m.input_time && q.size() == m.q.size() && q == m.q &&
+           qd == m.qd && static_cast<int>(z.size()) == nz && std::equal(z.begin(), z.end(), m.z);
   }
   void set(std::uint64_t o, const Measurement& m, int nz) {
+    instant = m.instant;
     t = m.t;
     input_time = m.input_time;
     q = m.q;

@@ -10,6 +10,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <exception>
 
@@ -128,6 +129,11 @@ void Simulator::set_continuation(const Vec& q) {
 
 void Simulator::solve_instant(double t, const double* y, Instant& out) { solve(t, y, out, false); }
 
+std::uint64_t next_instant_number() {
+  static std::atomic<std::uint64_t> next{1};
+  return next.fetch_add(1, std::memory_order_relaxed);
+}
+
 void Simulator::solve(double t, const double* y, Instant& out, bool at_sample) {
   if (impl_->q_guess.size() != plant_.robot->dof())
     throw ConfigError("simulator: solve_instant needs set_continuation(theta) or run() first");
@@ -169,6 +175,7 @@ void Simulator::solve(double t, const double* y, Instant& out, bool at_sample) {
   }
   lagrangian_basis(P, ms.c, ms.L, ms.L_dot);
   ms.z = y + 2 * r;
+  ms.instant = next_instant_number();
 
   Mat M, C;
   Vec G;
@@ -184,10 +191,12 @@ void Simulator::solve(double t, const double* y, Instant& out, bool at_sample) {
   const MatC A = ms.c.J * MinvJT;  // J M⁻¹ Jᵀ
   const Eigen::PartialPivLU<MatC> Alu(A);
   const VecC Jdqd = ms.c.J_dot * ms.qd;
-  // λ produced by the plant for torque τ: A λ = −J̇θ̇ − J M⁻¹(τ − h)
-  auto plant_lambda = [&](const Vec& tau) -> VecC {
-    return Alu.solve(-Jdqd - MinvJT.transpose() * (tau - h));
-  };
+  // λ produced by the plant for torque τ: A λ = −J̇θ̇ − J M⁻¹(τ − h), i.e. λ = λ_free − B τ with
+  // B = A⁻¹ J M⁻¹ (m×n) and λ_free = A⁻¹(J M⁻¹ h − J̇θ̇), factored once per instant (the loop
+  // solve evaluates it at every trial λ).
+  const MatCN B = Alu.solve(MinvJT.transpose());
+  const VecC lambda_free = Alu.solve(MinvJT.transpose() * h - Jdqd);
+  auto plant_lambda = [&](const Vec& tau) -> VecC { return lambda_free - B * tau; };
 
   const auto loop_t0 = std::chrono::steady_clock::now();
   VecC& lam = out.lambda;
@@ -232,7 +241,7 @@ void Simulator::solve(double t, const double* y, Instant& out, bool at_sample) {
     // is that of sample_torque()), else by forward differences of τ.
     auto torque_and_slope = [&]() {
       if (!sampling && law_.torque_jacobian(ms, lam, out.tau, dtau)) {
-        D = MatC::Identity(m, m) + Alu.solve(MinvJT.transpose() * dtau);
+        D = MatC::Identity(m, m) + B * dtau;
         return;
       }
       torque(lam, out.tau);
@@ -241,7 +250,7 @@ void Simulator::solve(double t, const double* y, Instant& out, bool at_sample) {
         const double dl = 1e-7 * (1.0 + std::abs(lam[j]));
         lp[j] += dl;
         torque(lp, tau_h);
-        D.col(j) = VecC::Unit(m, j) + Alu.solve(MinvJT.transpose() * ((tau_h - out.tau) / dl));
+        D.col(j) = VecC::Unit(m, j) + B * ((tau_h - out.tau) / dl);
       }
     };
     bool converged = false;
@@ -448,6 +457,7 @@ Trajectory Simulator::run(const Vec& q0_in, const Vec& qd0_in) {
     std::copy(y0.data() + 2 * r, y0.data() + N, z_sample.begin());
     law_.sample(impl_->scratch.m, impl_->scratch.lambda, z_sample.data());
     std::copy(z_sample.begin(), z_sample.end(), y0.data() + 2 * r);
+    impl_->scratch.m.instant = 0;  // its z has changed (Measurement::instant)
   }
 
   // Columns.
@@ -610,6 +620,7 @@ Trajectory Simulator::run(const Vec& q0_in, const Vec& qd0_in) {
           std::copy(yv + 2 * r, yv + N, z_sample.begin());
           law_.sample(I.scratch.m, I.scratch.lambda, z_sample.data());
           std::copy(z_sample.begin(), z_sample.end(), yv + 2 * r);
+          I.scratch.m.instant = 0;  // its z has changed (Measurement::instant)
         }
         accumulate_stats();
         check_flag(CVodeReInit(I.mem, t, I.y), "CVodeReInit", t, "");

@@ -6,6 +6,7 @@
 // τ may depend on λ: the contact force and the controller form an algebraic loop
 // (paper/NOTES.md). The simulator solves that loop exactly at every evaluation, calling torque()
 // for trial values of λ; a law must therefore make torque() a pure function of its arguments.
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -25,7 +26,14 @@ struct Measurement {
   ConstraintEval c;
   Mat L, L_dot;       // n×(n−m)
   const double* z = nullptr;  // the law's states (num_states() of them)
+  // Non-zero: a number unique to this instant (the simulator numbers each solve), which a law may
+  // use as the key of its caches instead of comparing t, θ, θ̇ and z. Whoever changes the fields
+  // (or what z points to) of a numbered Measurement must set instant = 0 or a new number.
+  std::uint64_t instant = 0;
 };
+
+// A fresh instant number (Measurement::instant), unique in the process.
+std::uint64_t next_instant_number();
 
 class ClosedLoopLaw {
  public:
