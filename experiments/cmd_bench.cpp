@@ -49,8 +49,8 @@ std::unique_ptr<ClosedLoopLaw> hinf2_deadzone(const Scenario& sc, ScenarioSetup&
   return make_controller(sc, setup, ControllerRequest{"hinf2", "deadzone", false});
 }
 
-// The same without the loop-root counting at every 10th output sample (401 torque evaluations
-// per scan, a fixed cost on top of the integration).
+// The same without the loop-root counting at every 10th output sample (101 evaluations of τ and
+// ∂τ/∂λ per scan plus the bisections of a hidden pair, a fixed cost on top of the integration).
 std::unique_ptr<ClosedLoopLaw> hinf2_deadzone_no_root_count(const Scenario& sc,
                                                              ScenarioSetup& setup) {
   setup.options.root_count_every = 0;

@@ -311,21 +311,60 @@ void Simulator::solve(double t, const double* y, Instant& out, bool at_sample) {
   impl_->loop_solve_s += std::chrono::duration<double>(loop_t1 - loop_t0).count();
   out.loop_roots = 1;
   if (count_roots_ && m == 1 && depends) {
-    // Sign changes of g(λ) = λ − λ_plant(τ(λ)) on a grid around the root found.
-    const double W = 20.0 + 2.0 * std::abs(lam[0]);
-    const int N = 400;
+    // Roots of g(λ) = λ − λ_plant(τ(λ)) on [λ* − W, λ* + W], W = 20 N + 2|λ*|: sign changes of g
+    // on kRootGrid intervals, plus the pairs a grid cannot see. Where g keeps its sign over an
+    // interval but its slope g' changes sign, g has an extremum (or a dead-zone kink) inside: it
+    // is located by bisection on the sign of g' and, if g changes sign there, the interval holds
+    // two roots. Exact for every interval with at most one extremum of g (three roots in one
+    // interval need two). g' = dG/dλ is the loop Jacobian D of the Newton solve.
+    constexpr int kRootGrid = 100;
+    constexpr int kBisections = 16;  // the extremum to 2W/100/2^16, about 1e-5 W
     Vec tau_s(n);
+    MatNC dtau_s(n, 1);
     VecC ls(1);
-    double g_prev = 0.0;
-    int changes = 0;
-    for (int k = 0; k <= N; ++k) {
-      ls[0] = lam[0] - W + 2.0 * W * k / N;
-      torque(ls, tau_s);
-      const double g = ls[0] - plant_lambda(tau_s)[0];
-      if (k > 0 && ((g > 0.0) != (g_prev > 0.0))) ++changes;
+    auto g_and_slope = [&](double l, double& g, double& dg) {
+      ls[0] = l;
+      if (!sampling && law_.torque_jacobian(ms, ls, tau_s, dtau_s)) {
+        dg = 1.0 + (B * dtau_s)(0, 0);
+      } else {
+        torque(ls, tau_s);
+        VecC lp = ls;
+        const double dl = 1e-7 * (1.0 + std::abs(l));
+        lp[0] += dl;
+        Vec tau_p(n);
+        torque(lp, tau_p);
+        dg = 1.0 + (B * ((tau_p - tau_s) / dl))(0);
+      }
+      g = l - plant_lambda(tau_s)[0];
+    };
+    const double W = 20.0 + 2.0 * std::abs(lam[0]);
+    double l_prev = 0.0, g_prev = 0.0, dg_prev = 0.0;
+    int roots = 0;
+    for (int k = 0; k <= kRootGrid; ++k) {
+      const double l = lam[0] - W + 2.0 * W * k / kRootGrid;
+      double g = 0.0, dg = 0.0;
+      g_and_slope(l, g, dg);
+      if (k > 0) {
+        if ((g > 0.0) != (g_prev > 0.0)) {
+          ++roots;
+        } else if ((dg > 0.0) != (dg_prev > 0.0)) {
+          double lo = l_prev, hi = l, g_mid = g_prev, dg_mid = 0.0;
+          for (int it = 0; it < kBisections; ++it) {
+            const double mid = 0.5 * (lo + hi);
+            g_and_slope(mid, g_mid, dg_mid);
+            if ((dg_mid > 0.0) == (dg_prev > 0.0))
+              lo = mid;
+            else
+              hi = mid;
+          }
+          if ((g_mid > 0.0) != (g > 0.0)) roots += 2;
+        }
+      }
+      l_prev = l;
       g_prev = g;
+      dg_prev = dg;
     }
-    out.loop_roots = changes;
+    out.loop_roots = roots;
     impl_->root_count_s +=
         std::chrono::duration<double>(std::chrono::steady_clock::now() - loop_t1).count();
   }

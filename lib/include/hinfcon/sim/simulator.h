@@ -51,7 +51,8 @@ struct SimOptions {
   // thrown, so the part that was computed can still be written.
   bool keep_partial_on_failure = true;
   // Every k-th recorded sample (0: never), count the roots of a single-constraint loop by sign
-  // changes of λ − λ_plant(τ(λ)) on 401 points over [λ* − W, λ* + W], W = 20 N + 2|λ*|.
+  // changes of g(λ) = λ − λ_plant(τ(λ)) on 100 intervals of [λ* − W, λ* + W], W = 20 N + 2|λ*|,
+  // plus the root pairs hidden inside an interval where the slope of g changes sign (simulator.cpp).
   int root_count_every = 10;
   // A state component, multiplier or acceleration beyond this magnitude (or not finite) stops the
   // run: the closed loop diverged. A recoverable failure at a trial stage, like a fold.
@@ -105,7 +106,7 @@ class Simulator {
     double loop_residual = 0.0;
     int loop_iterations = 0;
     double loop_slope = 0.0;  // det dF/dλ at the root
-    int loop_roots = 1;       // roots of the loop found by a grid scan (recorded samples only)
+    int loop_roots = 1;       // roots of the loop found by the scan (recorded samples only)
   };
   void solve_instant(double t, const double* y, Instant& out);
   // Sets the configuration whose θ² starts the Newton solve of solve_instant (the branch).
