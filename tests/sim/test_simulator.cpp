@@ -121,6 +121,17 @@ BOOST_AUTO_TEST_CASE(quadratic_loop_takes_the_physical_root_or_reports_the_fold)
     BOOST_TEST(tr.rows.front()[tr.column("loop_roots")] == 2.0);
   }
   {
+    // c = 0.2499: roots 0.49 (physical, slope 0.02) and 0.51, closer than a grid interval of the
+    // root scan (2W/100 ≈ 0.42): no grid point need fall between them, so a sign-change count can
+    // see none; the slope flip at the maximum λ = 1/2 gives the pair.
+    const QuadraticLoop law(w.robot, 0.2499);
+    Simulator sim(w.plant(), law, opt);
+    const Trajectory tr = sim.run(w.start(0.0), Vec(Vec::Zero(2)));
+    BOOST_TEST(!tr.stopped_early, tr.stop_message);
+    BOOST_TEST(std::abs(tr.rows.front()[tr.column("lambda1")] - 0.49) < 1e-9);
+    BOOST_TEST(tr.rows.front()[tr.column("loop_roots")] == 2.0);
+  }
+  {
     // c = 1 > 1/4: no root; the run stops at once and says why and when.
     const QuadraticLoop law(w.robot, 1.0);
     Simulator sim(w.plant(), law, opt);
