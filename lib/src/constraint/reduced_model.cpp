@@ -50,15 +50,34 @@ void split_jacobian(const Partition& P, const MatCN& J, MatCN& J1, MatC& J2) {
   for (size_t j = 0; j < P.dependent.size(); ++j) J2.col(j) = J.col(P.dependent[j]);
 }
 
+SmallSolver::SmallSolver(const MatC& A) : n_(A.rows()) {
+  if (n_ == 1)
+    a_ = A(0, 0);
+  else
+    lu_.compute(A);
+}
+
+VecC SmallSolver::solve(const VecC& b) const {
+  if (n_ == 1) return b / a_;
+  return lu_.solve(b);
+}
+
+MatCN SmallSolver::solve(const MatCN& b) const {
+  if (n_ == 1) return b / a_;
+  return lu_.solve(b);
+}
+
+double SmallSolver::determinant() const { return n_ == 1 ? a_ : lu_.determinant(); }
+
 void lagrangian_basis(const Partition& P, const ConstraintEval& c, Mat& L, Mat& L_dot) {
   const int m = static_cast<int>(c.J.rows()), n = static_cast<int>(c.J.cols()), r = n - m;
   MatCN J1, J1d;
   MatC J2, J2d;
   split_jacobian(P, c.J, J1, J2);
   split_jacobian(P, c.J_dot, J1d, J2d);
-  Eigen::PartialPivLU<MatC> lu(J2);
-  const MatCN X = -lu.solve(J1);                   // −J2⁻¹J1, m×r
-  const MatCN Xd = -lu.solve(J1d + J2d * X);      // Ẋ
+  const SmallSolver lu(J2);
+  const MatCN X = -lu.solve(J1);                          // −J2⁻¹J1, m×r
+  const MatCN Xd = -lu.solve(MatCN(J1d + J2d * X));      // Ẋ
   L.setZero(n, r);
   L_dot.setZero(n, r);
   for (int j = 0; j < r; ++j) L(P.independent[j], j) = 1.0;
@@ -84,11 +103,19 @@ int solve_dependent(const Constraint& c, const Partition& P, Vec& q, double tol,
     c.value_and_jacobian(q, psi, J);
     if (psi.lpNorm<Eigen::Infinity>() <= tol) return it;
     split_jacobian(P, J, J1, J2);
-    const Eigen::FullPivLU<MatC> lu(J2);
-    if (lu.rank() < m)
-      throw ConfigError("constraint: J2 is singular at theta = " + format_vector(q) +
-                        " (choose another partition theta1/theta2)");
-    const VecC dx = lu.solve(psi);
+    auto singular = [&]() {
+      return ConfigError("constraint: J2 is singular at theta = " + format_vector(q) +
+                         " (choose another partition theta1/theta2)");
+    };
+    VecC dx;
+    if (m == 1) {  // one constraint: a division (the simulator calls this at every evaluation)
+      if (!(J2(0, 0) != 0.0 && std::isfinite(J2(0, 0)))) throw singular();
+      dx = psi / J2(0, 0);
+    } else {
+      const Eigen::FullPivLU<MatC> lu(J2);
+      if (lu.rank() < m) throw singular();
+      dx = lu.solve(psi);
+    }
     for (int i = 0; i < m; ++i) q[P.dependent[i]] -= dx[i];
     if (!q.allFinite()) break;
   }
@@ -103,7 +130,7 @@ void dependent_velocity(const Partition& P, const MatCN& J, Vec& qd) {
   split_jacobian(P, J, J1, J2);
   Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxDof, 1> w(P.independent.size());
   for (size_t j = 0; j < P.independent.size(); ++j) w[j] = qd[P.independent[j]];
-  const VecC v = -Eigen::PartialPivLU<MatC>(J2).solve(J1 * w);  // (13)
+  const VecC v = -SmallSolver(J2).solve(VecC(J1 * w));  // (13)
   for (size_t i = 0; i < P.dependent.size(); ++i) qd[P.dependent[i]] = v[i];
 }
 

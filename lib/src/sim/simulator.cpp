@@ -165,10 +165,11 @@ void Simulator::solve(double t, const double* y, Instant& out, bool at_sample) {
     MatC J2;
     split_jacobian(P, ms.c.J, J1, J2);
     const double scale = std::max(1.0, ms.c.J.cwiseAbs().maxCoeff());
-    if (!(std::abs(J2.determinant()) > opt_.singular_tol * std::pow(scale, m)))
+    const double detJ2 = SmallSolver(J2).determinant();
+    if (!(std::abs(detJ2) > opt_.singular_tol * std::pow(scale, m)))
       throw NumericalError(
           "J2 = dpsi/dtheta2 became singular (|det J2| = " +
-              std::to_string(std::abs(J2.determinant())) +
+              std::to_string(std::abs(detJ2)) +
               "): the partition theta1/theta2 is invalid here (Theorem 1, condition 2)",
           t, "theta = " + format_vector(ms.q) + ", theta_dot = " + format_vector(ms.qd),
           "constraint partition");
@@ -189,13 +190,13 @@ void Simulator::solve(double t, const double* y, Instant& out, bool at_sample) {
   const MatNC JT = ms.c.J.transpose();
   const MatNC MinvJT = chol.solve(JT);
   const MatC A = ms.c.J * MinvJT;  // J M⁻¹ Jᵀ
-  const Eigen::PartialPivLU<MatC> Alu(A);
+  const SmallSolver Alu(A);
   const VecC Jdqd = ms.c.J_dot * ms.qd;
   // λ produced by the plant for torque τ: A λ = −J̇θ̇ − J M⁻¹(τ − h), i.e. λ = λ_free − B τ with
   // B = A⁻¹ J M⁻¹ (m×n) and λ_free = A⁻¹(J M⁻¹ h − J̇θ̇), factored once per instant (the loop
   // solve evaluates it at every trial λ).
-  const MatCN B = Alu.solve(MinvJT.transpose());
-  const VecC lambda_free = Alu.solve(MinvJT.transpose() * h - Jdqd);
+  const MatCN B = Alu.solve(MatCN(MinvJT.transpose()));
+  const VecC lambda_free = Alu.solve(VecC(MinvJT.transpose() * h - Jdqd));
   auto plant_lambda = [&](const Vec& tau) -> VecC { return lambda_free - B * tau; };
 
   const auto loop_t0 = std::chrono::steady_clock::now();
@@ -216,7 +217,7 @@ void Simulator::solve(double t, const double* y, Instant& out, bool at_sample) {
     lam = VecC::Zero(m);
     torque(lam, out.tau);
     lam = plant_lambda(out.tau);
-    out.loop_slope = A.determinant();
+    out.loop_slope = Alu.determinant();
   } else {
     // Newton on G(λ) = λ − λ_plant(τ(λ)) (= A⁻¹F); Jacobian by forward differences of τ.
     auto start_guess = [&](VecC& l) {
@@ -266,14 +267,14 @@ void Simulator::solve(double t, const double* y, Instant& out, bool at_sample) {
           out.loop_iterations = it;
           break;
         }
-        const VecC step = D.partialPivLu().solve(g);
+        const VecC step = SmallSolver(D).solve(g);
         if (!step.allFinite()) break;
         lam -= step;
       }
       if (!converged) return false;
       // slope of the loop function at the root: det(I + A⁻¹ J M⁻¹ ∂τ/∂λ) > 0 on the physical
       // branch (D is that of the last iterate, the root)
-      out.loop_slope = D.determinant();
+      out.loop_slope = SmallSolver(D).determinant();
       return out.loop_slope > 0.0;
     };
     // A sample at a λ_d step: the root jumps, so a failed continuation is retried from the guess.

@@ -2,6 +2,8 @@
 // The partition θ = [θ¹; θ²] (9), L(θ) (15), L̇, and the reduced model (19)–(22).
 #include <vector>
 
+#include <Eigen/LU>
+
 #include "hinfcon/constraint/constraint.h"
 #include "hinfcon/robot/robot_model.h"
 
@@ -18,6 +20,23 @@ struct Partition {
 
 // The partition that maximises the smallest singular value of J2 at J (all C(n, m) choices).
 Partition best_partition(const MatCN& J);
+
+// Solves A x = b for a small square A (m×m, m ≤ kMaxConstraints: J2, J M⁻¹ Jᵀ, the loop
+// Jacobian). A single constraint, the common case, is one division; larger systems use Eigen's
+// partial-pivoting LU, whose set-up costs more than the arithmetic at these sizes. Like the LU, a
+// singular A gives non-finite results, not an error.
+class SmallSolver {
+ public:
+  explicit SmallSolver(const MatC& A);
+  VecC solve(const VecC& b) const;
+  MatCN solve(const MatCN& b) const;
+  double determinant() const;
+
+ private:
+  Eigen::Index n_ = 0;
+  double a_ = 0.0;  // n_ == 1
+  Eigen::PartialPivLU<MatC> lu_;
+};
 
 // Gathers J1 = ∂Ψ/∂θ¹ and J2 = ∂Ψ/∂θ² (10).
 void split_jacobian(const Partition& P, const MatCN& J, MatCN& J1, MatC& J2);
