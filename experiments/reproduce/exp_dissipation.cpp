@@ -4,8 +4,9 @@
 // an identity, must stay at integration-error level (paper/NOTES.md). Every controller runs on
 // the actuator its section assumes (Section III: ideal; V–VII: dead-zone and backlash with the
 // adaptive inverse); one run is repeated with tolerances 10× tighter to show that E is
-// integration error (one decade: two decades tighter, the hinf2 run's E stops falling at a floor
-// of a few 1e-10, measured 5.0e-10 at rtol 1e-9, 3.8e-10 at 3e-10, 4.7e-10 at 1e-10, T = 10 s).
+// integration error (one decade: below rtol 1e-9 the hinf2 run's E falls much more slowly and
+// unevenly, measured 5.0e-10 at rtol 1e-9, 3.8e-10 at 3e-10, 4.7e-10 at 1e-10, 1.2e-10 at 3e-11,
+// T = 10 s, with the code before this rule was set as well: 3.3e-10 at 1e-10, 9.8e-11 at 3e-11).
 #include <cmath>
 #include <cstdio>
 
@@ -77,8 +78,8 @@ Output run_dissipation(const Context& ctx) {
       "max(10 max|E|, 1e-10), with the same run's energy balance E as its integration error. The "
       "energy balance E(t) = S(t) - S(0) - integral of the predicted rate is an identity. Verdict "
       "rule: max|E| <= 100 rtol max(1, max S) on every run, and the hinf2 dead-zone run repeated "
-      "with tolerances / 10 lowers it by at least sqrt(10) = 3.2x (one decade: two decades "
-      "tighter, E reaches a floor of a few 1e-10 on that run). Adaptive without an inverse on the "
+      "with tolerances / 10 lowers it by at least sqrt(10) = 3.2x (one decade: below rtol 1e-9 "
+      "E falls much more slowly and unevenly on that run). Adaptive without an inverse on the "
       "dead-zone is outside Section III's assumptions (tau = u) and is shown for contrast only.";
   s.table.push_back({"controller", "actuator", "inequality", "max D", "t at max D (s)", "min D",
                      "max|E|", "max S", "run"});

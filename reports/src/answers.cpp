@@ -110,7 +110,7 @@ std::string AnswerFile::to_text(const std::string& header) const {
         os << number_text(a.value, 3) << " ; order";
         break;
       case Answer::Kind::kBelow:
-        os << number_text(a.value, 3) << " ; below " << number_text(a.bound, 3);
+        os << number_text(a.value, 3) << " ; below " << format_number(a.bound);  // round-trips
         break;
       case Answer::Kind::kText:
         os << a.text;
@@ -180,9 +180,9 @@ AnswerFile AnswerFile::parse(const std::string& text, const std::string& source)
 bool agrees(const Answer& expected, const Answer& got) {
   if (expected.kind == Answer::Kind::kText || got.kind == Answer::Kind::kText)
     return expected.kind == got.kind && expected.text == got.text;
+  if (expected.kind != got.kind) return false;  // the rule is part of the answer
   const double a = expected.value, b = got.value;
-  if (expected.kind == Answer::Kind::kBelow)
-    return got.kind == Answer::Kind::kBelow && std::abs(b) <= expected.bound;  // NaN: false
+  if (expected.kind == Answer::Kind::kBelow) return std::abs(b) <= expected.bound;  // NaN: false
   if (!std::isfinite(a) || !std::isfinite(b)) return a == b;
   if (expected.kind == Answer::Kind::kOrder) {
     constexpr double kTiny = 1e-300;

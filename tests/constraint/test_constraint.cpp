@@ -199,3 +199,27 @@ BOOST_AUTO_TEST_CASE(solve_dependent_reaches_the_manifold_and_reports_bad_partit
   far << 1.5, 0.5;
   BOOST_CHECK_THROW(solve_dependent(*wall, Partition{{0}, {1}}, far), ConfigError);
 }
+
+BOOST_AUTO_TEST_CASE(small_solver_agrees_with_lu_and_the_closed_form) {
+  // One constraint: x = b / a exactly (a division). Several: the same as Eigen's partial-pivoting
+  // LU, checked by the residual A x − b to round-off (1e-12 on entries of order 1).
+  MatC a1(1, 1);
+  a1(0, 0) = -2.5;
+  VecC b1(1);
+  b1[0] = 3.0;
+  const SmallSolver s1(a1);
+  BOOST_TEST(s1.solve(b1)[0] == 3.0 / -2.5);
+  BOOST_TEST(s1.determinant() == -2.5);
+  MatCN B1(1, 3);
+  B1 << 1.0, -2.0, 5.0;
+  BOOST_TEST((s1.solve(B1) - B1 / -2.5).cwiseAbs().maxCoeff() == 0.0);
+  MatC a3(3, 3);
+  a3 << 4.0, -1.0, 0.5, 2.0, 3.0, -1.0, 0.0, 1.0, 2.0;
+  VecC b3(3);
+  b3 << 1.0, -2.0, 0.5;
+  const SmallSolver s3(a3);
+  BOOST_TEST((a3 * s3.solve(b3) - b3).cwiseAbs().maxCoeff() <= 1e-12);
+  BOOST_TEST(std::abs(s3.determinant() - a3.determinant()) <= 1e-12 * std::abs(a3.determinant()));
+  MatCN B3 = MatCN::Random(3, 4);
+  BOOST_TEST((a3 * s3.solve(B3) - B3).cwiseAbs().maxCoeff() <= 1e-12);
+}

@@ -210,6 +210,17 @@ BOOST_AUTO_TEST_CASE(torque_jacobian_matches_central_differences) {
           law->torque(in.m, lm, tm);
           fd.col(j) = (tp - tm) / (2.0 * h);
         }
+        // The split regressor Ω1⁰ + Σ Δλ_j Ω1ʲ of prepare() against the regressor (36) evaluated
+        // directly at the instant's ν̇ and ν (independent of the split; 1e-12: rounding of the
+        // split's two regressor calls and products, on entries of order 10).
+        const auto* ac = dynamic_cast<const AdaptiveController*>(law.get());
+        BOOST_REQUIRE(ac);
+        ControllerSignals sig;
+        ac->compute(in.m, in.lambda, sig);
+        Regressor direct;
+        st.robot->regressor(in.m.q, in.m.qd, sig.nu_dot, sig.nu, direct);
+        BOOST_TEST((sig.Omega1 - direct).cwiseAbs().maxCoeff() <=
+                   1e-12 * std::max(1.0, direct.cwiseAbs().maxCoeff()));
         const double scale = std::max(1.0, fd.cwiseAbs().maxCoeff());
         BOOST_TEST((dtau - fd).cwiseAbs().maxCoeff() <= kRelTol * scale,
                    "analytic " << dtau.transpose() << " vs central differences "

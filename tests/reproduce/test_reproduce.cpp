@@ -186,6 +186,7 @@ BOOST_AUTO_TEST_CASE(below_answers_bound_the_magnitude_only) {
   AnswerFile as_digits;
   as_digits.number("min_D", -1.8e-9, 4);
   BOOST_TEST(compare_answers(b, as_digits).size() == 1u);  // the rule is part of the answer
+  BOOST_TEST(compare_answers(as_digits, b).size() == 1u);  // both ways
   BOOST_CHECK_THROW(AnswerFile::parse("x = 1 ; below\n", "f"), ConfigError);
   BOOST_CHECK_THROW(AnswerFile::parse("x = 1 ; below -1\n", "f"), ConfigError);
 }

@@ -3,6 +3,7 @@
 #include <Eigen/LU>
 #include <boost/test/unit_test.hpp>
 #include <cmath>
+#include <functional>
 #include <memory>
 
 #include "common/test_utils.h"
@@ -75,18 +76,20 @@ Vec row_vec(const Trajectory& tr, size_t k, const std::string& base, int n) {
   return v;
 }
 
-// A law whose force loop is quadratic by construction: τ = −M Jᵀ (J Jᵀ)⁻¹ (J M⁻¹ Jᵀ) q(λ) makes
-// the plant answer λ_plant = λ_free + q(λ) with q = λ² + c, so g(λ) = λ − λ_free − λ² − c has
-// roots iff 1/4 ≥ c + λ_free; the physical one (dg/dλ > 0) is the smaller.
-class QuadraticLoop final : public ClosedLoopLaw {
+// A law whose force loop is chosen by construction: τ = −M Jᵀ (J Jᵀ)⁻¹ (J M⁻¹ Jᵀ) q(λ) makes the
+// plant answer λ_plant = λ_free + q(λ), so g(λ) = λ − λ_free − q(λ). With q = λ² + c (QuadraticLoop)
+// g has roots iff 1/4 ≥ c + λ_free; the physical one (dg/dλ > 0) is the smaller.
+class PrescribedLoop final : public ClosedLoopLaw {
  public:
-  QuadraticLoop(std::shared_ptr<const RobotModel> robot, double c) : robot_(robot), c_(c) {}
-  std::string name() const override { return "quadratic-loop"; }
+  PrescribedLoop(std::shared_ptr<const RobotModel> robot, std::function<double(double)> q,
+                 double guess)
+      : robot_(robot), q_(std::move(q)), guess_(guess) {}
+  std::string name() const override { return "prescribed-loop"; }
   int num_states() const override { return 0; }
   void initial_states(const Measurement&, double*) const override {}
   bool torque_depends_on_force() const override { return true; }
   bool multiplier_guess(const Measurement&, VecC& lambda) const override {
-    lambda = VecC::Constant(1, -3.0);
+    lambda = VecC::Constant(1, guess_);
     return true;
   }
   void torque(const Measurement& m, const VecC& lambda, Vec& tau) const override {
@@ -94,16 +97,20 @@ class QuadraticLoop final : public ClosedLoopLaw {
     robot_->mass_matrix(m.q, M);
     const MatNC JT = m.c.J.transpose();
     const double A = (m.c.J * M.llt().solve(JT))(0, 0);
-    const double q = lambda[0] * lambda[0] + c_;
-    tau = -(M * JT) * (A * q / (m.c.J * JT)(0, 0));
+    tau = -(M * JT) * (A * q_(lambda[0]) / (m.c.J * JT)(0, 0));
   }
   void state_derivative(const Measurement&, const VecC&, const Vec&, const Vec&,
                         double*) const override {}
 
  private:
   std::shared_ptr<const RobotModel> robot_;
-  double c_;
+  std::function<double(double)> q_;
+  double guess_;
 };
+
+PrescribedLoop QuadraticLoop(std::shared_ptr<const RobotModel> robot, double c) {
+  return PrescribedLoop(std::move(robot), [c](double l) { return l * l + c; }, -3.0);
+}
 
 }  // namespace
 
@@ -113,7 +120,7 @@ BOOST_AUTO_TEST_CASE(quadratic_loop_takes_the_physical_root_or_reports_the_fold)
   opt.T = 0.5;
   {
     // At rest λ_free = 0: c = −2 gives roots −1 (physical, slope 3) and 2 (spurious, slope −3).
-    const QuadraticLoop law(w.robot, -2.0);
+    const PrescribedLoop law = QuadraticLoop(w.robot, -2.0);
     Simulator sim(w.plant(), law, opt);
     const Trajectory tr = sim.run(w.start(0.0), Vec(Vec::Zero(2)));
     BOOST_TEST(std::abs(tr.rows.front()[tr.column("lambda1")] - (-1.0)) < 1e-10);
@@ -121,19 +128,21 @@ BOOST_AUTO_TEST_CASE(quadratic_loop_takes_the_physical_root_or_reports_the_fold)
     BOOST_TEST(tr.rows.front()[tr.column("loop_roots")] == 2.0);
   }
   {
-    // c = 0.2499: roots 0.49 (physical, slope 0.02) and 0.51, closer than a grid interval of the
-    // root scan (2W/100 ≈ 0.42): no grid point need fall between them, so a sign-change count can
-    // see none; the slope flip at the maximum λ = 1/2 gives the pair.
-    const QuadraticLoop law(w.robot, 0.2499);
+    // g(λ) = (λ + 1)((λ − 5)² − 1e-4) at rest: the physical root −1 (slope ≈ 25) and a pair 4.99,
+    // 5.01, 0.02 apart. The root scan's grid (−23 + 0.44 k) has no point between them and g > 0 at
+    // its neighbours 4.72 and 5.16: sign changes alone see one root; the slope flip between those
+    // two points gives the hidden pair.
+    const PrescribedLoop law(
+        w.robot, [](double l) { return l - (l + 1.0) * ((l - 5.0) * (l - 5.0) - 1e-4); }, -1.5);
     Simulator sim(w.plant(), law, opt);
     const Trajectory tr = sim.run(w.start(0.0), Vec(Vec::Zero(2)));
     BOOST_TEST(!tr.stopped_early, tr.stop_message);
-    BOOST_TEST(std::abs(tr.rows.front()[tr.column("lambda1")] - 0.49) < 1e-9);
-    BOOST_TEST(tr.rows.front()[tr.column("loop_roots")] == 2.0);
+    BOOST_TEST(std::abs(tr.rows.front()[tr.column("lambda1")] - (-1.0)) < 1e-9);
+    BOOST_TEST(tr.rows.front()[tr.column("loop_roots")] == 3.0);
   }
   {
     // c = 1 > 1/4: no root; the run stops at once and says why and when.
-    const QuadraticLoop law(w.robot, 1.0);
+    const PrescribedLoop law = QuadraticLoop(w.robot, 1.0);
     Simulator sim(w.plant(), law, opt);
     const Trajectory tr = sim.run(w.start(0.0), Vec(Vec::Zero(2)));
     BOOST_TEST(tr.stopped_early);

@@ -363,6 +363,7 @@ void AdaptiveController::initial_states(const Measurement& m0, double* z0) const
   for (int k = 0; k < n2_; ++k) z0[i_phi2_ + k] = a_.phi2_hat0[k];
   Measurement m = m0;
   m.z = z0;
+  m.instant = 0;  // z is being written below (Measurement::instant)
   // λ at t = 0 is taken as λ_d (no torque has acted yet) wherever the law needs a measured force
   // before the first solved instant: the backlash start, the first sample, the sensor's f_m(0).
   const VecC lambda0 = desired_->lambda_d(m0.input_time);

@@ -13,6 +13,7 @@
 #include <atomic>
 #include <cmath>
 #include <exception>
+#include <limits>
 
 #include "hinfcon/common/error.h"
 
@@ -142,6 +143,7 @@ void Simulator::solve(double t, const double* y, Instant& out, bool at_sample) {
   const Partition& P = plant_.partition;
   const int n = robot.dof(), m = con.num_constraints(), r = n - m;
   Measurement& ms = out.m;
+  ms.instant = 0;  // unnumbered until its fields are complete (Measurement::instant)
   ms.t = t;
   ms.input_time = impl_->segment_start;
   ms.q = impl_->q_guess;
@@ -213,6 +215,7 @@ void Simulator::solve(double t, const double* y, Instant& out, bool at_sample) {
       law_.torque(ms, l, tau);
   };
   const bool depends = sampling || law_.torque_depends_on_force();
+  bool solved_loop = false;  // the Newton branch found the root (to be continued)
   if (!depends) {
     lam = VecC::Zero(m);
     torque(lam, out.tau);
@@ -299,6 +302,32 @@ void Simulator::solve(double t, const double* y, Instant& out, bool at_sample) {
                  ", lambda = " + format_vector(lam),
           kLoopSolveFlag);
     torque(lam, out.tau);
+    solved_loop = true;
+  }
+  out.qdd = chol.solve(out.tau + JT * lam - h);
+  {
+    // Divergence guard on the plant's states θ¹, θ̇¹, the multiplier and θ̈ (not on the law's
+    // states: its running integrals may grow large on long disturbed runs).
+    const Eigen::Map<const Eigen::VectorXd> plant_states(y, 2 * r);
+    const bool finite = plant_states.allFinite() && lam.allFinite() && out.qdd.allFinite();
+    const double big = finite ? std::max({plant_states.lpNorm<Eigen::Infinity>(),
+                                          lam.lpNorm<Eigen::Infinity>(),
+                                          out.qdd.lpNorm<Eigen::Infinity>()})
+                              : std::numeric_limits<double>::infinity();
+    if (!(big <= opt_.divergence_limit))
+      throw NumericalError(
+          std::string("the closed loop diverged: ") +
+              (finite ? "the state, the multiplier or the acceleration reached " +
+                            format_number(big) + " (limit " +
+                            format_number(opt_.divergence_limit) + ")"
+                      : std::string("the state, the multiplier or the acceleration is not "
+                                    "finite")),
+          t, "theta = " + format_vector(ms.q) + ", theta_dot = " + format_vector(ms.qd) +
+                 ", lambda = " + format_vector(lam),
+          kDivergenceFlag);
+  }
+  if (solved_loop) {  // continued by the next solve (only past the guard: a diverged trial
+                      // stage must not become the next start)
     if (sampling) {
       impl_->sample_lambda = lam;
       impl_->have_sample_lambda = true;
@@ -368,19 +397,6 @@ void Simulator::solve(double t, const double* y, Instant& out, bool at_sample) {
     out.loop_roots = roots;
     impl_->root_count_s +=
         std::chrono::duration<double>(std::chrono::steady_clock::now() - loop_t1).count();
-  }
-  out.qdd = chol.solve(out.tau + JT * lam - h);
-  {
-    const Eigen::Map<const Eigen::VectorXd> yv(y, state_size());
-    const double big = std::max({yv.lpNorm<Eigen::Infinity>(), lam.lpNorm<Eigen::Infinity>(),
-                                 out.qdd.lpNorm<Eigen::Infinity>()});
-    if (!(big <= opt_.divergence_limit))  // also catches NaN
-      throw NumericalError(
-          "the closed loop diverged: a state, the multiplier or the acceleration reached " +
-              format_number(big) + " (limit " + format_number(opt_.divergence_limit) + ")",
-          t, "theta = " + format_vector(ms.q) + ", theta_dot = " + format_vector(ms.qd) +
-                 ", lambda = " + format_vector(lam),
-          kDivergenceFlag);
   }
   ++impl_->loop_solves;
   impl_->loop_iterations += out.loop_iterations;

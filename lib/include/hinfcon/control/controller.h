@@ -257,8 +257,8 @@ class AdaptiveController final : public ClosedLoopLaw {
   void finish_disturbance(const Measurement& m, ControllerSignals& s) const;
   bool on_sample_grid(double t) const;
   // compute() through small per-thread caches of the last prepared instants and the last
-  // evaluations (controller.cpp); the reference stays valid until the next two evaluate() calls
-  // on this thread. disturbance = false may leave s.dist unset (what torque() needs).
+  // evaluations (controller.cpp); the reference stays valid until the next evaluate() call on
+  // this thread. disturbance = false may leave s.dist unset (what torque() needs).
   const ControllerSignals& evaluate(const Measurement& m, const VecC& lambda, bool fresh,
                                     bool disturbance = true) const;
 

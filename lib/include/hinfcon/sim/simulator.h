@@ -54,8 +54,8 @@ struct SimOptions {
   // changes of g(λ) = λ − λ_plant(τ(λ)) on 100 intervals of [λ* − W, λ* + W], W = 20 N + 2|λ*|,
   // plus the root pairs hidden inside an interval where the slope of g changes sign (simulator.cpp).
   int root_count_every = 10;
-  // A state component, multiplier or acceleration beyond this magnitude (or not finite) stops the
-  // run: the closed loop diverged. A recoverable failure at a trial stage, like a fold.
+  // A plant state (θ¹, θ̇¹), multiplier or acceleration beyond this magnitude (or not finite)
+  // stops the run: the closed loop diverged. A recoverable failure at a trial stage, like a fold.
   double divergence_limit = 1e10;
 };
 
