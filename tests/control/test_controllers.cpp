@@ -229,3 +229,20 @@ BOOST_AUTO_TEST_CASE(torque_jacobian_matches_central_differences) {
     }
   }
 }
+
+BOOST_AUTO_TEST_CASE(a_fold_on_the_trajectory_stops_the_run_at_its_time) {
+  // hinf1 with K_R = 320 I: the loop's physical root vanishes at t ≈ 1.76 ms. Every trial stage
+  // beyond the fold fails recoverably, so without a smallest step (SimOptions::min_step) the
+  // accepted steps shrank towards it for ever; now the run stops there with the fold's message.
+  Scenario sc = load_scenario("planar2-wall");
+  sc.controller.K_R = 320.0 * Eigen::MatrixXd::Identity(2, 2);
+  ScenarioSetup st = build_setup(sc);
+  st.options.T = 0.01;
+  const auto law = make_controller(sc, st, ControllerRequest{"hinf1", "deadzone", false});
+  Simulator sim(st.plant(), *law, st.options);
+  const Trajectory tr = sim.run(st.q0, st.qd0);
+  BOOST_TEST(tr.stopped_early);
+  BOOST_TEST(tr.stop_message.find("force loop") != std::string::npos, tr.stop_message);
+  BOOST_TEST(tr.stop_time > 1.5e-3);
+  BOOST_TEST(tr.stop_time < 2.0e-3);
+}

@@ -278,3 +278,19 @@ BOOST_AUTO_TEST_CASE(start_off_the_constraint_is_refused_or_projected) {
   BOOST_TEST(tr.start_note.find("projected") != std::string::npos);
   BOOST_TEST(tr.max_abs("psi1") <= 1e-12);
 }
+
+BOOST_AUTO_TEST_CASE(a_horizon_shorter_than_one_output_interval_is_integrated) {
+  // output_rate 100 Hz, T = 5 ms: the run ends at T with two rows (t0 and T). It used to end at t0.
+  const Wall w(-0.02);
+  const ZeroTorque law;
+  SimOptions opt;
+  opt.T = 0.005;
+  Simulator sim(w.plant(), law, opt);
+  Vec qd0(2);
+  qd0 << 0.04, 0.0;
+  const Trajectory tr = sim.run(w.start(-0.3), qd0);
+  BOOST_TEST(!tr.stopped_early, tr.stop_message);
+  BOOST_REQUIRE(tr.rows.size() == 2u);
+  BOOST_TEST(tr.rows.back()[0] == 0.005);
+  BOOST_TEST(tr.stats.steps > 0);
+}

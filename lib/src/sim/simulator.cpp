@@ -111,6 +111,8 @@ Simulator::Simulator(Plant plant, const ClosedLoopLaw& law, SimOptions options)
   if (!(opt_.rtol > 0.0) || !(opt_.atol > 0.0))
     throw ConfigError("simulator: rtol and atol must be positive");
   if (!(opt_.output_rate > 0.0)) throw ConfigError("simulator: output rate must be positive");
+  if (!(opt_.min_step >= 0.0) || !(opt_.min_step < opt_.T - opt_.t0))
+    throw ConfigError("simulator: min_step must be in [0, T - t0)");
   if (opt_.method != "adams" && opt_.method != "bdf")
     throw ConfigError("simulator: method must be adams or bdf, got " + opt_.method);
 }
@@ -289,14 +291,14 @@ void Simulator::solve(double t, const double* y, Instant& out, bool at_sample) {
       throw NumericalError(
           "force loop has no solution (the controller-contact loop folded: the physical root "
           "merged with a spurious one or vanished); |lambda - lambda_plant| = " +
-              std::to_string(res) + " N after 60 Newton steps",
+              format_number(res) + " N after 60 Newton steps",
           t, "theta = " + format_vector(ms.q) + ", theta_dot = " + format_vector(ms.qd) +
                  ", lambda = " + format_vector(lam),
           kLoopSolveFlag);
     if (!(out.loop_slope > 0.0))
       throw NumericalError(
           "force loop root has non-positive slope det(dF/dlambda) = " +
-              std::to_string(out.loop_slope) +
+              format_number(out.loop_slope) +
               " (continuation left the physical branch: a fold of the controller-contact loop)",
           t, "theta = " + format_vector(ms.q) + ", theta_dot = " + format_vector(ms.qd) +
                  ", lambda = " + format_vector(lam),
@@ -583,6 +585,11 @@ Trajectory Simulator::run(const Vec& q0_in, const Vec& qd0_in) {
   check_flag(CVodeSetErrHandlerFn(I.mem, &Impl::message, &I), "CVodeSetErrHandlerFn", opt_.t0, "");
   check_flag(CVodeSStolerances(I.mem, opt_.rtol, opt_.atol), "CVodeSStolerances", opt_.t0, "");
   check_flag(CVodeSetMaxNumSteps(I.mem, opt_.max_steps), "CVodeSetMaxNumSteps", opt_.t0, "");
+  const double min_step =
+      opt_.min_step > 0.0 ? opt_.min_step
+                          : 10.0 * std::numeric_limits<double>::epsilon() *
+                                std::max(1.0, std::abs(opt_.T));
+  check_flag(CVodeSetMinStep(I.mem, min_step), "CVodeSetMinStep", opt_.t0, "");
   check_flag(CVodeSetMaxHnilWarns(I.mem, -1), "CVodeSetMaxHnilWarns", opt_.t0, "");
   if (adams) {
     I.nls = SUNNonlinSol_FixedPoint(I.y, 0, I.ctx);
@@ -618,7 +625,9 @@ Trajectory Simulator::run(const Vec& q0_in, const Vec& qd0_in) {
   stops.push_back(opt_.T);
   std::sort(stops.begin(), stops.end());
   const double dt_out = 1.0 / opt_.output_rate;
-  const long n_out = static_cast<long>(std::floor((opt_.T - opt_.t0) / dt_out + 1e-9));
+  // At least one output interval: a horizon shorter than 1/output_rate is still integrated (to T).
+  const long n_out =
+      std::max(1L, static_cast<long>(std::floor((opt_.T - opt_.t0) / dt_out + 1e-9)));
   auto out_time = [&](long k) { return k >= n_out ? opt_.T : opt_.t0 + k * dt_out; };
   const long last_out = (out_time(n_out) < opt_.T - 1e-12) ? n_out + 1 : n_out;
   auto out_time2 = [&](long k) { return k > n_out ? opt_.T : out_time(k); };

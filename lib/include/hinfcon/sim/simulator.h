@@ -43,6 +43,12 @@ struct SimOptions {
   double output_rate = 100.0;     // samples per second (t0 and T always included)
   std::string method = "adams";   // "adams" (fixed-point iteration) or "bdf" (Newton, dense)
   long max_steps = 500000;        // per interval between restarts
+  // CVODE's smallest step (s). Approaching a fold of the force loop, every trial stage beyond it
+  // fails (recoverably) and the accepted steps shrink towards the fold without reaching it; below
+  // this step the run stops with the fold's message, its time and state. 0: 10 ε max(1, |T|),
+  // a tenth of the lower bound CVODE puts on its own initial step (100 ε |t|), so it never limits
+  // a step CVODE would choose (at rtol 1e-9 restart steps of a few 1e-12 s occur).
+  double min_step = 0.0;
   double singular_tol = 1e-6;     // |det J2| below this (relative to max(1, |J|)^m) stops the run
   double loop_tol = 1e-12;        // |F(λ)| at the solved loop, scaled by 1 + |J M⁻¹ Jᵀ λ|
   double on_manifold_tol = 1e-9;  // |Ψ(θ(0))| accepted without projection
