@@ -95,7 +95,7 @@ void DesiredTrajectory::solve_at(double t, Vec& q, Vec& qd) const {
   // One more Newton step past the tolerance of solve_dependent (which may stop without a step
   // when the prediction is already within it): θ²_d is then at round-off for every t, so it is
   // smooth to that level and difference quotients of it are clean.
-  const VecC dx = Eigen::PartialPivLU<MatC>(J2).solve(psi);
+  const VecC dx = SmallSolver(J2).solve(psi);
   for (size_t i = 0; i < partition_.dependent.size(); ++i) q[partition_.dependent[i]] -= dx[i];
   constraint_->value_and_jacobian(q, psi, J);
   split_jacobian(partition_, J, J1, J2);
@@ -136,7 +136,7 @@ void DesiredTrajectory::evaluate_joint(double t, DesiredState& out) const {
   MatC J2;
   split_jacobian(partition_, c.J, J1, J2);
   const VecC rhs = J1 * xdd + c.J_dot * out.theta_dot;
-  const VecC a2 = -Eigen::PartialPivLU<MatC>(J2).solve(rhs);
+  const VecC a2 = -SmallSolver(J2).solve(rhs);
   out.theta_ddot.resize(out.theta.size());
   for (size_t j = 0; j < partition_.independent.size(); ++j)
     out.theta_ddot[partition_.independent[j]] = xdd[j];

@@ -218,6 +218,26 @@ void Simulator::solve(double t, const double* y, Instant& out, bool at_sample) {
   };
   const bool depends = sampling || law_.torque_depends_on_force();
   bool solved_loop = false;  // the Newton branch found the root (to be continued)
+  // τ(l) and D = dG/dλ = I + A⁻¹ J M⁻¹ ∂τ/∂λ at l (∂λ_plant/∂λ_j = −A⁻¹ J M⁻¹ ∂τ/∂λ_j), for the
+  // Newton solve and the root scan: with the law's own ∂τ/∂λ where it has one (not at a sample,
+  // whose loop is that of sample_torque()), else by forward differences of τ.
+  MatNC dtau(n, m);
+  Vec tau_h(n);
+  auto torque_and_slope = [&](const VecC& l, Vec& tau, MatC& Dl) {
+    Dl.resize(m, m);
+    if (!sampling && law_.torque_jacobian(ms, l, tau, dtau)) {
+      Dl = MatC::Identity(m, m) + B * dtau;
+      return;
+    }
+    torque(l, tau);
+    for (int j = 0; j < m; ++j) {
+      VecC lp = l;
+      const double dl = 1e-7 * (1.0 + std::abs(l[j]));
+      lp[j] += dl;
+      torque(lp, tau_h);
+      Dl.col(j) = VecC::Unit(m, j) + B * ((tau_h - tau) / dl);
+    }
+  };
   if (!depends) {
     lam = VecC::Zero(m);
     torque(lam, out.tau);
@@ -239,32 +259,13 @@ void Simulator::solve(double t, const double* y, Instant& out, bool at_sample) {
     } else {
       start_guess(lam);
     }
-    Vec tau_h(n);
-    MatNC dtau(n, m);
     MatC D(m, m);
-    // τ(lam) into out.tau and D = dG/dλ = I + A⁻¹ J M⁻¹ ∂τ/∂λ at lam (∂λ_plant/∂λ_j =
-    // −A⁻¹ J M⁻¹ ∂τ/∂λ_j): with the law's own ∂τ/∂λ where it has one (not at a sample, whose loop
-    // is that of sample_torque()), else by forward differences of τ.
-    auto torque_and_slope = [&]() {
-      if (!sampling && law_.torque_jacobian(ms, lam, out.tau, dtau)) {
-        D = MatC::Identity(m, m) + B * dtau;
-        return;
-      }
-      torque(lam, out.tau);
-      for (int j = 0; j < m; ++j) {
-        VecC lp = lam;
-        const double dl = 1e-7 * (1.0 + std::abs(lam[j]));
-        lp[j] += dl;
-        torque(lp, tau_h);
-        D.col(j) = VecC::Unit(m, j) + B * ((tau_h - out.tau) / dl);
-      }
-    };
     bool converged = false;
     double res = 0.0;
     auto newton = [&]() {
       converged = false;
       for (int it = 0; it < 60; ++it) {
-        torque_and_slope();
+        torque_and_slope(lam, out.tau, D);
         const VecC g = lam - plant_lambda(out.tau);
         res = g.lpNorm<Eigen::Infinity>();
         if (res <= opt_.loop_tol * (1.0 + lam.lpNorm<Eigen::Infinity>())) {
@@ -352,21 +353,12 @@ void Simulator::solve(double t, const double* y, Instant& out, bool at_sample) {
     constexpr int kRootGrid = 100;
     constexpr int kBisections = 16;  // the extremum to 2W/100/2^16, about 1e-5 W
     Vec tau_s(n);
-    MatNC dtau_s(n, 1);
+    MatC D_s(1, 1);
     VecC ls(1);
     auto g_and_slope = [&](double l, double& g, double& dg) {
       ls[0] = l;
-      if (!sampling && law_.torque_jacobian(ms, ls, tau_s, dtau_s)) {
-        dg = 1.0 + (B * dtau_s)(0, 0);
-      } else {
-        torque(ls, tau_s);
-        VecC lp = ls;
-        const double dl = 1e-7 * (1.0 + std::abs(l));
-        lp[0] += dl;
-        Vec tau_p(n);
-        torque(lp, tau_p);
-        dg = 1.0 + (B * ((tau_p - tau_s) / dl))(0);
-      }
+      torque_and_slope(ls, tau_s, D_s);
+      dg = D_s(0, 0);
       g = l - plant_lambda(tau_s)[0];
     };
     const double W = 20.0 + 2.0 * std::abs(lam[0]);
