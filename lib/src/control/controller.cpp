@@ -15,6 +15,8 @@ namespace {
 
 constexpr int kAccounting = 6;  // E integral, D integral, ∫‖f̃‖², ∫‖Φ̃1‖², ∫‖d‖², ∫(q + vᵀRv)
 constexpr int kExoAccounting = 4;  // with set_exogenous: ∫‖w_τ‖², ∫‖w_λ‖², ∫‖w_v‖², ∫π_v
+// Φ̂2 has 4 (dead-zone) or 3 (backlash) entries per joint: it fits a ParamVec.
+static_assert(4 * kMaxDof <= kMaxParams, "Phi2 must fit a ParamVec");
 
 void check_diagonal_positive(const Eigen::MatrixXd& G, long size, const char* what) {
   check_size(what, size, G.rows());
@@ -347,11 +349,11 @@ double AdaptiveController::storage(const Measurement& m, const ControllerSignals
   double S = 0.5 * s.sigma_x.dot(M * s.sigma_x) +
              (1.0 + g_.alpha) / (2.0 * g_.kappa) * s.mu.squaredNorm();  // V0 (40), true σ
   if (design_->storage_has_phi1()) {
-    const Eigen::VectorXd e = Eigen::Map<const Eigen::VectorXd>(m.z + i_phi1_, p_) - phi1_true_;
+    const ParamVec e = Eigen::Map<const Eigen::VectorXd>(m.z + i_phi1_, p_) - phi1_true_;
     S += 0.5 * e.dot(a_.Gamma1.diagonal().cwiseInverse().cwiseProduct(e));  // (41)
   }
   if (inverse_) {
-    const Eigen::VectorXd e = Eigen::Map<const Eigen::VectorXd>(m.z + i_phi2_, n2_) - phi2_true_;
+    const ParamVec e = Eigen::Map<const Eigen::VectorXd>(m.z + i_phi2_, n2_) - phi2_true_;
     S += 0.5 * e.dot(a_.Gamma2.diagonal().cwiseInverse().cwiseProduct(e));  // (73), (80)
   }
   return S;
@@ -585,7 +587,7 @@ void AdaptiveController::rates(const Measurement& m, const ControllerSignals& s,
         phi2_dot[per * i + k] = a_.Gamma2(per * i + k, per * i + k) * w[k] * s.sigma[i];
     }
     project(a_.phi2_box, phi2, phi2_dot, phi2_dot, a_.projection);  // (77)
-    const Eigen::VectorXd e2 = phi2 - phi2_true_;
+    const ParamVec e2 = phi2 - phi2_true_;
     phi2_term = e2.dot(a_.Gamma2.diagonal().cwiseInverse().cwiseProduct(phi2_dot));
     if (exo_vel_) {
       // π_v ∋ Φ̃2ᵀΩ2(σ_c − σ): (77) adapts on the measured σ_c
@@ -610,7 +612,7 @@ void AdaptiveController::rates(const Measurement& m, const ControllerSignals& s,
   if (mode_.kind == TimeModeKind::kSensor)
     for (int i = 0; i < n_; ++i) zdot[i_mode_ + i] = mode_.sensor_bandwidth * s.sensor_err[i];
   // accounting (the true state's σ_x = σ without a velocity error)
-  const Eigen::VectorXd e1 = phi1 - phi1_true_;
+  const ParamVec e1 = phi1 - phi1_true_;
   const double ap1 = 1.0 + g_.alpha;
   const Vec& sx = s.sigma_x;
   // τ − τ_d(t) = (τ − τ_d of the applied input) + hold error; + σᵀe_s in sensor mode (header).
