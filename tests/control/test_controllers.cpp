@@ -51,6 +51,15 @@ RunResult run(const std::string& controller, const std::string& actuator, double
   return r;
 }
 
+// A short run of a modified reference scenario on the dead-zone actuator.
+Trajectory run_short(const Scenario& sc, const std::string& controller, double T) {
+  ScenarioSetup st = build_setup(sc);
+  st.options.T = T;
+  const auto law = make_controller(sc, st, ControllerRequest{controller, "deadzone", false});
+  Simulator sim(st.plant(), *law, st.options);
+  return sim.run(st.q0, st.qd0);
+}
+
 double max_of(const Trajectory& tr, const std::string& c) {
   double m = -INFINITY;
   for (double v : tr.series(c)) m = std::max(m, v);
@@ -236,13 +245,26 @@ BOOST_AUTO_TEST_CASE(a_fold_on_the_trajectory_stops_the_run_at_its_time) {
   // accepted steps shrank towards it for ever; now the run stops there with the fold's message.
   Scenario sc = load_scenario("planar2-wall");
   sc.controller.K_R = 320.0 * Eigen::MatrixXd::Identity(2, 2);
-  ScenarioSetup st = build_setup(sc);
-  st.options.T = 0.01;
-  const auto law = make_controller(sc, st, ControllerRequest{"hinf1", "deadzone", false});
-  Simulator sim(st.plant(), *law, st.options);
-  const Trajectory tr = sim.run(st.q0, st.qd0);
+  const Trajectory tr = run_short(sc, "hinf1", 0.01);
   BOOST_TEST(tr.stopped_early);
   BOOST_TEST(tr.stop_message.find("force loop") != std::string::npos, tr.stop_message);
   BOOST_TEST(tr.stop_time > 1.5e-3);
   BOOST_TEST(tr.stop_time < 2.0e-3);
+}
+
+BOOST_AUTO_TEST_CASE(a_failed_chord_solve_falls_back_to_newton_and_the_run_goes_on) {
+  // adaptive-inverse with K = 320 I: at t = 3.38 ms the simulator's fast loop solve (chord steps
+  // from the secant-predicted start, simulator.cpp) does not converge in its 8 steps; full Newton
+  // from the last root finds the physical root there. Without the fallback the run stopped at
+  // 3.38 ms as a "fold" (seen when the fallback is removed); the loop has a root all along.
+  Scenario sc = load_scenario("planar2-wall");
+  sc.controller.K = 320.0 * Eigen::MatrixXd::Identity(2, 2);
+  const double T = 0.02;
+  const Trajectory tr = run_short(sc, "adaptive-inverse", T);
+  BOOST_TEST(!tr.stopped_early, tr.stop_message);
+  BOOST_TEST(tr.rows.back()[0] == T);
+  BOOST_TEST(tr.max_abs("loop_residual") <= 1e-10);
+  double slope_min = INFINITY;
+  for (double v : tr.series("loop_slope")) slope_min = std::min(slope_min, v);
+  BOOST_TEST(slope_min > 0.0);  // the physical branch (NOTES: Theorem 1, condition 3)
 }

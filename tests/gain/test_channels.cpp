@@ -30,7 +30,11 @@ constexpr double kEnergyBalanceTol = 4e-8;
 constexpr double kDissipationTol = 1e-8;
 // An accounting integral ∫‖w‖² is an ODE state under the integrator's error control (rtol 1e-8
 // per step, about 1e3 steps over 3 s): measured relative error 5.6e-9 … 1.2e-8; bound 1e-7.
+// A small integral (the velocity channel's, 3.3e-4) is held by atol = 1e-10 instead (rtol |y| is
+// 3e-12 there): its absolute error was below 3.3e-11 and became 3.5e-11 when a change of the
+// loop solve moved CVODES's steps (rounding level); the bound adds 10 atol.
 constexpr double kIntegralRelTol = 1e-7;
+constexpr double kIntegralAbsTol = 1e-9;
 // A zero disturbance changes the state vector's length (four accounting states more), hence
 // CVODES's error norm and its steps: the physical signals then agree to integration error. At
 // rtol 1e-8 over 3 s the largest difference in θ, λ, τ is measured at about 1e-8 … 1e-7 of their
@@ -157,7 +161,7 @@ BOOST_AUTO_TEST_CASE(channel_energy_matches_the_closed_form_of_a_sine) {
     const std::string col = ch[0] == 't' ? "int_w_tau2" : ch[0] == 'f' ? "int_w_force2" : "int_w_vel2";
     const double want = ch[0] == 'v' ? exact / 1e4 : exact;  // amplitude 0.015 = 1.5/100
     BOOST_TEST_CONTEXT(ch) {
-      BOOST_TEST(std::abs(last(r.traj, col) - want) <= kIntegralRelTol * want);
+      BOOST_TEST(std::abs(last(r.traj, col) - want) <= kIntegralRelTol * want + kIntegralAbsTol);
     }
   }
 }

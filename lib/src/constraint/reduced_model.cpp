@@ -95,9 +95,15 @@ void reduced_model(const Mat& L, const Mat& L_dot, const Mat& M, const Mat& C, c
 }
 
 int solve_dependent(const Constraint& c, const Partition& P, Vec& q, double tol, int max_iter) {
+  MatCN J;
+  return solve_dependent(c, P, q, J, tol, max_iter);
+}
+
+int solve_dependent(const Constraint& c, const Partition& P, Vec& q, MatCN& J, double tol,
+                    int max_iter) {
   const int m = c.num_constraints();
   VecC psi;
-  MatCN J, J1;
+  MatCN J1;
   MatC J2;
   for (int it = 0; it <= max_iter; ++it) {
     c.value_and_jacobian(q, psi, J);

@@ -70,10 +70,12 @@ struct Simulator::Impl {
   SUNLinearSolver LS = nullptr;
   std::exception_ptr pending;
 
-  // continuation: the last solved θ² and λ
+  // continuation: the last solved θ² and λ (at time lambda_t), and the last root solved at an
+  // earlier time (lambda_prev at lambda_prev_t) for the secant predictor in time
   Vec q_guess;
-  VecC lambda_guess;
-  bool have_lambda = false;
+  VecC lambda_guess, lambda_prev;
+  double lambda_t = 0.0, lambda_prev_t = 0.0;
+  bool have_lambda = false, have_prev = false;
   VecC sample_lambda;  // the last root solved at a sample instant (sampled-data laws)
   bool have_sample_lambda = false;
   double segment_start = 0.0;
@@ -128,16 +130,20 @@ void Simulator::set_continuation(const Vec& q) {
   check_size("simulator: continuation theta", plant_.robot->dof(), q.size());
   impl_->q_guess = q;
   impl_->have_lambda = false;
+  impl_->have_prev = false;
 }
 
-void Simulator::solve_instant(double t, const double* y, Instant& out) { solve(t, y, out, false); }
+void Simulator::solve_instant(double t, const double* y, Instant& out) {
+  solve(t, y, out, false, true);
+}
 
 std::uint64_t next_instant_number() {
   static std::atomic<std::uint64_t> next{1};
   return next.fetch_add(1, std::memory_order_relaxed);
 }
 
-void Simulator::solve(double t, const double* y, Instant& out, bool at_sample) {
+void Simulator::solve(double t, const double* y, Instant& out, bool at_sample,
+                      bool slope_at_root) {
   if (impl_->q_guess.size() != plant_.robot->dof())
     throw ConfigError("simulator: solve_instant needs set_continuation(theta) or run() first");
   const RobotModel& robot = *plant_.robot;
@@ -154,12 +160,10 @@ void Simulator::solve(double t, const double* y, Instant& out, bool at_sample) {
     ms.q[P.independent[j]] = y[j];
     ms.qd[P.independent[j]] = y[r + j];
   }
-  solve_dependent(con, P, ms.q);
-  impl_->q_guess = ms.q;
   {
-    VecC psi;
     MatCN J;
-    con.value_and_jacobian(ms.q, psi, J);
+    solve_dependent(con, P, ms.q, J);
+    impl_->q_guess = ms.q;
     dependent_velocity(P, J, ms.qd);
   }
   con.evaluate(ms.q, ms.qd, ms.c);
@@ -244,55 +248,79 @@ void Simulator::solve(double t, const double* y, Instant& out, bool at_sample) {
     lam = plant_lambda(out.tau);
     out.loop_slope = Alu.determinant();
   } else {
-    // Newton on G(λ) = λ − λ_plant(τ(λ)) (= A⁻¹F); Jacobian by forward differences of τ.
+    // Newton on G(λ) = λ − λ_plant(τ(λ)) (= A⁻¹F), with D = dG/dλ from torque_and_slope.
     auto start_guess = [&](VecC& l) {
       if (!law_.multiplier_guess(ms, l)) l = plant_lambda(Vec::Zero(n));
     };
     // At samples the root is continued from the previous sample's root (not from the multiplier
     // under the held input: near t = 0 that one lies closer to the spurious root).
     bool from_continuation = false;
+    // The fast path, inside the integration's callbacks: the start is predicted by the secant in
+    // time through the last two roots, and the loop Jacobian D is kept from the start (a chord
+    // method). A new step's first stage lies one step ahead of the last root: continued without
+    // the predictor, half of all solves needed a second Newton step. From a start within the
+    // predictor's error of the root the first chord step gains as much as a Newton step, and
+    // later ones skip the law's derivative. If the fast path does not end on a root with positive
+    // slope, the solve is redone as before: full Newton from the last root.
+    bool fast = false;
     if (sampling && impl_->have_sample_lambda) {
       lam = impl_->sample_lambda;
       from_continuation = true;
     } else if (!sampling && impl_->have_lambda) {
       lam = impl_->lambda_guess;
+      fast = !slope_at_root;
+      // not extrapolated beyond twice the secant's own span
+      if (fast && impl_->have_prev && t != impl_->lambda_t) {
+        const double ratio = (t - impl_->lambda_t) / (impl_->lambda_t - impl_->lambda_prev_t);
+        if (std::abs(ratio) <= 2.0) lam += ratio * (impl_->lambda_guess - impl_->lambda_prev);
+      }
     } else {
       start_guess(lam);
     }
     MatC D(m, m);
     bool converged = false;
     double res = 0.0;
-    auto newton = [&]() {
+    constexpr int kNewtonSteps = 60, kChordSteps = 8;
+    out.loop_iterations = 0;  // the steps of every attempt
+    auto newton = [&](bool chord) {
       converged = false;
-      for (int it = 0; it < 60; ++it) {
-        torque_and_slope(lam, out.tau, D);
+      for (int it = 0; it < (chord ? kChordSteps : kNewtonSteps); ++it) {
+        if (it == 0 || !chord)
+          torque_and_slope(lam, out.tau, D);
+        else
+          torque(lam, out.tau);
         const VecC g = lam - plant_lambda(out.tau);
         res = g.lpNorm<Eigen::Infinity>();
         if (res <= opt_.loop_tol * (1.0 + lam.lpNorm<Eigen::Infinity>())) {
           converged = true;
-          out.loop_iterations = it;
           break;
         }
         const VecC step = SmallSolver(D).solve(g);
         if (!step.allFinite()) break;
         lam -= step;
+        ++out.loop_iterations;
       }
       if (!converged) return false;
-      // slope of the loop function at the root: det(I + A⁻¹ J M⁻¹ ∂τ/∂λ) > 0 on the physical
-      // branch (D is that of the last iterate, the root)
+      // slope of the loop function: det(I + A⁻¹ J M⁻¹ ∂τ/∂λ) > 0 on the physical branch; at the
+      // root (D of the last iterate) for Newton, at the start of the chord steps for the chord
       out.loop_slope = SmallSolver(D).determinant();
       return out.loop_slope > 0.0;
     };
-    // A sample at a λ_d step: the root jumps, so a failed continuation is retried from the guess.
-    if (!newton() && sampling && from_continuation) {
+    if (fast) {
+      if (!newton(true)) {
+        lam = impl_->lambda_guess;
+        newton(false);
+      }
+    } else if (!newton(false) && sampling && from_continuation) {
+      // A sample at a λ_d step: the root jumps, so a failed continuation is retried from the guess.
       start_guess(lam);
-      newton();
+      newton(false);
     }
     if (!converged)
       throw NumericalError(
           "force loop has no solution (the controller-contact loop folded: the physical root "
           "merged with a spurious one or vanished); |lambda - lambda_plant| = " +
-              format_number(res) + " N after 60 Newton steps",
+              format_number(res) + " N after " + std::to_string(kNewtonSteps) + " Newton steps",
           t, "theta = " + format_vector(ms.q) + ", theta_dot = " + format_vector(ms.qd) +
                  ", lambda = " + format_vector(lam),
           kLoopSolveFlag);
@@ -335,7 +363,13 @@ void Simulator::solve(double t, const double* y, Instant& out, bool at_sample) {
       impl_->sample_lambda = lam;
       impl_->have_sample_lambda = true;
     } else {
+      if (impl_->have_lambda && t != impl_->lambda_t) {
+        impl_->lambda_prev = impl_->lambda_guess;
+        impl_->lambda_prev_t = impl_->lambda_t;
+        impl_->have_prev = true;
+      }
       impl_->lambda_guess = lam;
+      impl_->lambda_t = t;
       impl_->have_lambda = true;
     }
   }
@@ -404,7 +438,7 @@ int Simulator::Impl::rhs(sunrealtype t, N_Vector yv, N_Vector ydot, void* user) 
     Instant& in = impl->scratch;
     const double* y = N_VGetArrayPointer(yv);
     double* yd = N_VGetArrayPointer(ydot);
-    s.solve_instant(t, y, in);
+    s.solve(t, y, in, false, false);
     const Partition& P = s.plant_.partition;
     const int r = static_cast<int>(P.independent.size());
     for (int j = 0; j < r; ++j) {
@@ -430,7 +464,7 @@ int Simulator::Impl::roots(sunrealtype t, N_Vector yv, sunrealtype* g, void* use
   try {
     Simulator& s = *impl->self;
     Instant& in = impl->scratch;
-    s.solve_instant(t, N_VGetArrayPointer(yv), in);
+    s.solve(t, N_VGetArrayPointer(yv), in, false, false);
     s.law_.events(in.m, in.lambda, in.tau, g);
     return 0;
   } catch (...) {
@@ -503,7 +537,7 @@ Trajectory Simulator::run(const Vec& q0_in, const Vec& qd0_in) {
   std::vector<double> z_sample(static_cast<size_t>(nz));
   if (law_.has_samples() && law_.sample_solves_loop()) {
     // The first sample, at t0, sees the force of its own input as every later one does.
-    solve(opt_.t0, y0.data(), impl_->scratch, true);
+    solve(opt_.t0, y0.data(), impl_->scratch, true, true);
     std::copy(y0.data() + 2 * r, y0.data() + N, z_sample.begin());
     law_.sample(impl_->scratch.m, impl_->scratch.lambda, z_sample.data());
     std::copy(z_sample.begin(), z_sample.end(), y0.data() + 2 * r);
@@ -646,6 +680,7 @@ Trajectory Simulator::run(const Vec& q0_in, const Vec& qd0_in) {
       // continued in time across it but started afresh from the law's guess, as at t = 0.
       if (flag == CV_TSTOP_RETURN) {
         impl_->have_lambda = false;
+        impl_->have_prev = false;
         impl_->segment_start = t;
       }
       while (next <= last_out && out_time2(next) <= t + 1e-13) {
@@ -673,7 +708,7 @@ Trajectory Simulator::run(const Vec& q0_in, const Vec& qd0_in) {
           // with the input held over the interval that ends here; the law writes its new held
           // values, and the integration restarts from them.
           double* yv = N_VGetArrayPointer(I.y);
-          solve(t, yv, I.scratch, true);
+          solve(t, yv, I.scratch, true, true);
           std::copy(yv + 2 * r, yv + N, z_sample.begin());
           law_.sample(I.scratch.m, I.scratch.lambda, z_sample.data());
           std::copy(z_sample.begin(), z_sample.end(), yv + 2 * r);

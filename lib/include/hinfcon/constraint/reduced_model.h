@@ -60,6 +60,9 @@ void reduced_model(const Mat& L, const Mat& L_dot, const Mat& M, const Mat& C, c
 // singular).
 int solve_dependent(const Constraint& c, const Partition& P, Vec& q, double tol = 1e-13,
                     int max_iter = 30);
+// The same, also returning J = ∂Ψ/∂θ at the solution (the last evaluation of the iteration).
+int solve_dependent(const Constraint& c, const Partition& P, Vec& q, MatCN& J,
+                    double tol = 1e-13, int max_iter = 30);
 
 // θ̇² = −J2⁻¹J1 θ̇¹ (13): fills the dependent velocities of qd from its independent ones.
 void dependent_velocity(const Partition& P, const MatCN& J, Vec& qd);

@@ -7,8 +7,9 @@
 // terms). The accelerations and the multiplier come from the full constrained equations
 //   M θ̈ = τ(λ) + Jᵀλ − Cθ̇ − G,   J θ̈ + J̇ θ̇ = 0,
 // i.e. the loop equation F(λ) = (J M⁻¹ Jᵀ) λ + J̇θ̇ + J M⁻¹ (τ(λ) − Cθ̇ − G) = 0, solved by Newton
-// started from the last accepted root (continuation). When τ does not depend on λ this is one
-// linear solve. dF/dλ = J M⁻¹ (I + ∂τ/∂f) Jᵀ must stay nonsingular with positive determinant on the
+// started from the last root (continuation); inside the integration first by chord steps from
+// the root extrapolated in time, with Newton as the fallback (simulator.cpp). When τ does not
+// depend on λ this is one linear solve. dF/dλ = J M⁻¹ (I + ∂τ/∂f) Jᵀ must stay nonsingular with positive determinant on the
 // physical root (NOTES: Theorem 1, condition 3); a loop with no root (a fold) stops the run with a
 // NumericalError naming the time and the state.
 //
@@ -125,7 +126,9 @@ class Simulator {
   struct Impl;
   // solve_instant; at_sample: the instant at a sample of a sampled-data law (ClosedLoopLaw::
   // sample_solves_loop), where the loop of the law's sample_torque() is solved instead.
-  void solve(double t, const double* y, Instant& out, bool at_sample);
+  // slope_at_root: Instant::loop_slope at the root (false inside the integration's callbacks:
+  // there the chord solve keeps the slope of its start, simulator.cpp).
+  void solve(double t, const double* y, Instant& out, bool at_sample, bool slope_at_root);
   Plant plant_;
   const ClosedLoopLaw& law_;
   SimOptions opt_;
