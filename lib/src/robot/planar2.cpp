@@ -1,6 +1,8 @@
 #include "hinfcon/robot/planar2.h"
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <string>
 
 #include "hinfcon/common/error.h"
@@ -20,6 +22,26 @@ ParamVec to_param_vec(const Eigen::Matrix<double, 5, 1>& p) {
   v = p;
   return v;
 }
+
+// The trigonometry of the last θ seen on this thread (it depends on θ alone, not on the arm).
+// Keyed on the bits of θ, so a hit returns exactly what Planar2Trig::of would compute.
+const Planar2Trig<double>& trig_of(const Vec& q) {
+  thread_local struct {
+    bool valid = false;
+    std::uint64_t key[2] = {0, 0};
+    Planar2Trig<double> trig;
+  } last;
+  std::uint64_t key[2];
+  std::memcpy(&key[0], &q[0], sizeof(double));
+  std::memcpy(&key[1], &q[1], sizeof(double));
+  if (!last.valid || key[0] != last.key[0] || key[1] != last.key[1]) {
+    last.trig = Planar2Trig<double>::of(q.data());
+    last.key[0] = key[0];
+    last.key[1] = key[1];
+    last.valid = true;
+  }
+  return last.trig;
+}
 }  // namespace
 
 Planar2Arm::Planar2Arm(const Planar2Params& params)
@@ -31,29 +53,29 @@ Planar2Arm::Planar2Arm(const Planar2Params& params)
 
 void Planar2Arm::DoMassMatrix(const Vec& q, Mat& M) const {
   double m[4];
-  maths_.mass_matrix(q.data(), phi_.data(), m);
+  maths_.mass_matrix(trig_of(q), phi_.data(), m);
   M << m[0], m[1], m[2], m[3];
 }
 
 void Planar2Arm::DoCoriolis(const Vec& q, const Vec& qd, Mat& C) const {
   double c[4];
-  maths_.coriolis(q.data(), qd.data(), phi_.data(), c);
+  maths_.coriolis(trig_of(q), qd.data(), phi_.data(), c);
   C << c[0], c[1], c[2], c[3];
 }
 
 void Planar2Arm::DoGravity(const Vec& q, Vec& G) const {
-  maths_.gravity(q.data(), phi_.data(), G.data());
+  maths_.gravity(trig_of(q), phi_.data(), G.data());
 }
 
 void Planar2Arm::DoRegressor(const Vec& q, const Vec& qd, const Vec& a, const Vec& b,
                              Regressor& W) const {
-  maths_.regressor(q.data(), qd.data(), a.data(), b.data(), W.data());
+  maths_.regressor(trig_of(q), qd.data(), a.data(), b.data(), W.data());
 }
 
 void Planar2Arm::DoKinematics(const Vec& q, const Vec& qd, TaskKinematics& out) const {
   const double l1 = params_.l1, l2 = params_.l2;
-  const double s1 = std::sin(q[0]), c1 = std::cos(q[0]);
-  const double s12 = std::sin(q[0] + q[1]), c12 = std::cos(q[0] + q[1]);
+  const Planar2Trig<double>& tr = trig_of(q);
+  const double s1 = tr.s1, c1 = tr.c1, s12 = tr.s12, c12 = tr.c12;
   const double w1 = qd[0], w12 = qd[0] + qd[1];
   out.p << l1 * c1 + l2 * c12, l1 * s1 + l2 * s12, 0.0;
   out.Jp(0, 0) = -l1 * s1 - l2 * s12;

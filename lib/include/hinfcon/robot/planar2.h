@@ -30,59 +30,79 @@ struct Planar2Params {
   Eigen::Matrix<double, 5, 1> phi() const;
 };
 
+// The sines and cosines of θ1, θ1 + θ2 and θ2 that the maths below use, in scalar T.
+template <class T>
+struct Planar2Trig {
+  T s1, c1, s12, c12, s2, c2;
+  static Planar2Trig of(const T* q) {
+    using std::cos;
+    using std::sin;
+    return {sin(q[0]), cos(q[0]), sin(q[0] + q[1]), cos(q[0] + q[1]), sin(q[1]), cos(q[1])};
+  }
+};
+
 // The maths, templated on the scalar T (double or ceres::Jet). Φ is a 5-vector of T or double.
+// Each function is written once on Planar2Trig; the overloads on θ compute it first. Planar2Arm
+// passes the trigonometry of the last θ it saw (planar2.cpp): one instant evaluates M, C, G, the
+// regressor and the kinematics at one θ.
 struct Planar2Maths {
   double l1, l2, gx, gy;
 
   template <class T, class P>
-  void mass_matrix(const T* q, const P* phi, T* M /* row-major 2×2 */) const {
-    using std::cos;
-    const T c2 = cos(q[1]);
-    M[0] = T(phi[0]) + T(phi[1]) + T(2.0 * phi[2]) * c2;
-    M[1] = T(phi[1]) + T(phi[2]) * c2;
+  void mass_matrix(const Planar2Trig<T>& tr, const P* phi, T* M /* row-major 2×2 */) const {
+    M[0] = T(phi[0]) + T(phi[1]) + T(2.0 * phi[2]) * tr.c2;
+    M[1] = T(phi[1]) + T(phi[2]) * tr.c2;
     M[2] = M[1];
     M[3] = T(phi[1]);
   }
+  template <class T, class P>
+  void mass_matrix(const T* q, const P* phi, T* M) const {
+    mass_matrix(Planar2Trig<T>::of(q), phi, M);
+  }
 
   template <class T, class P>
-  void coriolis(const T* q, const T* qd, const P* phi, T* C) const {
-    using std::sin;
-    const T h = -T(phi[2]) * sin(q[1]);
+  void coriolis(const Planar2Trig<T>& tr, const T* qd, const P* phi, T* C) const {
+    const T h = -T(phi[2]) * tr.s2;
     C[0] = h * qd[1];
     C[1] = h * (qd[0] + qd[1]);
     C[2] = -h * qd[0];
     C[3] = T(0.0);
   }
+  template <class T, class P>
+  void coriolis(const T* q, const T* qd, const P* phi, T* C) const {
+    coriolis(Planar2Trig<T>::of(q), qd, phi, C);
+  }
 
   template <class T, class P>
+  void gravity(const Planar2Trig<T>& tr, const P* phi, T* G) const {
+    G[0] = T(phi[3]) * (gx * tr.s1 - gy * tr.c1) + T(phi[4]) * (gx * tr.s12 - gy * tr.c12);
+    G[1] = T(phi[4]) * (gx * tr.s12 - gy * tr.c12);
+  }
+  template <class T, class P>
   void gravity(const T* q, const P* phi, T* G) const {
-    using std::cos;
-    using std::sin;
-    const T s1 = sin(q[0]), c1 = cos(q[0]), s12 = sin(q[0] + q[1]), c12 = cos(q[0] + q[1]);
-    G[0] = T(phi[3]) * (gx * s1 - gy * c1) + T(phi[4]) * (gx * s12 - gy * c12);
-    G[1] = T(phi[4]) * (gx * s12 - gy * c12);
+    gravity(Planar2Trig<T>::of(q), phi, G);
   }
 
   // (8): Omega1 is 5×2, column-major, Omega1[k + 5 i] = coefficient of Φ1_k in row i.
   template <class T>
-  void regressor(const T* q, const T* qd, const T* a, const T* b, T* W) const {
-    using std::cos;
-    using std::sin;
-    const T c2 = cos(q[1]), s2 = sin(q[1]);
-    const T s1 = sin(q[0]), c1 = cos(q[0]), s12 = sin(q[0] + q[1]), c12 = cos(q[0] + q[1]);
-    const T g1 = gx * s1 - gy * c1, g12 = gx * s12 - gy * c12;
+  void regressor(const Planar2Trig<T>& tr, const T* qd, const T* a, const T* b, T* W) const {
+    const T g1 = gx * tr.s1 - gy * tr.c1, g12 = gx * tr.s12 - gy * tr.c12;
     // row 1
     W[0] = a[0];
     W[1] = a[0] + a[1];
-    W[2] = c2 * (2.0 * a[0] + a[1]) - s2 * (qd[1] * b[0] + (qd[0] + qd[1]) * b[1]);
+    W[2] = tr.c2 * (2.0 * a[0] + a[1]) - tr.s2 * (qd[1] * b[0] + (qd[0] + qd[1]) * b[1]);
     W[3] = g1;
     W[4] = g12;
     // row 2
     W[5] = T(0.0);
     W[6] = a[0] + a[1];
-    W[7] = c2 * a[0] + s2 * qd[0] * b[0];
+    W[7] = tr.c2 * a[0] + tr.s2 * qd[0] * b[0];
     W[8] = T(0.0);
     W[9] = g12;
+  }
+  template <class T>
+  void regressor(const T* q, const T* qd, const T* a, const T* b, T* W) const {
+    regressor(Planar2Trig<T>::of(q), qd, a, b, W);
   }
 
   // End-effector position x = l1 c1 + l2 c12, y = l1 s1 + l2 s12.
