@@ -542,4 +542,27 @@ BOOST_AUTO_TEST_CASE(planar3_wall_runs_on_the_wall) {
     }
 }
 
+BOOST_AUTO_TEST_CASE(planar3_wall_folds_under_the_adaptive_law_and_the_stop_says_so) {
+  // Section III's law from rest on planar3-wall: the loop slope det(dF/dλ) falls from about 29
+  // at t = 0 towards 0 within 0.3 ms, λ̇ grows without bound and CVODES's error test fails at
+  // the smallest step before any loop solve does. The stop message must carry both slopes.
+  const Scenario sc = load_scenario("planar3-wall");
+  ScenarioSetup s = build_setup(sc);
+  s.options.T = 0.01;
+  const auto law = make_controller(sc, s, ControllerRequest{"adaptive", "deadzone", false});
+  Simulator sim(s.plant(), *law, s.options);
+  const Trajectory traj = sim.run(s.q0, s.qd0);
+  BOOST_REQUIRE(traj.stopped_early);
+  BOOST_TEST(traj.stop_time < 1e-3);
+  const std::string& msg = traj.stop_message;
+  const std::string key = "det(dF/dlambda) was ";
+  const size_t at = msg.find(key);
+  BOOST_REQUIRE_MESSAGE(at != std::string::npos, msg);
+  const double slope_last = std::stod(msg.substr(at + key.size()));
+  const double slope_start = traj.rows.front()[traj.column("loop_slope")];
+  BOOST_TEST(slope_start > 10.0);
+  BOOST_TEST(msg.find(format_number(slope_start)) != std::string::npos, msg);
+  BOOST_TEST(std::abs(slope_last) < 1e-2 * slope_start, msg);  // the slope collapsed
+}
+
 BOOST_AUTO_TEST_SUITE_END()

@@ -672,8 +672,19 @@ Trajectory Simulator::run(const Vec& q0_in, const Vec& qd0_in) {
       const int flag = CVode(I.mem, tstop, I.y, &t, CV_ONE_STEP);
       if (flag < 0) {
         if (I.pending) std::rethrow_exception(I.pending);
-        check_flag(flag, ("CVode (" + I.last_message + ")").c_str(), t,
-                   state_str(N_VGetArrayPointer(I.y)));
+        // The loop slope falling towards 0 (a fold ahead) makes λ̇ grow without bound, so the
+        // error test can fail before any loop solve does: the message gives the slope.
+        std::string slope_note;
+        if (law_.torque_depends_on_force() && !traj.rows.empty() && I.scratch.loop_slope != 0.0)
+          slope_note = "; the force loop's slope det(dF/dlambda) was " +
+                       format_number(I.scratch.loop_slope) + " at the last solved instant (t = " +
+                       format_number(I.scratch.m.t) + " s) and " +
+                       format_number(traj.rows.front()[traj.column("loop_slope")]) + " at t = " +
+                       format_number(opt_.t0) +
+                       " s: a slope falling to 0 is a fold of the loop (Theorem 1, condition 3)";
+        throw NumericalError("CVODES CVode failed (" + I.last_message + ")" + slope_note, t,
+                             state_str(N_VGetArrayPointer(I.y)),
+                             std::string("flag ") + CVodeGetReturnFlagName(flag));
       }
       I.pending = nullptr;  // a failed trial stage that the step-size control recovered from
       // At a jump of the law's inputs (λ_d) the loop equation itself jumps: its root is not
