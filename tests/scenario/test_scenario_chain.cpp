@@ -519,15 +519,20 @@ BOOST_AUTO_TEST_SUITE_END()
 
 BOOST_AUTO_TEST_SUITE(closed_loop)
 
+// planar3-wall as shipped, run for T seconds under a controller on an actuator.
+Trajectory run_planar3_wall(const std::string& controller, const std::string& actuator, double T) {
+  const Scenario sc = load_scenario("planar3-wall");
+  ScenarioSetup s = build_setup(sc);
+  s.options.T = T;
+  const auto law = make_controller(sc, s, ControllerRequest{controller, actuator, false});
+  Simulator sim(s.plant(), *law, s.options);
+  return sim.run(s.q0, s.qd0);
+}
+
 BOOST_AUTO_TEST_CASE(planar3_wall_runs_on_the_wall) {
   // Computed torque with the true model: λ = λ_d and ë + kd ė + kp e = 0 on θ¹
   // (computed_torque.h), so θ¹ converges to θ¹_d while coordinate partitioning keeps Ψ = 0.
-  const Scenario sc = load_scenario("planar3-wall");
-  ScenarioSetup s = build_setup(sc);
-  s.options.T = 2.0;
-  const auto law = make_controller(sc, s, ControllerRequest{"computed-torque", "ideal", false});
-  Simulator sim(s.plant(), *law, s.options);
-  const Trajectory traj = sim.run(s.q0, s.qd0);
+  const Trajectory traj = run_planar3_wall("computed-torque", "ideal", 2.0);
   BOOST_TEST(!traj.stopped_early);
   BOOST_TEST(traj.max_abs("psi1") <= kLoopPsi);
   // e(0) = 0, ė(0) = −θ̇¹_d(0) = −(0.2 π/2, 0.15 π) and kp = 100, kd = 20 (a double pole at −10):
@@ -546,12 +551,7 @@ BOOST_AUTO_TEST_CASE(planar3_wall_folds_under_the_adaptive_law_and_the_stop_says
   // Section III's law from rest on planar3-wall: the loop slope det(dF/dλ) falls from about 29
   // at t = 0 towards 0 within 0.3 ms, λ̇ grows without bound and CVODES's error test fails at
   // the smallest step before any loop solve does. The stop message must carry both slopes.
-  const Scenario sc = load_scenario("planar3-wall");
-  ScenarioSetup s = build_setup(sc);
-  s.options.T = 0.01;
-  const auto law = make_controller(sc, s, ControllerRequest{"adaptive", "deadzone", false});
-  Simulator sim(s.plant(), *law, s.options);
-  const Trajectory traj = sim.run(s.q0, s.qd0);
+  const Trajectory traj = run_planar3_wall("adaptive", "deadzone", 0.01);
   BOOST_REQUIRE(traj.stopped_early);
   BOOST_TEST(traj.stop_time < 1e-3);
   const std::string& msg = traj.stop_message;
