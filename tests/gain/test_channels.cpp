@@ -150,6 +150,26 @@ BOOST_AUTO_TEST_CASE(energy_balance_stays_an_identity_with_each_channel) {
     }
 }
 
+BOOST_AUTO_TEST_CASE(a_newton_cycle_at_a_dead_zone_kink_is_resolved_inside_its_bracket) {
+  // One of the worst-case search's disturbances (hinf1, pwc torques): at t = 0 Newton from
+  // λ_d = −5 N steps to −5.3217 N, where G = λ − λ_plant(τ(λ)) has changed sign (G(−5) = +2.93 N,
+  // G(−5.3217) = −0.51 N), then cycles between three iterates across the dead-zone's kinks.
+  // The run used to stop there as a fold (counted as ρ = 0 by the search); the root inside the
+  // bracket exists and is now found.
+  const Run r = run("hinf1",
+                    "torque1:pwc(0,2,1.008991453427473,1.927717610045614,0.7563395274891115,"
+                    "-0.7594793730132614,-0.6994005601236839);torque2:pwc(0,2,-2.972147585171347,"
+                    "2.0358246993850817,1.1278488034156755,-2.0877839634980817,0.1367232393625835)",
+                    0.1);
+  BOOST_TEST(!r.traj.stopped_early, r.traj.stop_message);
+  const std::vector<double>& row0 = r.traj.rows.front();
+  const double lam0 = row0[r.traj.column("lambda1")];
+  BOOST_TEST(lam0 > -5.3218);
+  BOOST_TEST(lam0 < -5.0);
+  BOOST_TEST(row0[r.traj.column("loop_residual")] <= 1e-10);
+  BOOST_TEST(row0[r.traj.column("loop_slope")] > 0.0);  // an upward crossing: the physical branch
+}
+
 BOOST_AUTO_TEST_CASE(channel_energy_matches_the_closed_form_of_a_sine) {
   // ∫₀ᵀ A² sin²(2πft + φ) dt = A² [T/2 − (sin(4πfT + 2φ) − sin 2φ)/(8πf)]
   const double A = 1.5, f = 0.7, ph = 0.3, T = 3.0;

@@ -10,6 +10,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <exception>
@@ -261,7 +262,9 @@ void Simulator::solve(double t, const double* y, Instant& out, bool at_sample,
     // the predictor, half of all solves needed a second Newton step. From a start within the
     // predictor's error of the root the first chord step gains as much as a Newton step, and
     // later ones skip the law's derivative. If the fast path does not end on a root with positive
-    // slope, the solve is redone as before: full Newton from the last root.
+    // slope, the solve is redone as before: full Newton from the last root. The slope is checked
+    // at the start, and that holds for the root: chord steps with D converge to a root r only if
+    // the eigenvalues of D⁻¹G'(r) lie in the disc |1 − μ| < 1, so det G'(r) has the sign of det D.
     bool fast = false;
     if (sampling && impl_->have_sample_lambda) {
       lam = impl_->sample_lambda;
@@ -282,6 +285,28 @@ void Simulator::solve(double t, const double* y, Instant& out, bool at_sample,
     double res = 0.0;
     constexpr int kNewtonSteps = 60, kChordSteps = 8;
     out.loop_iterations = 0;  // the steps of every attempt
+    // One constraint: the closest pair of Newton iterates a < b with G(a) < 0 < G(b), an
+    // interval in which G crosses zero upwards, as it does on the physical branch (dG/dλ > 0).
+    double br_a = 0.0, br_ga = 0.0, br_b = 0.0, br_gb = 0.0;
+    bool have_bracket = false;
+    std::array<std::pair<double, double>, kNewtonSteps> seen;  // (λ, G) of Newton's iterates
+    int n_seen = 0;
+    auto note_iterate = [&](double l, double g) {
+      for (int k = 0; k < n_seen; ++k) {
+        const auto [l2, g2] = seen[k];
+        const bool up = (g < 0.0 && g2 > 0.0 && l < l2) || (g2 < 0.0 && g > 0.0 && l2 < l);
+        if (!up || (have_bracket && std::abs(l - l2) >= br_b - br_a)) continue;
+        br_a = std::min(l, l2);
+        br_b = std::max(l, l2);
+        br_ga = l < l2 ? g : g2;
+        br_gb = l < l2 ? g2 : g;
+        have_bracket = true;
+      }
+      if (n_seen < kNewtonSteps) seen[n_seen++] = {l, g};
+    };
+    auto loop_converged = [&](const VecC& l) {
+      return res <= opt_.loop_tol * (1.0 + l.lpNorm<Eigen::Infinity>());
+    };
     auto newton = [&](bool chord) {
       converged = false;
       for (int it = 0; it < (chord ? kChordSteps : kNewtonSteps); ++it) {
@@ -291,10 +316,11 @@ void Simulator::solve(double t, const double* y, Instant& out, bool at_sample,
           torque(lam, out.tau);
         const VecC g = lam - plant_lambda(out.tau);
         res = g.lpNorm<Eigen::Infinity>();
-        if (res <= opt_.loop_tol * (1.0 + lam.lpNorm<Eigen::Infinity>())) {
+        if (loop_converged(lam)) {
           converged = true;
           break;
         }
+        if (m == 1 && !chord) note_iterate(lam[0], g[0]);
         const VecC step = SmallSolver(D).solve(g);
         if (!step.allFinite()) break;
         lam -= step;
@@ -316,11 +342,49 @@ void Simulator::solve(double t, const double* y, Instant& out, bool at_sample,
       start_guess(lam);
       newton(false);
     }
+    if (!converged && have_bracket) {
+      // Newton can cycle where τ(λ) has kinks (the dead-zone's breakpoints): seen at t = 0 under
+      // a torque disturbance, a 3-cycle around a root that its first step had bracketed. The
+      // bracket's root is then found by false position with the Illinois modification, which
+      // keeps G(a) < 0 < G(b) and so ends on an upward crossing. (Without a bracket among the
+      // iterates the loop is taken to have folded: no root is sought away from the start.)
+      int side = 0;
+      for (int it = 0; it < 200 && !converged; ++it) {
+        double c = (br_a * br_gb - br_b * br_ga) / (br_gb - br_ga);
+        if (!(c > br_a && c < br_b)) c = 0.5 * (br_a + br_b);
+        lam[0] = c;
+        torque(lam, out.tau);
+        const double g = lam[0] - plant_lambda(out.tau)[0];
+        res = std::abs(g);
+        ++out.loop_iterations;
+        if (loop_converged(lam)) {
+          converged = true;
+        } else if (g < 0.0) {
+          br_a = c;
+          br_ga = g;
+          if (side == -1) br_gb *= 0.5;
+          side = -1;
+        } else {
+          br_b = c;
+          br_gb = g;
+          if (side == 1) br_ga *= 0.5;
+          side = 1;
+        }
+        if (br_b - br_a <= 4.0 * std::numeric_limits<double>::epsilon() *
+                               std::max(std::abs(br_a), std::abs(br_b)))
+          break;  // the bracket is at round-off: G's noise exceeds the loop tolerance here
+      }
+      if (converged) {
+        torque_and_slope(lam, out.tau, D);  // the slope at the root
+        out.loop_slope = SmallSolver(D).determinant();
+      }
+    }
     if (!converged)
       throw NumericalError(
           "force loop has no solution (the controller-contact loop folded: the physical root "
           "merged with a spurious one or vanished); |lambda - lambda_plant| = " +
-              format_number(res) + " N after " + std::to_string(kNewtonSteps) + " Newton steps",
+              format_number(res) + " N after " + std::to_string(out.loop_iterations) +
+              " Newton steps" + (have_bracket ? " and a bracketed search" : ""),
           t, "theta = " + format_vector(ms.q) + ", theta_dot = " + format_vector(ms.qd) +
                  ", lambda = " + format_vector(lam),
           kLoopSolveFlag);
