@@ -555,7 +555,7 @@ BOOST_AUTO_TEST_CASE(planar3_wall_folds_under_the_adaptive_law_and_the_stop_says
   BOOST_REQUIRE(traj.stopped_early);
   BOOST_TEST(traj.stop_time < 1e-3);
   const std::string& msg = traj.stop_message;
-  const std::string key = "det(dF/dlambda) was ";
+  const std::string key = "det(dG/dlambda) was ";
   const size_t at = msg.find(key);
   BOOST_REQUIRE_MESSAGE(at != std::string::npos, msg);
   const double slope_last = std::stod(msg.substr(at + key.size()));

@@ -13,6 +13,7 @@
 #include <array>
 #include <atomic>
 #include <cmath>
+#include <cstdlib>
 #include <exception>
 #include <limits>
 
@@ -30,10 +31,18 @@ constexpr const char* kLoopSolveFlag = "loop solve";
 constexpr const char* kDivergenceFlag = "divergence";
 
 // Turns a SUNDIALS return flag into a NumericalError in one place.
+// CVodeGetReturnFlagName returns a malloc'ed string.
+std::string flag_name(int flag) {
+  char* name = CVodeGetReturnFlagName(flag);
+  std::string s = name ? name : "unknown";
+  std::free(name);
+  return s;
+}
+
 void check_flag(int flag, const char* call, double t, const std::string& state) {
   if (flag < 0)
     throw NumericalError(std::string("CVODES ") + call + " failed", t, state,
-                         std::string("flag ") + CVodeGetReturnFlagName(flag));
+                         "flag " + flag_name(flag));
 }
 
 }  // namespace
@@ -71,12 +80,16 @@ struct Simulator::Impl {
   SUNLinearSolver LS = nullptr;
   std::exception_ptr pending;
 
-  // continuation: the last solved θ² and λ (at time lambda_t), and the last root solved at an
-  // earlier time (lambda_prev at lambda_prev_t) for the secant predictor in time
+  // continuation: the last solved θ² and λ
   Vec q_guess;
-  VecC lambda_guess, lambda_prev;
-  double lambda_t = 0.0, lambda_prev_t = 0.0;
-  bool have_lambda = false, have_prev = false;
+  VecC lambda_guess;
+  bool have_lambda = false;
+  // the secant predictor's history: the last two roots at distinct times solved inside the
+  // integration's callbacks since the last restart (recorded samples, at times behind the last
+  // step, and sample instants do not enter it)
+  VecC pred_last, pred_prev;
+  double pred_last_t = 0.0, pred_prev_t = 0.0;
+  int pred_count = 0;
   VecC sample_lambda;  // the last root solved at a sample instant (sampled-data laws)
   bool have_sample_lambda = false;
   double segment_start = 0.0;
@@ -131,7 +144,7 @@ void Simulator::set_continuation(const Vec& q) {
   check_size("simulator: continuation theta", plant_.robot->dof(), q.size());
   impl_->q_guess = q;
   impl_->have_lambda = false;
-  impl_->have_prev = false;
+  impl_->pred_count = 0;
 }
 
 void Simulator::solve_instant(double t, const double* y, Instant& out) {
@@ -263,8 +276,10 @@ void Simulator::solve(double t, const double* y, Instant& out, bool at_sample,
     // predictor's error of the root the first chord step gains as much as a Newton step, and
     // later ones skip the law's derivative. If the fast path does not end on a root with positive
     // slope, the solve is redone as before: full Newton from the last root. The slope is checked
-    // at the start, and that holds for the root: chord steps with D converge to a root r only if
-    // the eigenvalues of D⁻¹G'(r) lie in the disc |1 − μ| < 1, so det G'(r) has the sign of det D.
+    // at the start, and for a G smooth near the root that holds for the root: chord steps with D
+    // converge to r only if the eigenvalues of D⁻¹G'(r) lie in the disc |1 − μ| < 1, so det G'(r)
+    // has the sign of det D. (At a kink of G a step could land on a falling root within the
+    // tolerance by chance; recorded samples re-solve with Newton and check the slope there.)
     bool fast = false;
     if (sampling && impl_->have_sample_lambda) {
       lam = impl_->sample_lambda;
@@ -273,9 +288,11 @@ void Simulator::solve(double t, const double* y, Instant& out, bool at_sample,
       lam = impl_->lambda_guess;
       fast = !slope_at_root;
       // not extrapolated beyond twice the secant's own span
-      if (fast && impl_->have_prev && t != impl_->lambda_t) {
-        const double ratio = (t - impl_->lambda_t) / (impl_->lambda_t - impl_->lambda_prev_t);
-        if (std::abs(ratio) <= 2.0) lam += ratio * (impl_->lambda_guess - impl_->lambda_prev);
+      if (fast && impl_->pred_count == 2 && t != impl_->pred_last_t) {
+        const double ratio =
+            (t - impl_->pred_last_t) / (impl_->pred_last_t - impl_->pred_prev_t);
+        if (std::abs(ratio) <= 2.0)
+          lam = impl_->pred_last + ratio * (impl_->pred_last - impl_->pred_prev);
       }
     } else {
       start_guess(lam);
@@ -289,11 +306,18 @@ void Simulator::solve(double t, const double* y, Instant& out, bool at_sample,
     // interval in which G crosses zero upwards, as it does on the physical branch (dG/dλ > 0).
     double br_a = 0.0, br_ga = 0.0, br_b = 0.0, br_gb = 0.0;
     bool have_bracket = false;
-    std::array<std::pair<double, double>, kNewtonSteps> seen;  // (λ, G) of Newton's iterates
+    // Only pairs with the start of a Newton attempt count: the bracket's root is then one that
+    // the start's own first steps enclosed, not one Newton reached after wandering.
+    struct Iterate {
+      double l, g;
+      bool start;
+    };
+    std::array<Iterate, 2 * kNewtonSteps> seen;  // Newton's iterates (at most two attempts)
     int n_seen = 0;
-    auto note_iterate = [&](double l, double g) {
+    auto note_iterate = [&](double l, double g, bool start) {
       for (int k = 0; k < n_seen; ++k) {
-        const auto [l2, g2] = seen[k];
+        const double l2 = seen[k].l, g2 = seen[k].g;
+        if (!start && !seen[k].start) continue;
         const bool up = (g < 0.0 && g2 > 0.0 && l < l2) || (g2 < 0.0 && g > 0.0 && l2 < l);
         if (!up || (have_bracket && std::abs(l - l2) >= br_b - br_a)) continue;
         br_a = std::min(l, l2);
@@ -302,7 +326,7 @@ void Simulator::solve(double t, const double* y, Instant& out, bool at_sample,
         br_gb = l < l2 ? g2 : g;
         have_bracket = true;
       }
-      if (n_seen < kNewtonSteps) seen[n_seen++] = {l, g};
+      if (n_seen < static_cast<int>(seen.size())) seen[n_seen++] = {l, g, start};
     };
     auto loop_converged = [&](const VecC& l) {
       return res <= opt_.loop_tol * (1.0 + l.lpNorm<Eigen::Infinity>());
@@ -320,7 +344,7 @@ void Simulator::solve(double t, const double* y, Instant& out, bool at_sample,
           converged = true;
           break;
         }
-        if (m == 1 && !chord) note_iterate(lam[0], g[0]);
+        if (m == 1 && !chord) note_iterate(lam[0], g[0], it == 0);
         const VecC step = SmallSolver(D).solve(g);
         if (!step.allFinite()) break;
         lam -= step;
@@ -384,7 +408,7 @@ void Simulator::solve(double t, const double* y, Instant& out, bool at_sample,
           "force loop has no solution (the controller-contact loop folded: the physical root "
           "merged with a spurious one or vanished); |lambda - lambda_plant| = " +
               format_number(res) + " N after " + std::to_string(out.loop_iterations) +
-              " Newton steps" + (have_bracket ? " and a bracketed search" : ""),
+              " iterations" + (have_bracket ? " (Newton, then false position in a bracket)" : ""),
           t, "theta = " + format_vector(ms.q) + ", theta_dot = " + format_vector(ms.qd) +
                  ", lambda = " + format_vector(lam),
           kLoopSolveFlag);
@@ -427,14 +451,19 @@ void Simulator::solve(double t, const double* y, Instant& out, bool at_sample,
       impl_->sample_lambda = lam;
       impl_->have_sample_lambda = true;
     } else {
-      if (impl_->have_lambda && t != impl_->lambda_t) {
-        impl_->lambda_prev = impl_->lambda_guess;
-        impl_->lambda_prev_t = impl_->lambda_t;
-        impl_->have_prev = true;
-      }
       impl_->lambda_guess = lam;
-      impl_->lambda_t = t;
       impl_->have_lambda = true;
+      if (!slope_at_root) {  // a callback's solve
+        Impl& I = *impl_;
+        if (I.pred_count > 0 && t != I.pred_last_t) {
+          I.pred_prev = I.pred_last;
+          I.pred_prev_t = I.pred_last_t;
+          I.pred_count = 2;
+        }
+        if (I.pred_count == 0) I.pred_count = 1;
+        I.pred_last = lam;
+        I.pred_last_t = t;
+      }
     }
   }
   out.loop_residual = (lam - plant_lambda(out.tau)).lpNorm<Eigen::Infinity>();
@@ -740,30 +769,36 @@ Trajectory Simulator::run(const Vec& q0_in, const Vec& qd0_in) {
         // error test can fail before any loop solve does: the message gives the slope.
         std::string slope_note;
         if (law_.torque_depends_on_force() && !traj.rows.empty() && I.scratch.loop_slope != 0.0)
-          slope_note = "; the force loop's slope det(dF/dlambda) was " +
-                       format_number(I.scratch.loop_slope) + " at the last solved instant (t = " +
+          slope_note = "; the force loop's slope det(dG/dlambda) was " +
+                       format_number(I.scratch.loop_slope) + " at the last loop solve (t = " +
                        format_number(I.scratch.m.t) + " s) and " +
                        format_number(traj.rows.front()[traj.column("loop_slope")]) + " at t = " +
                        format_number(opt_.t0) +
                        " s: a slope falling to 0 is a fold of the loop (Theorem 1, condition 3)";
         throw NumericalError("CVODES CVode failed (" + I.last_message + ")" + slope_note, t,
-                             state_str(N_VGetArrayPointer(I.y)),
-                             std::string("flag ") + CVodeGetReturnFlagName(flag));
+                             state_str(N_VGetArrayPointer(I.y)), "flag " + flag_name(flag));
       }
       I.pending = nullptr;  // a failed trial stage that the step-size control recovered from
       // At a jump of the law's inputs (λ_d) the loop equation itself jumps: its root is not
-      // continued in time across it but started afresh from the law's guess, as at t = 0.
-      if (flag == CV_TSTOP_RETURN) {
+      // continued in time across it but started afresh from the law's guess, as at t = 0. The
+      // inputs are right-continuous: samples of the step that ends at the jump and lie before it
+      // see the old inputs (until 5e876da they saw the new ones: λ_d = −8 N at t = 9.99 s on
+      // the hinf2 reference run), a sample at the jump sees the new ones.
+      bool switched = flag != CV_TSTOP_RETURN;
+      auto switch_segment = [&]() {
         impl_->have_lambda = false;
-        impl_->have_prev = false;
+        impl_->pred_count = 0;
         impl_->segment_start = t;
-      }
+        switched = true;
+      };
       while (next <= last_out && out_time2(next) <= t + 1e-13) {
         const double to = std::min(out_time2(next), t);
+        if (!switched && to >= t) switch_segment();
         check_flag(CVodeGetDky(I.mem, to, 0, I.ytmp), "CVodeGetDky", to, "");
         record(to, N_VGetArrayPointer(I.ytmp));
         ++next;
       }
+      if (!switched) switch_segment();
       if (flag == CV_ROOT_RETURN || flag == CV_TSTOP_RETURN) {
         if (flag == CV_ROOT_RETURN) {
           ++traj.stats.events;

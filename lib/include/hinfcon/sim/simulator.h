@@ -112,7 +112,9 @@ class Simulator {
     Vec tau, qdd;
     double loop_residual = 0.0;
     int loop_iterations = 0;
-    double loop_slope = 0.0;  // det dF/dλ at the root
+    // det dG/dλ = det(I + A⁻¹ J M⁻¹ ∂τ/∂λ), G = λ − λ_plant(τ(λ)), of the sign of det dF/dλ: at
+    // the root here and in recorded samples, at the chord's start inside the integration
+    double loop_slope = 0.0;
     int loop_roots = 1;       // roots of the loop found by the scan (recorded samples only)
   };
   void solve_instant(double t, const double* y, Instant& out);
