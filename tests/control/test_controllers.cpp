@@ -268,3 +268,25 @@ BOOST_AUTO_TEST_CASE(a_failed_chord_solve_falls_back_to_newton_and_the_run_goes_
   for (double v : tr.series("loop_slope")) slope_min = std::min(slope_min, v);
   BOOST_TEST(slope_min > 0.0);  // the physical branch (NOTES: Theorem 1, condition 3)
 }
+
+BOOST_AUTO_TEST_CASE(recorded_inputs_are_right_continuous_at_the_lambda_d_step) {
+  // planar2-wall: λ_d = −5 N on [0, 10) s and −8 N from 10 s. The samples of the step that ends
+  // at the jump but lie before it once saw the new value (−8 N at t = 9.99 s on the hinf2
+  // reference run). At 1 kHz output every step (about 4 ms) holds samples, so the last one does.
+  Scenario sc = load_scenario("planar2-wall");
+  ScenarioSetup st = build_setup(sc);
+  st.options.T = 10.05;
+  st.options.output_rate = 1000.0;
+  st.options.root_count_every = 0;
+  const auto law = make_controller(sc, st, ControllerRequest{"hinf2", "deadzone", false});
+  Simulator sim(st.plant(), *law, st.options);
+  const Trajectory tr = sim.run(st.q0, st.qd0);
+  BOOST_REQUIRE(!tr.stopped_early);
+  const int it = tr.column("t"), il = tr.column("lambda_d1");
+  int before = 0;
+  for (const auto& row : tr.rows) {
+    if (row[it] > 9.9505 && row[it] < 10.0) ++before;
+    BOOST_TEST_CONTEXT("t = " << row[it]) { BOOST_TEST(row[il] == (row[it] < 10.0 ? -5.0 : -8.0)); }
+  }
+  BOOST_TEST(before == 49);  // the samples 9.951 … 9.999 s
+}
