@@ -782,7 +782,7 @@ Trajectory Simulator::run(const Vec& q0_in, const Vec& qd0_in) {
       // At a jump of the law's inputs (λ_d) the loop equation itself jumps: its root is not
       // continued in time across it but started afresh from the law's guess, as at t = 0. The
       // inputs are right-continuous: samples of the step that ends at the jump and lie before it
-      // see the old inputs (until 5e876da they saw the new ones: λ_d = −8 N at t = 9.99 s on
+      // see the old inputs (they used to see the new ones: λ_d = −8 N at t = 9.99 s on
       // the hinf2 reference run), a sample at the jump sees the new ones.
       bool switched = flag != CV_TSTOP_RETURN;
       auto switch_segment = [&]() {
