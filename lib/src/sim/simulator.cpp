@@ -221,10 +221,14 @@ void Simulator::solve(double t, const double* y, Instant& out, bool at_sample,
   const VecC lambda_free = Alu.solve(VecC(MinvJT.transpose() * h - Jdqd));
   auto plant_lambda = [&](const Vec& tau) -> VecC { return lambda_free - B * tau; };
 
+  auto state_text = [&]() {
+    return "theta = " + format_vector(ms.q) + ", theta_dot = " + format_vector(ms.qd) +
+           ", lambda = " + format_vector(out.lambda);
+  };
   const auto loop_t0 = std::chrono::steady_clock::now();
   VecC& lam = out.lambda;
   out.tau.resize(n);
-  out.loop_iterations = 0;
+  out.loop_iterations = 0;  // the steps and evaluations of every attempt below
   // At a sample instant of a law whose sample sees its own new input, the loop is that of the
   // law's sample_torque().
   const bool sampling = at_sample && law_.sample_solves_loop();
@@ -301,7 +305,6 @@ void Simulator::solve(double t, const double* y, Instant& out, bool at_sample,
     bool converged = false;
     double res = 0.0;
     constexpr int kNewtonSteps = 60, kChordSteps = 8;
-    out.loop_iterations = 0;  // the steps of every attempt
     // One constraint: the closest pair of Newton iterates a < b with G(a) < 0 < G(b), an
     // interval in which G crosses zero upwards, as it does on the physical branch (dG/dλ > 0).
     double br_a = 0.0, br_ga = 0.0, br_b = 0.0, br_gb = 0.0;
@@ -409,16 +412,14 @@ void Simulator::solve(double t, const double* y, Instant& out, bool at_sample,
           "merged with a spurious one or vanished); |lambda - lambda_plant| = " +
               format_number(res) + " N after " + std::to_string(out.loop_iterations) +
               " iterations" + (have_bracket ? " (Newton, then false position in a bracket)" : ""),
-          t, "theta = " + format_vector(ms.q) + ", theta_dot = " + format_vector(ms.qd) +
-                 ", lambda = " + format_vector(lam),
+          t, state_text(),
           kLoopSolveFlag);
     if (!(out.loop_slope > 0.0))
       throw NumericalError(
-          "force loop root has non-positive slope det(dF/dlambda) = " +
+          "force loop root has non-positive slope det(dG/dlambda) = " +
               format_number(out.loop_slope) +
               " (continuation left the physical branch: a fold of the controller-contact loop)",
-          t, "theta = " + format_vector(ms.q) + ", theta_dot = " + format_vector(ms.qd) +
-                 ", lambda = " + format_vector(lam),
+          t, state_text(),
           kLoopSolveFlag);
     torque(lam, out.tau);
     solved_loop = true;
@@ -441,8 +442,7 @@ void Simulator::solve(double t, const double* y, Instant& out, bool at_sample,
                             format_number(opt_.divergence_limit) + ")"
                       : std::string("the state, the multiplier or the acceleration is not "
                                     "finite")),
-          t, "theta = " + format_vector(ms.q) + ", theta_dot = " + format_vector(ms.qd) +
-                 ", lambda = " + format_vector(lam),
+          t, state_text(),
           kDivergenceFlag);
   }
   if (solved_loop) {  // continued by the next solve (only past the guard: a diverged trial
