@@ -134,24 +134,33 @@ Case make_case(double T) {
   return c;
 }
 
+// M, C, G of the robot model and the closed-form J, J̇ at (θ, θ̇).
+struct PlantTerms {
+  Mat M, C;
+  Vec G;
+  MatCN J, Jd;
+};
+PlantTerms plant_terms(const RobotModel& robot, const Vec& q, const Vec& qd) {
+  PlantTerms p;
+  robot.mass_matrix(q, p.M);
+  robot.coriolis(q, qd, p.C);
+  robot.gravity(q, p.G);
+  closed_form(q, qd, p.J, p.Jd);
+  return p;
+}
+
 // The plant's multiplier for torque τ, computed here from the robot model and the closed-form J,
 // J̇ (not the simulator's factorisation): A λ = −J̇θ̇ − J M⁻¹(τ − Cθ̇ − G), A = J M⁻¹ Jᵀ. Also
 // returns the condition number of A (2-norm) for the tolerance.
 Eigen::Vector2d plant_multiplier(const RobotModel& robot, const Vec& q, const Vec& qd,
                                  const Vec& tau, double* condA = nullptr) {
-  Mat Mm, Cm;
-  Vec G;
-  robot.mass_matrix(q, Mm);
-  robot.coriolis(q, qd, Cm);
-  robot.gravity(q, G);
-  MatCN J, Jd;
-  closed_form(q, qd, J, Jd);
-  const Eigen::Matrix3d M = Mm;
-  const Eigen::Matrix<double, 2, 3> Jf = J, Jdf = Jd;
+  const PlantTerms p = plant_terms(robot, q, qd);
+  const Eigen::Matrix3d M = p.M;
+  const Eigen::Matrix<double, 2, 3> Jf = p.J, Jdf = p.Jd;
   const Eigen::Matrix3d Minv = M.inverse();
   const Eigen::Matrix2d A = Jf * Minv * Jf.transpose();
-  const Eigen::Vector3d rest = Eigen::Vector3d(tau) - Eigen::Matrix3d(Cm) * Eigen::Vector3d(qd) -
-                               Eigen::Vector3d(G);
+  const Eigen::Vector3d rest = Eigen::Vector3d(tau) - Eigen::Matrix3d(p.C) * Eigen::Vector3d(qd) -
+                               Eigen::Vector3d(p.G);
   const Eigen::Vector2d rhs = -Jdf * Eigen::Vector3d(qd) - Jf * Minv * rest;
   if (condA) {
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(A);
@@ -434,18 +443,12 @@ BOOST_AUTO_TEST_CASE(recorded_multipliers_are_the_plants_for_the_recorded_torque
       lmax = std::max(lmax, lam.lpNorm<Eigen::Infinity>());
       const Eigen::Vector2d lp = plant_multiplier(robot, q, qd, tau);
       worst_lambda = std::max(worst_lambda, (lam - lp).lpNorm<Eigen::Infinity>() / lscale);
-      Mat Mm, Cm;
-      Vec G;
-      robot.mass_matrix(q, Mm);
-      robot.coriolis(q, qd, Cm);
-      robot.gravity(q, G);
-      MatCN J, Jd;
-      closed_form(q, qd, J, Jd);
-      const Vec rhs = tau + J.transpose() * VecC(lam) - Cm * qd - G;
-      const double s = 1.0 + std::max(rhs.cwiseAbs().maxCoeff(), (Mm * qdd).cwiseAbs().maxCoeff());
-      worst_eom = std::max(worst_eom, (Mm * qdd - rhs).lpNorm<Eigen::Infinity>() / s);
-      const double sa = 1.0 + (J * qdd).cwiseAbs().maxCoeff();
-      worst_acc = std::max(worst_acc, (J * qdd + Jd * qd).lpNorm<Eigen::Infinity>() / sa);
+      const PlantTerms p = plant_terms(robot, q, qd);
+      const Vec rhs = tau + p.J.transpose() * VecC(lam) - p.C * qd - p.G;
+      const double s = 1.0 + std::max(rhs.cwiseAbs().maxCoeff(), (p.M * qdd).cwiseAbs().maxCoeff());
+      worst_eom = std::max(worst_eom, (p.M * qdd - rhs).lpNorm<Eigen::Infinity>() / s);
+      const double sa = 1.0 + (p.J * qdd).cwiseAbs().maxCoeff();
+      worst_acc = std::max(worst_acc, (p.J * qdd + p.Jd * qd).lpNorm<Eigen::Infinity>() / sa);
     }
     BOOST_TEST_CONTEXT(c << " on " << a << " (" << tr.rows.size() << " rows, max |lambda| "
                          << lmax << ")") {
