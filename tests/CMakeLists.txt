@@ -34,3 +34,9 @@ if(HINFCON_BUILD_BENCHMARKS)
   add_executable(bench_robot bench/bench_robot.cpp)
   target_link_libraries(bench_robot PRIVATE hinfcon::hinfcon benchmark::benchmark hinfcon_warnings)
 endif()
+
+# The reference runs go through the command line (summary.json, read with nlohmann_json).
+if(TARGET test_regression_reference_runs)
+  target_link_libraries(test_regression_reference_runs PRIVATE nlohmann_json::nlohmann_json)
+  add_dependencies(test_regression_reference_runs hinfcon_cli)
+endif()
