@@ -36,8 +36,8 @@ struct SimulateArgs {
 
 void run_simulate(const SimulateArgs& a) {
   Scenario sc = load_scenario(a.scenario);
-  if (!a.mode.empty()) sc.numerics.mode = a.mode;
-  if (!a.sample_force.empty()) sc.numerics.sample_force = a.sample_force;
+  if (!a.mode.empty()) sc.numerics.mode = parse_kind<TimeModeKind>(a.mode, "--mode");
+  if (!a.sample_force.empty()) sc.numerics.sample_force = parse_kind<SampleForce>(a.sample_force, "--sample-force");
   if (a.Ts_given) {
     if (!(a.Ts > 0.0)) throw ConfigError("--Ts: the controller period must be positive, got " +
                                          std::to_string(a.Ts) + " s");
@@ -51,7 +51,7 @@ void run_simulate(const SimulateArgs& a) {
   }
   ScenarioSetup setup = build_setup(sc);
   if (a.T > 0.0) setup.options.T = a.T;
-  setup.options.method = a.method;
+  setup.options.method = parse_kind<IntegratorMethod>(a.method, "--method");
   setup.options.root_count_every = a.root_count_every;
   const DisturbanceSpec dist = a.disturbance_option->count() > 0
                                    ? parse_disturbance_spec(a.disturbance)

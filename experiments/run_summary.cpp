@@ -32,13 +32,13 @@ nlohmann::json run_summary(const Scenario& sc, const ScenarioSetup& setup,
                  {"loop_solve_s", traj.stats.loop_solve_s},
                  {"root_count_s", traj.stats.root_count_s}};
   // The time mode (control/controller.h) and its parameters.
-  nlohmann::json mode = {{"name", sc.numerics.mode}};
-  if (sc.numerics.mode == "sampled") {
+  nlohmann::json mode = {{"name", name_of(sc.numerics.mode)}};
+  if (sc.numerics.mode == TimeModeKind::kSampled) {
     mode["Ts"] = sc.numerics.Ts;
-    mode["sample_force"] = sc.numerics.sample_force;
+    mode["sample_force"] = name_of(sc.numerics.sample_force);
     mode["hold"] = "zero-order hold on u; samples at k Ts are integrator restarts";
   }
-  if (sc.numerics.mode == "sensor") {
+  if (sc.numerics.mode == TimeModeKind::kSensor) {
     mode["sensor_bandwidth"] = sc.numerics.sensor_bandwidth;
     mode["sensor"] = "first-order: f_m' = omega_s (J^T lambda - f_m), f_m(0) = J^T lambda_d(0)";
   }

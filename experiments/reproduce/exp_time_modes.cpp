@@ -149,7 +149,7 @@ Output run_time_modes(const Context& ctx) {
     s.table.push_back({r.spec.variant.label, r.spec.controller, fmt(reached), "", "",
                        tr.stopped_early ? tr.stop_message.substr(0, 120) : "none",
                        run_command(r.spec)});
-    const std::string mode = r.spec.variant.scenario.numerics.mode;
+    const std::string mode = name_of(r.spec.variant.scenario.numerics.mode);
     const std::string key = mode + "." + r.spec.controller + "_" +
                             fmt(r.spec.variant.scenario.start.path_parameter.value_or(NAN));
     out.answers.number("reached_t." + key, reached, 3);

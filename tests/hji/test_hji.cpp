@@ -109,7 +109,7 @@ BOOST_AUTO_TEST_CASE(law_matches_the_controller_at_random_states) {
   for (const std::string name : {"hinf1", "hinf2"}) {
     const HjiProblem pr = make_problem(wall(), wall_setup(), name);
     ControllerRequest req;
-    req.controller = name;
+    req.controller = parse_kind<ControllerKind>(name, "controller");
     const auto law = make_controller(wall(), wall_setup(), req);
     const auto* ac = dynamic_cast<const AdaptiveController*>(law.get());
     BOOST_REQUIRE(ac);

@@ -31,10 +31,10 @@ struct ModeRun {
 Trajectory simulate(const ModeRun& r) {
   Scenario sc = load_scenario("planar2-wall");
   sc.start.path_parameter = r.y0;
-  sc.numerics.mode = r.mode;
+  sc.numerics.mode = parse_kind<TimeModeKind>(r.mode, "mode");
   sc.numerics.Ts = r.Ts;
   sc.numerics.sensor_bandwidth = r.bandwidth;
-  sc.numerics.sample_force = r.sample_force;
+  sc.numerics.sample_force = parse_kind<SampleForce>(r.sample_force, "sample_force");
   ScenarioSetup st = build_setup(sc);
   st.options.T = kT;
   st.options.rtol *= r.tol_scale;
@@ -192,17 +192,16 @@ BOOST_AUTO_TEST_CASE(bad_mode_settings_are_refused) {
   const Scenario base = load_scenario("planar2-wall");
   for (double ts : {0.0, -1e-3}) {
     Scenario sc = base;
-    sc.numerics.mode = "sampled";
+    sc.numerics.mode = TimeModeKind::kSampled;
     sc.numerics.Ts = ts;
     expect(sc, "numerics.Ts");
   }
   Scenario sc = base;
-  sc.numerics.mode = "sensor";
+  sc.numerics.mode = TimeModeKind::kSensor;
   sc.numerics.sensor_bandwidth = 0.0;
   expect(sc, "numerics.sensor_bandwidth");
-  sc = base;
-  sc.numerics.mode = "discrete";
-  expect(sc, "numerics.mode");
+  // An unknown mode can no longer be put into a Scenario (numerics.mode is a TimeModeKind): it is
+  // refused where it is read, by the file check below.
 
   // The scenario file: file:line: field: what.
   const std::string text = builtin_scenario_text("planar2-wall");
@@ -228,6 +227,6 @@ BOOST_AUTO_TEST_CASE(bad_mode_settings_are_refused) {
   file_error("mode = \"discrete\"", "unknown time mode 'discrete'");
   file_error("sample_force = \"late\"", "expected solved or held");
   const Scenario ok = parse_scenario(text + "mode = \"sampled\"\nTs = 0.002\n", "ok.toml", "ok");
-  BOOST_TEST(ok.numerics.mode == "sampled");
+  BOOST_TEST((ok.numerics.mode == TimeModeKind::kSampled));
   BOOST_TEST(ok.numerics.Ts == 0.002);
 }

@@ -320,7 +320,7 @@ Eigen::Matrix4d q_matrix(const HjiProblem& pr, const double* W) {
 
 RunSamples check_run(const Scenario& sc, const HjiProblem& pr, double T) {
   ControllerRequest req;
-  req.controller = pr.controller;
+  req.controller = parse_kind<ControllerKind>(pr.controller, "controller");
   req.allow_violation = true;  // the checker reports (91) itself
   const auto law = make_controller(sc, pr.setup, req);
   SimOptions opt = pr.setup.options;

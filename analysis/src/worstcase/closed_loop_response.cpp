@@ -53,11 +53,11 @@ DisturbanceSpec ClosedLoopResponse::disturbance(const Eigen::VectorXd& c) const 
     t.channel = components_[ch].first;
     t.component = components_[ch].second;
     if (b.kind == BasisKind::kPiecewiseConstant) {
-      t.kind = "pwc";  // φ_k = 1/√Δ on the k-th interval (disturbance_basis.h)
+      t.kind = SignalKind::kPwc;  // φ_k = 1/√Δ on the k-th interval (disturbance_basis.h)
       t.args = {0.0, b.horizon};
       for (int k = 0; k < b.terms; ++k) t.args.push_back(c[ch * b.terms + k] / std::sqrt(b.interval()));
     } else {
-      t.kind = "fourier";
+      t.kind = SignalKind::kFourier;
       t.args = {0.0, b.horizon, static_cast<double>(b.first_harmonic)};
       for (int k = 0; k < b.terms; ++k) t.args.push_back(c[ch * b.terms + k]);
     }

@@ -34,25 +34,6 @@ void check_diagonal_positive(const Eigen::MatrixXd& G, long size, const char* wh
 
 }  // namespace
 
-std::vector<std::string> time_mode_names() { return {"continuous", "sampled", "sensor"}; }
-
-std::string time_mode_name(TimeModeKind k) {
-  switch (k) {
-    case TimeModeKind::kContinuous: return "continuous";
-    case TimeModeKind::kSampled: return "sampled";
-    case TimeModeKind::kSensor: return "sensor";
-  }
-  return "?";
-}
-
-TimeModeKind parse_time_mode(const std::string& name, const char* what) {
-  if (name == "continuous") return TimeModeKind::kContinuous;
-  if (name == "sampled") return TimeModeKind::kSampled;
-  if (name == "sensor") return TimeModeKind::kSensor;
-  throw ConfigError(std::string(what) + ": unknown time mode '" + name +
-                    "' (known: continuous, sampled, sensor)");
-}
-
 AdaptiveController::AdaptiveController(std::unique_ptr<ControllerDesign> design,
                                        std::shared_ptr<const RobotModel> robot,
                                        std::shared_ptr<const DesiredTrajectory> desired,

@@ -14,62 +14,50 @@ constexpr double kPi = 3.14159265358979323846;
 
 std::string num(double x) { return format_number(x); }
 
-std::string known_kinds() { return "const, sine, step, pulse, pwc, fourier"; }
-
 }  // namespace
-
-const char* exo_channel_name(ExoChannel c) {
-  switch (c) {
-    case ExoChannel::kTorque: return "torque";
-    case ExoChannel::kForce: return "force";
-    case ExoChannel::kVelocity: return "velocity";
-  }
-  return "?";
-}
 
 void DisturbanceTerm::validate(const std::string& where) const {
   const size_t na = args.size();
   auto need = [&](size_t lo, size_t hi, const char* form) {
     if (na < lo || na > hi)
-      throw ConfigError(where + ": " + kind + " takes " + form + ", got " + std::to_string(na) +
+      throw ConfigError(where + ": " + name_of(kind) + " takes " + form + ", got " + std::to_string(na) +
                         " arguments");
   };
   for (double a : args)
     if (!std::isfinite(a)) throw ConfigError(where + ": arguments must be finite numbers");
   if (component < 0) throw ConfigError(where + ": component index must be at least 1");
-  if (kind == "const") {
-    need(1, 1, "(amplitude)");
-  } else if (kind == "sine") {
-    need(2, 3, "(amplitude, frequency in Hz[, phase in rad])");
-  } else if (kind == "step") {
-    need(2, 2, "(amplitude, time)");
-  } else if (kind == "pulse") {
-    need(3, 3, "(amplitude, start, end)");
-    if (!(args[2] > args[1])) throw ConfigError(where + ": pulse needs end > start");
-  } else if (kind == "pwc") {
-    need(3, static_cast<size_t>(-1), "(start, end, v1, ..., vK) with K >= 1");
-    if (!(args[1] > args[0])) throw ConfigError(where + ": pwc needs end > start");
-  } else if (kind == "fourier") {
-    need(4, static_cast<size_t>(-1), "(start, end, first harmonic, c1, ..., cK) with K >= 1");
-    if (!(args[1] > args[0])) throw ConfigError(where + ": fourier needs end > start");
-    if (!(args[2] >= 0.0) || args[2] != std::floor(args[2]))
-      throw ConfigError(where + ": fourier: the first harmonic must be a whole number >= 0, got " +
-                        num(args[2]));
-  } else {
-    throw ConfigError(where + ": unknown disturbance kind '" + kind + "' (known: " +
-                      known_kinds() + ")");
+  switch (kind) {
+    case SignalKind::kConst: need(1, 1, "(amplitude)"); break;
+    case SignalKind::kSine: need(2, 3, "(amplitude, frequency in Hz[, phase in rad])"); break;
+    case SignalKind::kStep: need(2, 2, "(amplitude, time)"); break;
+    case SignalKind::kPulse:
+      need(3, 3, "(amplitude, start, end)");
+      if (!(args[2] > args[1])) throw ConfigError(where + ": pulse needs end > start");
+      break;
+    case SignalKind::kPwc:
+      need(3, static_cast<size_t>(-1), "(start, end, v1, ..., vK) with K >= 1");
+      if (!(args[1] > args[0])) throw ConfigError(where + ": pwc needs end > start");
+      break;
+    case SignalKind::kFourier:
+      need(4, static_cast<size_t>(-1), "(start, end, first harmonic, c1, ..., cK) with K >= 1");
+      if (!(args[1] > args[0])) throw ConfigError(where + ": fourier needs end > start");
+      if (!(args[2] >= 0.0) || args[2] != std::floor(args[2]))
+        throw ConfigError(where + ": fourier: the first harmonic must be a whole number >= 0, got " +
+                          num(args[2]));
+      break;
   }
 }
 
 double DisturbanceTerm::value(double t, double input_time) const {
   const std::vector<double>& a = args;
-  if (kind == "const") return a[0];
-  if (kind == "sine") return a[0] * std::sin(2.0 * kPi * a[1] * t + (a.size() > 2 ? a[2] : 0.0));
+  if (kind == SignalKind::kConst) return a[0];
+  if (kind == SignalKind::kSine)
+    return a[0] * std::sin(2.0 * kPi * a[1] * t + (a.size() > 2 ? a[2] : 0.0));
   // Piecewise-constant terms: the value of the piece the integration segment started in.
   const double tp = input_time;
-  if (kind == "step") return tp >= a[1] ? a[0] : 0.0;
-  if (kind == "pulse") return tp >= a[1] && tp < a[2] ? a[0] : 0.0;
-  if (kind == "pwc") {
+  if (kind == SignalKind::kStep) return tp >= a[1] ? a[0] : 0.0;
+  if (kind == SignalKind::kPulse) return tp >= a[1] && tp < a[2] ? a[0] : 0.0;
+  if (kind == SignalKind::kPwc) {
     const int K = static_cast<int>(a.size()) - 2;
     if (tp < a[0] || tp >= a[1]) return 0.0;
     const double P = a[1] - a[0];
@@ -79,7 +67,7 @@ double DisturbanceTerm::value(double t, double input_time) const {
     if (k > 0 && tp < a[0] + P * k / K) --k;
     return a[2 + k];
   }
-  if (kind == "fourier") {
+  if (kind == SignalKind::kFourier) {
     if (t < a[0] || t > a[1]) return 0.0;
     const double P = a[1] - a[0], s = t - a[0];
     const int h0 = static_cast<int>(a[2]), K = static_cast<int>(a.size()) - 3;
@@ -101,20 +89,20 @@ double DisturbanceTerm::value(double t, double input_time) const {
 }
 
 std::vector<double> DisturbanceTerm::jumps() const {
-  if (kind == "step") return {args[1]};
-  if (kind == "pulse") return {args[1], args[2]};
+  if (kind == SignalKind::kStep) return {args[1]};
+  if (kind == SignalKind::kPulse) return {args[1], args[2]};
   std::vector<double> j;
-  if (kind == "pwc") {
+  if (kind == SignalKind::kPwc) {
     const int K = static_cast<int>(args.size()) - 2;
     for (int k = 0; k <= K; ++k) j.push_back(args[0] + (args[1] - args[0]) * k / K);
   }
-  if (kind == "fourier") j = {args[0], args[1]};
+  if (kind == SignalKind::kFourier) j = {args[0], args[1]};
   return j;
 }
 
 std::string DisturbanceTerm::spec() const {
   std::string s = std::string(exo_channel_name(channel)) + std::to_string(component + 1) + ":" +
-                  kind + "(";
+                  name_of(kind) + "(";
   for (size_t i = 0; i < args.size(); ++i) s += (i ? "," : "") + num(args[i]);
   return s + ")";
 }
@@ -164,7 +152,7 @@ DisturbanceSpec parse_disturbance_spec(const std::string& text) {
     if (!found)
       throw ConfigError(where + ": unknown channel '" + head +
                         "' (known: torque, force, velocity, each followed by its index)");
-    term.kind = trim(item.substr(colon + 1, open - colon - 1));
+    term.kind = parse_kind<SignalKind>(trim(item.substr(colon + 1, open - colon - 1)), where);
     const std::string list = item.substr(open + 1, close - open - 1);
     size_t p = 0;
     while (p <= list.size()) {

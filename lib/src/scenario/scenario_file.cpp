@@ -775,15 +775,16 @@ void read_numerics(const Table& t, NumericsSpec& out) {
   t.positive("atol", out.atol);
   t.positive("output_rate", out.output_rate);
   if (t.find("mode")) {
-    out.mode = t.string("mode");
-    if (out.mode != "continuous" && out.mode != "sampled" && out.mode != "sensor")
-      t.fail("mode", "unknown time mode '" + out.mode + "' (known: continuous, sampled, sensor)");
+    const std::string mode = t.string("mode");
+    if (!lookup_kind(mode, out.mode))
+      t.fail("mode", "unknown time mode '" + mode + "' (known: " +
+                         join_names(names_of<TimeModeKind>()) + ")");
   }
   t.positive("Ts", out.Ts);                              // controller period, s
   if (t.find("sample_force")) {
-    out.sample_force = t.string("sample_force");
-    if (out.sample_force != "solved" && out.sample_force != "held")
-      t.fail("sample_force", "expected solved or held, got '" + out.sample_force + "'");
+    const std::string force = t.string("sample_force");
+    if (!lookup_kind(force, out.sample_force))
+      t.fail("sample_force", "expected solved or held, got '" + force + "'");
   }
   t.positive("sensor_bandwidth", out.sensor_bandwidth);  // rad/s
 }
@@ -805,22 +806,19 @@ void read_disturbance(const Table& t, int n, int m, DisturbanceSpec& out) {
     const Table term(t.reader(), *e.as_table(), field);
     DisturbanceTerm d;
     const std::string channel = term.string("channel");
-    int size = 0;
-    if (channel == "torque") {
-      d.channel = ExoChannel::kTorque, size = n;
-    } else if (channel == "force") {
-      d.channel = ExoChannel::kForce, size = m;
-    } else if (channel == "velocity") {
-      d.channel = ExoChannel::kVelocity, size = n;
-    } else {
-      term.fail("channel", "unknown channel '" + channel + "' (known: torque, force, velocity)");
-    }
+    if (!lookup_kind(channel, d.channel))
+      term.fail("channel", "unknown channel '" + channel + "' (known: " +
+                               join_names(names_of<ExoChannel>()) + ")");
+    const int size = d.channel == ExoChannel::kForce ? m : n;
     const long c = term.integer("component");
     if (c < 1 || c > size)
       term.fail("component", "expected 1.." + std::to_string(size) + " for the " + channel +
                                  " channel, got " + std::to_string(c));
     d.component = static_cast<int>(c - 1);
-    d.kind = term.string("kind");
+    const std::string kind = term.string("kind");
+    if (!lookup_kind(kind, d.kind))
+      term.fail("kind", "unknown kind '" + kind + "' (known: " +
+                            join_names(names_of<SignalKind>()) + ")");
     auto list_of = [&](const char* key) {
       const toml::array& a = t.reader().array(term.need(key), term.field(key));
       std::vector<double> v;
@@ -828,22 +826,22 @@ void read_disturbance(const Table& t, int n, int m, DisturbanceSpec& out) {
       if (v.empty()) term.fail(key, "expected at least one value");
       return v;
     };
-    if (d.kind == "const") {
+    if (d.kind == SignalKind::kConst) {
       term.allow({"channel", "component", "kind", "amplitude"});
       d.args = {term.number("amplitude")};
-    } else if (d.kind == "sine") {
+    } else if (d.kind == SignalKind::kSine) {
       term.allow({"channel", "component", "kind", "amplitude", "frequency", "phase"});
       d.args = {term.number("amplitude"), term.number("frequency"), 0.0};
       term.number("phase", d.args[2]);
-    } else if (d.kind == "step") {
+    } else if (d.kind == SignalKind::kStep) {
       term.allow({"channel", "component", "kind", "amplitude", "time"});
       d.args = {term.number("amplitude"), term.number("time")};
-    } else if (d.kind == "pulse") {
+    } else if (d.kind == SignalKind::kPulse) {
       term.allow({"channel", "component", "kind", "amplitude", "start", "end"});
       d.args = {term.number("amplitude"), term.number("start"), term.number("end")};
       if (!(d.args[2] > d.args[1])) term.fail("end", "must exceed start");
-    } else if (d.kind == "pwc" || d.kind == "fourier") {
-      const bool pwc = d.kind == "pwc";
+    } else {  // pwc or fourier
+      const bool pwc = d.kind == SignalKind::kPwc;
       if (pwc)
         term.allow({"channel", "component", "kind", "start", "end", "values"});
       else
@@ -858,9 +856,6 @@ void read_disturbance(const Table& t, int n, int m, DisturbanceSpec& out) {
       }
       const std::vector<double> v = list_of(pwc ? "values" : "coefficients");
       d.args.insert(d.args.end(), v.begin(), v.end());
-    } else {
-      term.fail("kind", "unknown kind '" + d.kind +
-                            "' (known: const, sine, step, pulse, pwc, fourier)");
     }
     if (enabled) out.terms.push_back(std::move(d));
   }

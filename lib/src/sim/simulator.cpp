@@ -129,8 +129,6 @@ Simulator::Simulator(Plant plant, const ClosedLoopLaw& law, SimOptions options)
   if (!(opt_.output_rate > 0.0)) throw ConfigError("simulator: output rate must be positive");
   if (!(opt_.min_step >= 0.0) || !(opt_.min_step < opt_.T - opt_.t0))
     throw ConfigError("simulator: min_step must be in [0, T - t0)");
-  if (opt_.method != "adams" && opt_.method != "bdf")
-    throw ConfigError("simulator: method must be adams or bdf, got " + opt_.method);
 }
 
 Simulator::~Simulator() = default;
@@ -696,7 +694,7 @@ Trajectory Simulator::run(const Vec& q0_in, const Vec& qd0_in) {
   I.y = N_VNew_Serial(N, I.ctx);
   I.ytmp = N_VNew_Serial(N, I.ctx);
   std::copy(y0.data(), y0.data() + N, N_VGetArrayPointer(I.y));
-  const bool adams = opt_.method == "adams";
+  const bool adams = opt_.method == IntegratorMethod::kAdams;
   I.mem = CVodeCreate(adams ? CV_ADAMS : CV_BDF, I.ctx);
   if (!I.mem) throw NumericalError("CVodeCreate failed", opt_.t0, "", "");
   check_flag(CVodeInit(I.mem, &Impl::rhs, opt_.t0, I.y), "CVodeInit", opt_.t0, "");

@@ -72,14 +72,13 @@
 #include "hinfcon/actuator/backlash.h"
 #include "hinfcon/actuator/deadzone.h"
 #include "hinfcon/actuator/projection.h"
+#include "hinfcon/common/kinds.h"
 #include "hinfcon/control/exogenous.h"
 #include "hinfcon/robot/robot_model.h"
 #include "hinfcon/scenario/desired.h"
 #include "hinfcon/sim/closed_loop.h"
 
 namespace hinfcon {
-
-enum class ActuatorKind { kIdeal, kDeadzone, kBacklash };
 
 // Per-instant signals of the controller (sizes: n joints, r = n − m, p, n2 = |Φ2|).
 struct ControllerSignals {
@@ -144,24 +143,12 @@ struct AdaptationSettings {
   double tau_d_filter = 0.01;  // s, first-order filter giving τ̇_d for the backlash inverse
 };
 
-// How the controller meets the plant in time (the header comment above).
-enum class TimeModeKind { kContinuous, kSampled, kSensor };
-
-// Sampled mode: the force a sample measures (header comment).
-enum class SampleForce { kSolved, kHeld };
-
 struct TimeMode {
   TimeModeKind kind = TimeModeKind::kContinuous;
   SampleForce sample_force = SampleForce::kSolved;
   double Ts = 1e-3;                               // s, sampled: controller period
   double sensor_bandwidth = 2.0 * 3.14159265358979323846 * 100.0;  // rad/s, sensor: ω_s
 };
-
-// "continuous", "sampled", "sensor".
-std::vector<std::string> time_mode_names();
-std::string time_mode_name(TimeModeKind k);
-// Throws ConfigError naming `what` for an unknown name.
-TimeModeKind parse_time_mode(const std::string& name, const char* what);
 
 struct ActuatorModel {
   ActuatorKind kind = ActuatorKind::kIdeal;

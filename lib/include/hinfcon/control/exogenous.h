@@ -32,12 +32,23 @@
 #include <string>
 #include <vector>
 
+#include "hinfcon/common/kinds.h"
+
 namespace hinfcon {
 
 enum class ExoChannel { kTorque = 0, kForce = 1, kVelocity = 2 };
 constexpr int kNumExoChannels = 3;
+HINFCON_DEFINE_KINDS(ExoChannel, "channel", 3, {ExoChannel::kTorque, "torque"},
+                     {ExoChannel::kForce, "force"}, {ExoChannel::kVelocity, "velocity"});
 // "torque", "force", "velocity".
-const char* exo_channel_name(ExoChannel c);
+inline const char* exo_channel_name(ExoChannel c) { return name_of(c); }
+
+// The time functions a term can be (below).
+enum class SignalKind { kConst, kSine, kStep, kPulse, kPwc, kFourier };
+HINFCON_DEFINE_KINDS(SignalKind, "disturbance kind", 6, {SignalKind::kConst, "const"},
+                     {SignalKind::kSine, "sine"}, {SignalKind::kStep, "step"},
+                     {SignalKind::kPulse, "pulse"}, {SignalKind::kPwc, "pwc"},
+                     {SignalKind::kFourier, "fourier"});
 
 // One term of a signal. Arguments (SI units; frequencies in Hz, phases in rad):
 //   const(a)                      a
@@ -51,7 +62,7 @@ const char* exo_channel_name(ExoChannel c);
 struct DisturbanceTerm {
   ExoChannel channel = ExoChannel::kTorque;
   int component = 0;  // 0-based joint (torque, velocity) or constraint (force) index
-  std::string kind;   // const | sine | step | pulse | pwc | fourier
+  SignalKind kind = SignalKind::kConst;
   std::vector<double> args;
 
   // Throws ConfigError "<where>: …" for a bad kind, argument count or value.

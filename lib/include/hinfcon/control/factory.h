@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "hinfcon/common/kinds.h"
 #include "hinfcon/control/exogenous.h"
 #include "hinfcon/scenario/build.h"
 #include "hinfcon/sim/closed_loop.h"
@@ -11,11 +12,21 @@
 namespace hinfcon {
 
 struct ControllerRequest {
-  std::string controller = "hinf2";  // computed-torque | adaptive | adaptive-inverse | hinf1 | hinf2
-  std::string actuator = "deadzone"; // ideal | deadzone | backlash
+  ControllerKind controller = ControllerKind::kHinf2;
+  ActuatorKind actuator = ActuatorKind::kDeadzone;
   bool allow_violation = false;      // run hinf1 with γ1² ≤ (1+α)/2 (91)
   // Exogenous disturbance channels (exogenous.h); null: none. Adaptive controllers only.
   std::shared_ptr<const ExogenousInput> exogenous = nullptr;
+
+  ControllerRequest() = default;
+  ControllerRequest(ControllerKind c, ActuatorKind a, bool allow = false,
+                    std::shared_ptr<const ExogenousInput> exo = nullptr)
+      : controller(c), actuator(a), allow_violation(allow), exogenous(std::move(exo)) {}
+  // By the names a user types (--controller, --actuator); an unknown name is a ConfigError.
+  ControllerRequest(const std::string& c, const std::string& a, bool allow = false,
+                    std::shared_ptr<const ExogenousInput> exo = nullptr)
+      : ControllerRequest(parse_kind<ControllerKind>(c, "--controller"),
+                          parse_kind<ActuatorKind>(a, "--actuator"), allow, std::move(exo)) {}
 };
 
 // The scenario's [disturbance] (or a --disturbance override) as an input for its robot and
@@ -23,8 +34,8 @@ struct ControllerRequest {
 std::shared_ptr<const ExogenousInput> make_exogenous(const DisturbanceSpec& spec,
                                                      const ScenarioSetup& setup);
 
-std::vector<std::string> controller_names();
-std::vector<std::string> actuator_names();
+inline std::vector<std::string> controller_names() { return names_of<ControllerKind>(); }
+inline std::vector<std::string> actuator_names() { return names_of<ActuatorKind>(); }
 
 // The time mode comes from the scenario's numerics.mode, Ts, sensor_bandwidth.
 // Throws ConfigError for an unknown name, a scenario without the actuator's parameters, or

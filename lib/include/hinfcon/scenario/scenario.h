@@ -9,6 +9,7 @@
 
 #include <Eigen/Core>
 
+#include "hinfcon/common/kinds.h"
 #include "hinfcon/constraint/constraint.h"
 #include "hinfcon/constraint/reduced_model.h"
 #include "hinfcon/control/exogenous.h"
@@ -129,10 +130,10 @@ struct NumericsSpec {
   double T = 20.0;            // horizon, s
   double rtol = 1e-8, atol = 1e-10;
   double output_rate = 100.0; // samples per second
-  // Time mode of the controller (control/controller.h): continuous | sampled | sensor.
-  std::string mode = "continuous";
-  double Ts = 1e-3;                                           // s, sampled-data period
-  std::string sample_force = "solved";  // sampled: the force a sample sees, solved | held
+  // Time mode of the controller (modes/): continuous | sampled | sensor.
+  TimeModeKind mode = TimeModeKind::kContinuous;
+  double Ts = 1e-3;                                      // s, sampled-data period
+  SampleForce sample_force = SampleForce::kSolved;       // sampled: the force a sample sees
   double sensor_bandwidth = 2.0 * 3.14159265358979323846 * 100.0;  // rad/s, force sensor ω_s
 };
 

@@ -25,6 +25,7 @@
 
 #include <Eigen/Core>
 
+#include "hinfcon/common/kinds.h"
 #include "hinfcon/constraint/constraint.h"
 #include "hinfcon/constraint/reduced_model.h"
 #include "hinfcon/robot/robot_model.h"
@@ -42,7 +43,8 @@ struct SimOptions {
   double t0 = 0.0, T = 20.0;
   double rtol = 1e-8, atol = 1e-10;
   double output_rate = 100.0;     // samples per second (t0 and T always included)
-  std::string method = "adams";   // "adams" (fixed-point iteration) or "bdf" (Newton, dense)
+  // Adams (fixed-point iteration) or BDF (Newton, dense direct solver).
+  IntegratorMethod method = IntegratorMethod::kAdams;
   long max_steps = 500000;        // per interval between restarts
   // CVODE's smallest step (s). Approaching a fold of the force loop, every trial stage beyond it
   // fails (recoverably) and the accepted steps shrink towards the fold without reaching it; below
