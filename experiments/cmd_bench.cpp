@@ -34,25 +34,22 @@ namespace hinfcon::cli {
 
 namespace {
 
-// The law of one named run, built from the scenario. The setup may be adjusted (options, start)
-// before the simulator is built from it.
-using LawFactory = std::unique_ptr<ClosedLoopLaw> (*)(const Scenario&, ScenarioSetup&);
+// The closed loop of one named run, built from the scenario. The setup may be adjusted (options,
+// start) before the simulator is built from it.
+using LawFactory = ClosedLoopSpec (*)(const Scenario&, ScenarioSetup&);
 
-std::unique_ptr<ClosedLoopLaw> computed_torque(const Scenario& sc, ScenarioSetup& setup) {
-  const ControllerSpec& c = sc.controller;
-  return std::make_unique<ComputedTorque>(setup.robot, setup.desired, setup.partition,
-                                          ComputedTorqueGains{c.ct_kp, c.ct_kd, c.ct_kf});
+ClosedLoopSpec computed_torque(const Scenario& sc, ScenarioSetup& setup) {
+  return make_closed_loop(sc, setup, ControllerRequest{"computed-torque", "ideal", false});
 }
 
 // Section VII on the dead-zone actuator (issue 5's reference run), continuous mode.
-std::unique_ptr<ClosedLoopLaw> hinf2_deadzone(const Scenario& sc, ScenarioSetup& setup) {
-  return make_controller(sc, setup, ControllerRequest{"hinf2", "deadzone", false});
+ClosedLoopSpec hinf2_deadzone(const Scenario& sc, ScenarioSetup& setup) {
+  return make_closed_loop(sc, setup, ControllerRequest{"hinf2", "deadzone", false});
 }
 
 // The same without the loop-root counting at every 10th output sample (101 evaluations of τ and
 // ∂τ/∂λ per scan plus the bisections of a hidden pair, a fixed cost on top of the integration).
-std::unique_ptr<ClosedLoopLaw> hinf2_deadzone_no_root_count(const Scenario& sc,
-                                                             ScenarioSetup& setup) {
+ClosedLoopSpec hinf2_deadzone_no_root_count(const Scenario& sc, ScenarioSetup& setup) {
   setup.options.root_count_every = 0;
   return hinf2_deadzone(sc, setup);
 }
@@ -189,14 +186,14 @@ void register_model_benchmarks(const ScenarioSetup& setup) {
 struct PreparedRun {
   Scenario scenario;
   ScenarioSetup setup;
-  std::unique_ptr<ClosedLoopLaw> law;
+  ClosedLoopSpec loop;
 };
 
 void register_run_benchmark(const RunCase& rc, const std::shared_ptr<const Scenario>& sc) {
   auto run = std::make_shared<PreparedRun>();
   run->scenario = *sc;
   run->setup = build_setup(run->scenario);
-  run->law = rc.make_law(run->scenario, run->setup);
+  run->loop = rc.make_law(run->scenario, run->setup);
   const std::string name = std::string("run/") + rc.scenario + "/" + rc.name;
   benchmark::RegisterBenchmark(
       name.c_str(),
@@ -206,7 +203,7 @@ void register_run_benchmark(const RunCase& rc, const std::shared_ptr<const Scena
         size_t outputs = 0;
         double last_wall_s = 0.0;
         for (auto _ : st) {
-          Simulator sim(run->setup.plant(), *run->law, run->setup.options);
+          Simulator sim(run->loop, run->setup.options);
           const Trajectory traj = sim.run(run->setup.q0, run->setup.qd0);
           if (traj.stopped_early) {
             st.SkipWithError(traj.stop_message.c_str());
@@ -235,7 +232,7 @@ void register_run_benchmark(const RunCase& rc, const std::shared_ptr<const Scena
 
   add(std::string("instant/") + rc.scenario + "/" + rc.name, [run](benchmark::State& st) {
     const ScenarioSetup& s = run->setup;
-    Simulator sim(s.plant(), *run->law, s.options);
+    Simulator sim(run->loop, s.options);
     const Partition& P = s.partition;
     const int r = static_cast<int>(P.independent.size());
     std::vector<double> y(static_cast<size_t>(sim.state_size()));
@@ -243,16 +240,16 @@ void register_run_benchmark(const RunCase& rc, const std::shared_ptr<const Scena
       y[static_cast<size_t>(j)] = s.q0[P.independent[static_cast<size_t>(j)]];
       y[static_cast<size_t>(r + j)] = s.qd0[P.independent[static_cast<size_t>(j)]];
     }
-    if (run->law->num_states() > 0) {
+    {
       Measurement m0;
       m0.q = s.q0;
       m0.qd = s.qd0;
       s.constraint->evaluate(s.q0, s.qd0, m0.c);
       lagrangian_basis(P, m0.c, m0.L, m0.L_dot);
-      run->law->initial_states(m0, y.data() + 2 * r);
+      sim.closed_loop().initial_states(m0, y.data() + 2 * r);
     }
     sim.set_continuation(s.q0);
-    Simulator::Instant in;
+    Simulator::Instant in = sim.make_instant();
     for (auto _ : st) {
       sim.solve_instant(s.options.t0, y.data(), in);
       benchmark::DoNotOptimize(in.qdd.data());

@@ -70,7 +70,10 @@ void apply(const std::string& controller, const std::string& name, double x, Con
     throw ConfigError("--sweep " + name + ": values must be positive, got " + num(x));
   if (name.size() == 6 && name.compare(0, 5, "gamma") == 0 && name[5] >= '1' && name[5] <= '3') {
     const int i = name[5] - '1';
-    Eigen::VectorXd& g = controller == "hinf1" ? c.gamma_hinf1 : c.gamma_hinf2;
+    Eigen::VectorXd& g = parse_kind<ControllerKind>(controller, "--controller") ==
+                                 ControllerKind::kHinf1
+                             ? c.gamma_hinf1
+                             : c.gamma_hinf2;
     if (i >= g.size())
       throw ConfigError("--sweep " + name + ": " + controller + " has " +
                         std::to_string(g.size()) + " gammas");
@@ -89,10 +92,11 @@ void apply(const std::string& controller, const std::string& name, double x, Con
 }
 
 Trajectory run_once(const Scenario& sc, const ScenarioSetup& setup, const GainArgs& a,
-                    const DisturbanceSpec& dist) {
-  const auto law = make_controller(
+                    const DisturbanceSpec& dist, std::shared_ptr<const Law>* law = nullptr) {
+  const ClosedLoopSpec loop = make_closed_loop(
       sc, setup, ControllerRequest{a.controller, a.actuator, false, make_exogenous(dist, setup)});
-  Simulator sim(setup.plant(), *law, setup.options);
+  if (law) *law = loop.law;
+  Simulator sim(loop, setup.options);
   return sim.run(setup.q0, setup.qd0);
 }
 
@@ -100,11 +104,15 @@ gain::ClosedLoopGain one_point(const Scenario& sc, const GainArgs& a, const Dist
   ScenarioSetup setup = build_setup(sc);
   if (a.T > 0.0) setup.options.T = a.T;
   setup.options.root_count_every = 0;
-  const Trajectory traj = run_once(sc, setup, a, dist);
+  std::shared_ptr<const Law> law;
+  const Trajectory traj = run_once(sc, setup, a, dist, &law);
+  if (!law->adaptive())
+    throw ConfigError("--controller: " + law->name() +
+                      " prescribes no L2 gain; the gain analysis needs hinf1 (96) or hinf2 (107)");
   Trajectory ref;
   const bool with_ref = !a.no_reference && !dist.empty();
   if (with_ref) ref = run_once(sc, setup, a, DisturbanceSpec{});
-  return gain::evaluate_gain(traj, a.controller, sc.controller, dist, with_ref ? &ref : nullptr);
+  return gain::evaluate_gain(traj, law->adaptive()->design(), dist, with_ref ? &ref : nullptr);
 }
 
 nlohmann::json to_json(const gain::ClosedLoopGain& g) {
@@ -205,7 +213,9 @@ void gain_plot(const std::string& path, const Sweep& sw, const std::vector<gain:
 
 void run_gain(const GainArgs& a) {
   const Scenario sc = load_scenario(a.scenario);
-  gain::inequality_channels(a.controller, sc.controller);  // refuses controllers without a γ
+  // refuses controllers without a γ
+  gain::inequality_channels(
+      *make_design(sc.controller, parse_kind<ControllerKind>(a.controller, "--controller")));
   const DisturbanceSpec dist =
       a.disturbance_option->count() > 0 ? parse_disturbance_spec(a.disturbance) : sc.disturbance;
   ensure_directory(a.out);

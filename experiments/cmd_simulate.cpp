@@ -56,13 +56,13 @@ void run_simulate(const SimulateArgs& a) {
   const DisturbanceSpec dist = a.disturbance_option->count() > 0
                                    ? parse_disturbance_spec(a.disturbance)
                                    : sc.disturbance;
-  const std::unique_ptr<ClosedLoopLaw> law = make_controller(
+  const ClosedLoopSpec loop = make_closed_loop(
       sc, setup,
       ControllerRequest{a.controller, a.actuator, a.allow_violation, make_exogenous(dist, setup)});
   ensure_directory(a.out);
-  Simulator sim(setup.plant(), *law, setup.options);
+  Simulator sim(loop, setup.options);
   const Trajectory traj = sim.run(setup.q0, setup.qd0);
-  nlohmann::json summary = run_summary(sc, setup, *law, traj);
+  nlohmann::json summary = run_summary(sc, setup, *loop.law, traj);
   summary["actuator"] = a.actuator;
   summary["allow_violation"] = a.allow_violation;
   summary["disturbance"] = dist.spec();

@@ -93,8 +93,8 @@ Subject make_system(const WorstCaseArgs& a, DisturbanceBasis basis) {
   if (!a.scenario.empty()) {
     ClosedLoopSubject cl;
     cl.scenario = load_scenario(a.scenario);
-    cl.controller = a.controller;
-    cl.actuator = a.actuator;
+    cl.controller = parse_kind<ControllerKind>(a.controller, "--controller");
+    cl.actuator = parse_kind<ActuatorKind>(a.actuator, "--actuator");
     cl.channels = parse_channels(a.channels);
     cl.fd_step = a.fd_step;
     basis.horizon = a.T > 0.0 ? a.T : cl.scenario.numerics.T;
@@ -104,7 +104,7 @@ Subject make_system(const WorstCaseArgs& a, DisturbanceBasis basis) {
     s.system = std::move(sys);
     s.bound = 1.0;
     s.bound_name = std::string("integrated inequality ") +
-                   (a.controller == "hinf1" ? "(96)" : "(107)") +
+                   s.closed_loop->design().inequality() +
                    ": gain = common scale c on the gammas, at most 1";
     s.reproduce = "--scenario " + shell_quoted(a.scenario) + " --controller " + a.controller +
                   " --actuator " + a.actuator + " --channels " + a.channels + " --T " +

@@ -5,8 +5,8 @@
 
 namespace hinfcon::cli {
 
-nlohmann::json run_summary(const Scenario& sc, const ScenarioSetup& setup,
-                           const ClosedLoopLaw& law, const Trajectory& traj) {
+nlohmann::json run_summary(const Scenario& sc, const ScenarioSetup& setup, const Law& law,
+                           const Trajectory& traj) {
   nlohmann::json j;
   j["hinfcon_version"] = HINFCON_VERSION;
   j["scenario"] = {{"name", sc.name}, {"source", sc.source}, {"hash", sc.hash()}};
@@ -31,7 +31,7 @@ nlohmann::json run_summary(const Scenario& sc, const ScenarioSetup& setup,
                  {"loop_newton_iterations", traj.stats.loop_iterations},
                  {"loop_solve_s", traj.stats.loop_solve_s},
                  {"root_count_s", traj.stats.root_count_s}};
-  // The time mode (control/controller.h) and its parameters.
+  // The time mode (modes/) and its parameters.
   nlohmann::json mode = {{"name", name_of(sc.numerics.mode)}};
   if (sc.numerics.mode == TimeModeKind::kSampled) {
     mode["Ts"] = sc.numerics.Ts;
@@ -54,34 +54,27 @@ nlohmann::json run_summary(const Scenario& sc, const ScenarioSetup& setup,
   const int m = setup.constraint->num_constraints();
   double psi = 0.0, psid = 0.0;
   for (int i = 0; i < m; ++i) {
-    psi = std::max(psi, traj.max_abs("psi" + std::to_string(i + 1)));
-    psid = std::max(psid, traj.max_abs("psi_dot" + std::to_string(i + 1)));
+    psi = std::max(psi, traj.max_abs(Signal::kPsi, i));
+    psid = std::max(psid, traj.max_abs(Signal::kPsiDot, i));
   }
   met["constraint_residual_max"] = psi;
   met["velocity_constraint_residual_max"] = psid;
-  met["loop_residual_max"] = traj.max_abs("loop_residual");
-  met["loop_roots_max"] = traj.rows.empty() ? 0.0 : traj.max_abs("loop_roots");
+  met["loop_residual_max"] = traj.max_abs(Signal::kLoopResidual);
+  met["loop_roots_max"] = traj.rows.empty() ? 0.0 : traj.max_abs(Signal::kLoopRoots);
   met["samples"] = traj.rows.size();
   // Tail: the last quarter of the horizon.
   const double t_tail = o.t0 + 0.75 * (o.T - o.t0);
   const int n = setup.robot->dof();
-  auto has = [&](const std::string& c) {
-    for (const auto& x : traj.names)
-      if (x == c) return true;
-    return false;
-  };
-  if (has("theta_err1") && has("lambda_d1")) {
+  if (traj.has(Signal::kThetaError) && traj.has(Signal::kLambdaDesired)) {
     double se = 0.0, me = 0.0, sl = 0.0, ml = 0.0;
     long cnt = 0;
     for (const auto& r : traj.rows) {
-      if (r[0] < t_tail) continue;
+      if (r[traj.column(Signal::kTime)] < t_tail) continue;
       double e2 = 0.0;
-      for (int i = 0; i < n; ++i) e2 += std::pow(r[traj.column("theta_err" + std::to_string(i + 1))], 2);
+      for (int i = 0; i < n; ++i) e2 += std::pow(r[traj.column(Signal::kThetaError, i)], 2);
       double l2 = 0.0;
-      for (int i = 0; i < m; ++i) {
-        const std::string k = std::to_string(i + 1);
-        l2 += std::pow(r[traj.column("lambda" + k)] - r[traj.column("lambda_d" + k)], 2);
-      }
+      for (int i = 0; i < m; ++i)
+        l2 += std::pow(r[traj.column(Signal::kLambda, i)] - r[traj.column(Signal::kLambdaDesired, i)], 2);
       se += e2;
       sl += l2;
       me = std::max(me, std::sqrt(e2));
@@ -95,24 +88,21 @@ nlohmann::json run_summary(const Scenario& sc, const ScenarioSetup& setup,
       met["lambda_error_max_tail"] = ml;
     }
   }
-  if (has("dissipation_residual") && !traj.rows.empty()) {
-    double dmax = -INFINITY;
-    for (double v : traj.series("dissipation_residual")) dmax = std::max(dmax, v);
-    met["dissipation_residual_max"] = dmax;
-    met["energy_balance_max_abs"] = traj.max_abs("energy_balance");
-    auto final_of = [&](const std::string& base) {
+  if (traj.has(Signal::kDissipationResidual) && !traj.rows.empty()) {
+    met["dissipation_residual_max"] = traj.max(Signal::kDissipationResidual);
+    met["energy_balance_max_abs"] = traj.max_abs(Signal::kEnergyBalance);
+    auto final_of = [&](Signal s) {
       std::vector<double> v;
-      for (int i = 1; has(base + std::to_string(i)); ++i)
-        v.push_back(traj.rows.back()[traj.column(base + std::to_string(i))]);
+      for (int i = 0; i < traj.columns.size(s); ++i) v.push_back(traj.rows.back()[traj.column(s, i)]);
       return v;
     };
-    met["phi1_hat_final"] = final_of("phi1_hat");
-    met["phi2_hat_final"] = final_of("phi2_hat");
+    met["phi1_hat_final"] = final_of(Signal::kPhi1Hat);
+    met["phi2_hat_final"] = final_of(Signal::kPhi2Hat);
     const auto& last = traj.rows.back();
-    met["int_f_err2"] = last[traj.column("int_f_err2")];
-    met["int_phi1_err2"] = last[traj.column("int_phi1_err2")];
-    met["int_d2"] = last[traj.column("int_d2")];
-    met["int_z2"] = last[traj.column("int_z2")];
+    met["int_f_err2"] = last[traj.column(Signal::kIntForceError2)];
+    met["int_phi1_err2"] = last[traj.column(Signal::kIntPhi1Error2)];
+    met["int_d2"] = last[traj.column(Signal::kIntD2)];
+    met["int_z2"] = last[traj.column(Signal::kIntZ2)];
   }
   met["fold"] = traj.stopped_early && traj.stop_message.find("force loop") != std::string::npos
                     ? nlohmann::json(traj.stop_time)

@@ -6,13 +6,12 @@
 
 #include "hinfcon/scenario/build.h"
 #include "hinfcon/scenario/scenario.h"
-#include "hinfcon/sim/closed_loop.h"
 #include "hinfcon/sim/simulator.h"
 
 namespace hinfcon::cli {
 
-nlohmann::json run_summary(const Scenario& sc, const ScenarioSetup& setup,
-                           const ClosedLoopLaw& law, const Trajectory& traj);
+nlohmann::json run_summary(const Scenario& sc, const ScenarioSetup& setup, const Law& law,
+                           const Trajectory& traj);
 // A few human-readable lines for the terminal.
 std::string summary_text(const nlohmann::json& summary);
 

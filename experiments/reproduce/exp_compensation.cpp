@@ -14,7 +14,7 @@ namespace {
 
 reports::Series lambda_error(const Trajectory& tr) {
   reports::Series s;
-  const int a = tr.column("lambda1"), b = tr.column("lambda_d1");
+  const int a = tr.column(Signal::kLambda, 0), b = tr.column(Signal::kLambdaDesired, 0);
   for (const auto& r : tr.rows) {
     s.t.push_back(r[0]);
     s.y.push_back(r[a] - r[b]);
@@ -57,8 +57,8 @@ Output compensation(const Context& ctx, const std::string& actuator, const std::
     s.claims.push_back(boolean_claim(th, false, "run stopped", why));
     s.claims.push_back(boolean_claim(fo, false, "run stopped", why));
   } else {
-    const double e0 = rms_from(norm_of(without, "theta_err"), t_tail);
-    const double e1 = rms_from(norm_of(with, "theta_err"), t_tail);
+    const double e0 = rms_from(norm_of(without, Signal::kThetaError), t_tail);
+    const double e1 = rms_from(norm_of(with, Signal::kThetaError), t_tail);
     const double l0 = rms_from(lambda_error(without), t_tail);
     const double l1 = rms_from(lambda_error(with), t_tail);
     s.claims.push_back(improvement_claim(th, "RMS ||theta~||", e1, e0, "rad"));
@@ -73,7 +73,7 @@ Output compensation(const Context& ctx, const std::string& actuator, const std::
                      verdict_text(c.verdict));
 
   std::vector<std::vector<double>> cols(4);
-  const Series a0 = norm_of(without, "theta_err"), a1 = norm_of(with, "theta_err");
+  const Series a0 = norm_of(without, Signal::kThetaError), a1 = norm_of(with, Signal::kThetaError);
   const Series b0 = lambda_error(without), b1 = lambda_error(with);
   const std::size_t n = std::min(a0.t.size(), a1.t.size());
   std::vector<double> t(a0.t.begin(), a0.t.begin() + static_cast<std::ptrdiff_t>(n));
@@ -103,7 +103,7 @@ Output compensation(const Context& ctx, const std::string& actuator, const std::
   s.table = {{"run", "RMS ||theta~|| last quarter (rad)", "RMS |lambda - lambda_d| (N)", "command"}};
   for (const RunResult& r : runs)
     if (!r.traj.stopped_early)
-      s.table.push_back({r.spec.controller, fmt(rms_from(norm_of(r.traj, "theta_err"), t_tail)),
+      s.table.push_back({r.spec.controller, fmt(rms_from(norm_of(r.traj, Signal::kThetaError), t_tail)),
                          fmt(rms_from(lambda_error(r.traj), t_tail)), run_command(r.spec)});
   return out;
 }

@@ -90,27 +90,27 @@ Output run_dissipation(const Context& ctx) {
     const Trajectory& tr = runs[k].traj;
     const std::string label = cases[k].controller + "/" + cases[k].actuator;
     if (tr.stopped_early) stopped += (stopped.empty() ? "" : "; ") + label + ": " + tr.stop_message;
-    const Series d = series_of(tr, "dissipation_residual");
+    const Series d = series_of(tr, Signal::kDissipationResidual);
     const Extremum dmax = maximum(d);
     double dmin = 0.0;
     for (double v : d.y) dmin = std::min(dmin, v);
     s.table.push_back({cases[k].controller, cases[k].actuator,
                        cases[k].inequality + (cases[k].in_claim ? "" : " (outside assumptions)"),
-                       fmt(dmax.value), fmt(dmax.t), fmt(dmin), fmt(tr.max_abs("energy_balance")),
-                       fmt(tr.max_abs("storage")), run_command(runs[k].spec)});
+                       fmt(dmax.value), fmt(dmax.t), fmt(dmin), fmt(tr.max_abs(Signal::kEnergyBalance)),
+                       fmt(tr.max_abs(Signal::kStorage)), run_command(runs[k].spec)});
     const std::string key = cases[k].controller + "_" + cases[k].actuator;
     if (cases[k].equality)  // D ≡ 0 in exact arithmetic: its minimum is integration error
       out.answers.below("min_D." + key, dmin, kZeroBound);
     else
       out.answers.number("min_D." + key, dmin, 4);
-    out.answers.order("max_abs_E." + key, tr.max_abs("energy_balance"));
+    out.answers.order("max_abs_E." + key, tr.max_abs(Signal::kEnergyBalance));
     if (cases[k].in_claim) all.push_back({label, &tr});
   }
   const RunResult& tight_run = runs.back();
   s.table.push_back({"hinf2", "deadzone", "(107), tolerances / 10",
-                     fmt(maximum(series_of(tight_run.traj, "dissipation_residual")).value), "", "",
-                     fmt(tight_run.traj.max_abs("energy_balance")),
-                     fmt(tight_run.traj.max_abs("storage")), run_command(tight_run.spec)});
+                     fmt(maximum(series_of(tight_run.traj, Signal::kDissipationResidual)).value), "", "",
+                     fmt(tight_run.traj.max_abs(Signal::kEnergyBalance)),
+                     fmt(tight_run.traj.max_abs(Signal::kStorage)), run_command(tight_run.spec)});
 
   const std::vector<std::string> claims_text = {
       "V1' = -sigma'K sigma - (1+alpha)|mu|^2: D <= 0 (adaptive, ideal actuator)",
@@ -139,7 +139,7 @@ Output run_dissipation(const Context& ctx) {
   s.claims.push_back(energy_balance_claim(energy, all, rtol, {"hinf2/deadzone", &runs[loose].traj},
                                           {"tight", &tight_run.traj}, kTighten));
   out.answers.text("verdict.energy_balance", verdict_text(s.claims.back().verdict));
-  out.answers.order("energy_balance.tight", tight_run.traj.max_abs("energy_balance"));
+  out.answers.order("energy_balance.tight", tight_run.traj.max_abs(Signal::kEnergyBalance));
   // Under the worst-case search and the gain plots: experiments worst-case and gain-plots.
 
   // Figure: D(t)/max|D| per run (the sign is what matters) and |E(t)| on a log axis.
@@ -148,8 +148,8 @@ Output run_dissipation(const Context& ctx) {
   std::string plot_d = "plot ", plot_e = "plot ";
   for (std::size_t k = 0; k < cases.size(); ++k) {
     const Trajectory& tr = runs[k].traj;
-    const Series d = series_of(tr, "dissipation_residual");
-    const Series e = series_of(tr, "energy_balance");
+    const Series d = series_of(tr, Signal::kDissipationResidual);
+    const Series e = series_of(tr, Signal::kEnergyBalance);
     double scale = 0.0;
     for (double v : d.y) scale = std::max(scale, std::abs(v));
     if (scale == 0.0) scale = 1.0;

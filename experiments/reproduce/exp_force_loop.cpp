@@ -59,7 +59,7 @@ Output run_force_loop(const Context& ctx) {
       const RunResult& r = runs[i * laws.size() + j];
       const double reached = r.traj.stopped_early ? r.traj.stop_time : T;
       double slope = INFINITY;
-      for (double v : r.traj.series("loop_slope")) slope = std::min(slope, v);
+      for (double v : r.traj.series(Signal::kLoopSlope)) slope = std::min(slope, v);
       if (r.traj.rows.empty()) slope = NAN;  // stopped before the first sample
       row.push_back(reached);
       row.push_back(slope);

@@ -126,9 +126,8 @@ Output run_gain_plots(const Context& ctx) {
       stopped += (stopped.empty() ? "" : "; ") + p.law + "/" + p.channel + " gamma " + fmt(p.gamma);
       continue;
     }
-    const Scenario& sc = r.spec.variant.scenario;
     const gain::ClosedLoopGain g =
-        gain::evaluate_gain(r.traj, p.law, sc.controller, r.spec.disturbance, &ref.traj);
+        gain::evaluate_gain(r.traj, *design_of(r.spec), r.spec.disturbance, &ref.traj);
     double inc = NAN;
     for (const auto& e : g.exogenous)
       if (e.name == p.channel && e.incremental_gain) inc = *e.incremental_gain;

@@ -16,13 +16,9 @@ namespace {
 reports::Series lambda_error(const Trajectory& tr) {
   reports::Series s;
   std::vector<int> a, b;
-  for (int i = 1;; ++i) {
-    const std::string k = std::to_string(i);
-    bool found = false;
-    for (const auto& n : tr.names) found = found || n == "lambda_d" + k;
-    if (!found) break;
-    a.push_back(tr.column("lambda" + k));
-    b.push_back(tr.column("lambda_d" + k));
+  for (int i = 0; i < tr.columns.size(Signal::kLambdaDesired); ++i) {
+    a.push_back(tr.column(Signal::kLambda, i));
+    b.push_back(tr.column(Signal::kLambdaDesired, i));
   }
   for (const auto& r : tr.rows) {
     double sum = 0.0;
@@ -76,8 +72,8 @@ Output run_theorem1(const Context& ctx) {
   const std::vector<RunResult> runs = run_all(specs, ctx.threads);
   const Trajectory& tr = runs[0].traj;
 
-  const Series e = norm_of(tr, "theta_err"), sg = norm_of(tr, "sigma"), mu = norm_of(tr, "mu"),
-               le = lambda_error(tr), pe = norm_of(tr, "phi1_err");
+  const Series e = norm_of(tr, Signal::kThetaError), sg = norm_of(tr, Signal::kSigma), mu = norm_of(tr, Signal::kMu),
+               le = lambda_error(tr), pe = norm_of(tr, Signal::kPhi1Error);
   Output out;
   Section& s = out.section;
   s.title = "Theorem 1: convergence of the adaptive law on the ideal actuator";

@@ -180,7 +180,7 @@ Output run_time_modes(const Context& ctx) {
 
   // 2.
   const gain::ClosedLoopGain cont =
-      gain::evaluate_gain(runs[first_sweep].traj, "hinf2", runs[first_sweep].spec.variant.scenario.controller,
+      gain::evaluate_gain(runs[first_sweep].traj, *design_of(runs[first_sweep].spec),
                           DisturbanceSpec{}, nullptr);
   s.table.push_back({runs[first_sweep].spec.variant.label, "hinf2", fmt(T2), fmt(cont.scale),
                      fmt(cont.max_residual), "none", run_command(runs[first_sweep].spec)});
@@ -200,8 +200,8 @@ Output run_time_modes(const Context& ctx) {
       rows.push_back({Ts[i] * 1e3, NAN, NAN});
       continue;
     }
-    const gain::ClosedLoopGain g = gain::evaluate_gain(
-        tr, "hinf2", r.spec.variant.scenario.controller, DisturbanceSpec{}, nullptr);
+    const gain::ClosedLoopGain g =
+        gain::evaluate_gain(tr, *design_of(r.spec), DisturbanceSpec{}, nullptr);
     const double delta = std::abs(g.scale / cont.scale - 1.0);
     s.table.push_back({r.spec.variant.label, "hinf2", fmt(T2), fmt(g.scale), fmt(g.max_residual),
                        "none", run_command(r.spec)});
@@ -251,14 +251,14 @@ Output run_time_modes(const Context& ctx) {
   const Trajectory& ht = held.traj;
   double slope0 = NAN;
   {
-    const Series sl = series_of(runs[first_sweep].traj, "loop_slope");
+    const Series sl = series_of(runs[first_sweep].traj, Signal::kLoopSlope);
     if (!sl.y.empty()) slope0 = sl.y.front();
   }
   // λ at the middle of each sample period (the held input acts over it), and its changes.
   std::vector<double> lam_mid;
   std::vector<std::vector<double>> held_rows;
   {
-    const Series l = series_of(ht, "lambda1");
+    const Series l = series_of(ht, Signal::kLambda, 0);
     for (int k = 0;; ++k) {
       const double tm = (k + 0.5) * Ts3;
       std::size_t best = l.t.size();

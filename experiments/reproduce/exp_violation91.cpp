@@ -8,9 +8,8 @@
 #include <cmath>
 
 #include "hinfcon/analysis/hji/hji_check.h"
-#include "hinfcon/control/designs.h"
+#include "hinfcon/control/section6_hinf1.h"
 #include "hinfcon/scenario/build.h"
-#include "hinfcon/control/controller.h"
 #include "hinfcon/reports/claims.h"
 #include "registry.h"
 #include "runs.h"
@@ -26,20 +25,19 @@ double min_q_on_sphere(const Scenario& sc, int n, int p, double gamma1) {
   const Eigen::VectorXd& g = sc.controller.gamma_hinf1;
   const auto design = make_hinf1_design(sc.controller.K_R, sc.controller.alpha,
                                         Eigen::Vector3d(gamma1, g[1], g[2]), true);
-  ControllerSignals sig;
-  sig.Omega1 = Regressor::Zero(p, n);
+  const Regressor Omega1 = Regressor::Zero(p, n);
+  Stabilizer<double> st;
   double m = INFINITY;
   constexpr int kSteps = 90;
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < n; ++j)
       for (int k = 0; k <= kSteps; ++k) {
         const double a = 0.5 * 3.141592653589793 * k / kSteps;
-        sig.sigma = Vec::Zero(n);
-        sig.mu = Vec::Zero(n);
-        sig.sigma[i] = std::cos(a);
-        sig.mu[j] = std::sin(a);
-        design->stabilizer(sig);
-        m = std::min(m, sig.q);
+        Vec sigma = Vec::Zero(n), mu = Vec::Zero(n);
+        sigma[i] = std::cos(a);
+        mu[j] = std::sin(a);
+        design->stabilizer(sigma, mu, Omega1, st);
+        m = std::min(m, st.q);
       }
   return m;
 }
@@ -104,14 +102,14 @@ Output run_violation91(const Context& ctx) {
   std::vector<double> min_q(2), frac(2);
   for (std::size_t k = 0; k < runs.size(); ++k) {
     const Trajectory& tr = runs[k].traj;
-    const Series q = series_of(tr, "q");
+    const Series q = series_of(tr, Signal::kQ);
     min_q[k] = *std::min_element(q.y.begin(), q.y.end());
     frac[k] = static_cast<double>(std::count_if(q.y.begin(), q.y.end(),
                                                 [](double v) { return v < 0.0; })) /
               static_cast<double>(q.y.size());
     s.table.push_back({runs[k].spec.variant.label, fmt(min_q[k]), fmt(frac[k]),
-                       fmt(maximum(series_of(tr, "dissipation_residual")).value),
-                       fmt(rms_from(norm_of(tr, "theta_err"), 0.75 * T)),
+                       fmt(maximum(series_of(tr, Signal::kDissipationResidual)).value),
+                       fmt(rms_from(norm_of(tr, Signal::kThetaError), 0.75 * T)),
                        run_command(runs[k].spec)});
     const std::string key = k == 0 ? "nominal" : "violating";
     out.answers.number("min_q." + key, min_q[k], 4);
@@ -172,9 +170,9 @@ Output run_violation91(const Context& ctx) {
   out.answers.text("verdict.hji_q", verdict_text(s.claims.back().verdict));
 
   std::vector<std::vector<double>> cols(4);
-  const Series q0 = series_of(runs[0].traj, "q"), q1 = series_of(runs[1].traj, "q");
-  const Series d0 = series_of(runs[0].traj, "dissipation_residual"),
-               d1 = series_of(runs[1].traj, "dissipation_residual");
+  const Series q0 = series_of(runs[0].traj, Signal::kQ), q1 = series_of(runs[1].traj, Signal::kQ);
+  const Series d0 = series_of(runs[0].traj, Signal::kDissipationResidual),
+               d1 = series_of(runs[1].traj, Signal::kDissipationResidual);
   const std::size_t n = std::min(q0.t.size(), q1.t.size());
   std::vector<double> t(q0.t.begin(), q0.t.begin() + static_cast<std::ptrdiff_t>(n));
   for (std::size_t k = 0; k < n; ++k) {

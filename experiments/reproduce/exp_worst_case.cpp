@@ -54,8 +54,8 @@ Output run_worst_case(const Context& ctx) {
   for (const std::string& law : laws) {
     ClosedLoopSubject subj;
     subj.scenario = v.scenario;
-    subj.controller = law;
-    subj.actuator = "deadzone";
+    subj.controller = parse_kind<ControllerKind>(law, "controller");
+    subj.actuator = ActuatorKind::kDeadzone;
     subj.channels = {ExoChannel::kTorque};
     DisturbanceBasis b;
     b.kind = BasisKind::kPiecewiseConstant;
@@ -91,11 +91,11 @@ Output run_worst_case(const Context& ctx) {
     const Trajectory& tr = runs[j].traj;
     double c_rerun = NAN, maxD = NAN;
     if (!tr.stopped_early) {
-      const gain::ClosedLoopGain g = gain::evaluate_gain(
-          tr, laws[j], v.scenario.controller, reruns[j].disturbance, nullptr);
+      const gain::ClosedLoopGain g =
+          gain::evaluate_gain(tr, *design_of(reruns[j]), reruns[j].disturbance, nullptr);
       c_rerun = g.scale;
       (void)g.max_residual;  // max over t includes D(0) = 0; D(T) is the integrated inequality
-      maxD = series_of(tr, "dissipation_residual").y.back();
+      maxD = series_of(tr, Signal::kDissipationResidual).y.back();
     }
     s.table.push_back({laws[j], fmt(r.ratio), fmt(std::sqrt(r.ratio)),
                        std::to_string(r.evaluations), std::to_string(failed[j]), fmt(c_rerun),
@@ -127,7 +127,7 @@ Output run_worst_case(const Context& ctx) {
     script += data_block(hb, hist);
     hist_plot += ", $" + hb + " u 1:2 w steps lw 1.5 t '" + laws[j] + " " + ineq + "'";
     if (!tr.stopped_early) {
-      const Series d = series_of(tr, "dissipation_residual");
+      const Series d = series_of(tr, Signal::kDissipationResidual);
       script += data_block(db, thinned(d.t, {d.y}, 600));
       d_plot += std::string(j ? ", " : "") + "$" + db + " u 1:2 w l lw 1.3 t '" + laws[j] + " " +
                 ineq + "'";

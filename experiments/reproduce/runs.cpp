@@ -92,11 +92,11 @@ std::vector<RunResult> run_all(const std::vector<RunSpec>& specs, int threads) {
         const Scenario& sc = s.variant.scenario;
         ScenarioSetup setup = build_setup(sc);
         setup.options.root_count_every = s.root_count_every;
-        const auto law = make_controller(
+        const ClosedLoopSpec loop = make_closed_loop(
             sc, setup, ControllerRequest{s.controller, s.actuator, s.allow_violation,
                                   s.disturbance.empty() ? nullptr
                                                         : make_exogenous(s.disturbance, setup)});
-        Simulator sim(setup.plant(), *law, setup.options);
+        Simulator sim(loop, setup.options);
         out[k].spec = s;
         try {
           out[k].traj = sim.run(setup.q0, setup.qd0);
@@ -132,6 +132,11 @@ std::vector<RunResult> run_all(const std::vector<RunSpec>& specs, int threads) {
     }
   }
   return out;
+}
+
+std::unique_ptr<Design> design_of(const RunSpec& s) {
+  return make_design(s.variant.scenario.controller,
+                     parse_kind<ControllerKind>(s.controller, "controller"), s.allow_violation);
 }
 
 std::string run_command(const RunSpec& s) {

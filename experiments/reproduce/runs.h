@@ -8,6 +8,7 @@
 
 #include <toml++/toml.h>
 
+#include "hinfcon/control/stabilizer.h"
 #include "hinfcon/reports/report.h"
 #include "hinfcon/scenario/scenario.h"
 #include "hinfcon/sim/simulator.h"
@@ -62,6 +63,9 @@ struct RunResult {
 // (a fold, a singular J2) is returned with stopped_early set; any exception is rethrown after all
 // threads have finished, with the run's label prefixed.
 std::vector<RunResult> run_all(const std::vector<RunSpec>& specs, int threads);
+
+// The section design a run's controller uses (its γ's and inequality, for the gain analyses).
+std::unique_ptr<Design> design_of(const RunSpec& s);
 
 // The command that repeats one run, with the scenario file relative to the report directory:
 // `hinfcon simulate …`, or `hinfcon check conditions …` for a spec without a controller.

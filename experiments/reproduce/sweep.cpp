@@ -75,10 +75,10 @@ Output run_sweeps(const Context& ctx, const SweepSetup& setup) {
         out.answers.text("stopped." + sw.id + "_" + value_id(sw.values[k]), "yes");
         continue;
       }
-      const double res = rms_from(stacked_norm(tr, {"theta_err", "mu"}), t_tail);
-      const double th = rms_from(norm_of(tr, "theta_err"), t_tail);
+      const double res = rms_from(stacked_norm(tr, {Signal::kThetaError, Signal::kMu}), t_tail);
+      const double th = rms_from(norm_of(tr, Signal::kThetaError), t_tail);
       reports::Series le;
-      const int cl = tr.column("lambda1"), cd = tr.column("lambda_d1");
+      const int cl = tr.column(Signal::kLambda, 0), cd = tr.column(Signal::kLambdaDesired, 0);
       for (const auto& row : tr.rows) {
         le.t.push_back(row[0]);
         le.y.push_back(row[cl] - row[cd]);

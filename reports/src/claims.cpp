@@ -11,10 +11,6 @@ namespace hinfcon::reports {
 
 namespace {
 
-bool has_column(const Trajectory& tr, const std::string& c) {
-  return std::find(tr.names.begin(), tr.names.end(), c) != tr.names.end();
-}
-
 Claim make(const ClaimText& t, Verdict v, std::string measured, std::string reason) {
   return Claim{t.claim, t.reference, t.experiment, std::move(measured), v, std::move(reason)};
 }
@@ -27,24 +23,25 @@ std::string fmt(double v) {
   return b;
 }
 
-Series series_of(const Trajectory& tr, const std::string& column) {
+Series series_of(const Trajectory& tr, Signal signal, int k) {
   Series s;
-  const int c = tr.column(column);
+  const int c = tr.column(signal, k);
+  const int ct = tr.column(Signal::kTime);
   for (const auto& r : tr.rows) {
-    s.t.push_back(r[0]);
+    s.t.push_back(r[ct]);
     s.y.push_back(r[c]);
   }
   return s;
 }
 
-Series stacked_norm(const Trajectory& tr, const std::vector<std::string>& bases) {
+Series stacked_norm(const Trajectory& tr, const std::vector<Signal>& signals) {
   std::vector<int> cols;
-  for (const std::string& b : bases)
-    for (int i = 1; has_column(tr, b + std::to_string(i)); ++i)
-      cols.push_back(tr.column(b + std::to_string(i)));
+  for (Signal sig : signals)
+    for (int i = 0; i < tr.columns.size(sig); ++i) cols.push_back(tr.column(sig, i));
   if (cols.empty()) {
     std::string all;
-    for (const std::string& b : bases) all += (all.empty() ? "" : ", ") + b + "1";
+    for (Signal sig : signals)
+      all += (all.empty() ? "" : ", ") + std::string(signal_info(sig).name) + "1";
     throw ConfigError("trajectory has no column " + all);
   }
   Series s;
@@ -57,7 +54,7 @@ Series stacked_norm(const Trajectory& tr, const std::vector<std::string>& bases)
   return s;
 }
 
-Series norm_of(const Trajectory& tr, const std::string& base) { return stacked_norm(tr, {base}); }
+Series norm_of(const Trajectory& tr, Signal s) { return stacked_norm(tr, {s}); }
 
 double rms_from(const Series& s, double t_from) {
   double sum = 0.0;
@@ -195,8 +192,8 @@ Claim dissipation_claim(const ClaimText& text, const std::vector<CheckedRun>& ru
   double worst_d = -std::numeric_limits<double>::infinity(), worst_margin = 0.0;
   std::string worst, failing;
   for (const CheckedRun& r : runs) {
-    const Extremum d = maximum(series_of(*r.traj, "dissipation_residual"));
-    const double e = r.traj->max_abs("energy_balance");
+    const Extremum d = maximum(series_of(*r.traj, Signal::kDissipationResidual));
+    const double e = r.traj->max_abs(Signal::kEnergyBalance);
     const double tol = std::max(10.0 * e, 1e-10);
     if (d.value > tol) {
       ok = false;
@@ -226,8 +223,8 @@ Claim energy_balance_claim(const ClaimText& text, const std::vector<CheckedRun>&
   double worst = 0.0;
   std::string worst_label, failing;
   for (const CheckedRun& r : runs) {
-    const double e = r.traj->max_abs("energy_balance");
-    const double s = r.traj->max_abs("storage");
+    const double e = r.traj->max_abs(Signal::kEnergyBalance);
+    const double s = r.traj->max_abs(Signal::kStorage);
     const double bound = 100.0 * rtol * std::max(1.0, s);
     if (e > bound) {
       ok = false;
@@ -238,8 +235,8 @@ Claim energy_balance_claim(const ClaimText& text, const std::vector<CheckedRun>&
       worst_label = r.label;
     }
   }
-  const double e_loose = loose.traj->max_abs("energy_balance");
-  const double e_tight = tight.traj->max_abs("energy_balance");
+  const double e_loose = loose.traj->max_abs(Signal::kEnergyBalance);
+  const double e_tight = tight.traj->max_abs(Signal::kEnergyBalance);
   const double drop = e_tight > 0.0 ? e_loose / e_tight : std::numeric_limits<double>::infinity();
   const bool converges = drop >= std::sqrt(tighten);
   const std::string measured = "max|E| = " + fmt(worst) + " (" + worst_label + "); " +

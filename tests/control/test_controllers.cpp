@@ -8,7 +8,7 @@
 
 #include "common/test_utils.h"
 #include "hinfcon/common/error.h"
-#include "hinfcon/control/controller.h"
+#include "hinfcon/control/adaptive_law.h"
 #include "hinfcon/control/factory.h"
 #include "hinfcon/scenario/build.h"
 #include "hinfcon/scenario/scenario_file.h"
@@ -31,8 +31,8 @@ RunResult run(const std::string& controller, const std::string& actuator, double
   st.options.T = T;
   st.options.rtol *= tol_scale;
   st.options.atol *= tol_scale;
-  const auto law = make_controller(sc, st, ControllerRequest{controller, actuator, false});
-  Simulator sim(st.plant(), *law, st.options);
+  Simulator sim(make_closed_loop(sc, st, ControllerRequest{controller, actuator, false}),
+                st.options);
   RunResult r;
   r.traj = sim.run(st.q0, st.qd0);
   const Trajectory& tr = r.traj;
@@ -55,8 +55,8 @@ RunResult run(const std::string& controller, const std::string& actuator, double
 Trajectory run_short(const Scenario& sc, const std::string& controller, double T) {
   ScenarioSetup st = build_setup(sc);
   st.options.T = T;
-  const auto law = make_controller(sc, st, ControllerRequest{controller, "deadzone", false});
-  Simulator sim(st.plant(), *law, st.options);
+  Simulator sim(make_closed_loop(sc, st, ControllerRequest{controller, "deadzone", false}),
+                st.options);
   return sim.run(st.q0, st.qd0);
 }
 
@@ -129,11 +129,11 @@ BOOST_AUTO_TEST_CASE(hinf1_refuses_violated_91) {
   Scenario sc = load_scenario("planar2-wall");
   sc.controller.gamma_hinf1[0] = 0.9;  // γ1² = 0.81 ≤ (1 + α)/2 = 1
   const ScenarioSetup st = build_setup(sc);
-  BOOST_CHECK_EXCEPTION(make_controller(sc, st, ControllerRequest{"hinf1", "deadzone", false}),
+  BOOST_CHECK_EXCEPTION(make_closed_loop(sc, st, ControllerRequest{"hinf1", "deadzone", false}),
                         ConfigError, [](const ConfigError& e) {
                           return std::string(e.what()).find("(91)") != std::string::npos;
                         });
-  BOOST_CHECK_NO_THROW(make_controller(sc, st, ControllerRequest{"hinf1", "deadzone", true}));
+  BOOST_CHECK_NO_THROW(make_closed_loop(sc, st, ControllerRequest{"hinf1", "deadzone", true}));
 }
 
 BOOST_AUTO_TEST_CASE(energy_balance_error_shrinks_with_the_tolerance) {
@@ -163,7 +163,7 @@ BOOST_AUTO_TEST_CASE(large_initial_error_keeps_the_physical_root_here) {
 }
 
 BOOST_AUTO_TEST_CASE(torque_jacobian_matches_central_differences) {
-  // The force loop's Newton solve uses the law's own ∂τ/∂λ (controller.h). Checked against
+  // The force loop's Newton solve uses the law's own ∂τ/∂λ (adaptive_law.h). Checked against
   // central differences of torque() at generic instants (the start state with θ¹, θ̇¹, μ and the
   // estimates moved off their initial values). Step h = 1e-4 (1 + |λ|): the truncation error
   // h²/6 |τ'''| and the rounding error ε|τ|/h are both below 1e-9 of |∂τ/∂λ| here, so 1e-6
@@ -174,8 +174,8 @@ BOOST_AUTO_TEST_CASE(torque_jacobian_matches_central_differences) {
            {"hinf1", "deadzone"}, {"hinf2", "deadzone"}}) {
     Scenario sc = load_scenario("planar2-wall");
     ScenarioSetup st = build_setup(sc);
-    const auto law = make_controller(sc, st, ControllerRequest{c, a, false});
-    Simulator sim(st.plant(), *law, st.options);
+    Simulator sim(make_closed_loop(sc, st, ControllerRequest{c, a, false}), st.options);
+    const ClosedLoop& cl = sim.closed_loop();
     const Partition& P = st.partition;
     const int r = static_cast<int>(P.independent.size());
     Eigen::VectorXd y(sim.state_size());
@@ -188,7 +188,7 @@ BOOST_AUTO_TEST_CASE(torque_jacobian_matches_central_differences) {
     m0.qd = st.qd0;
     st.constraint->evaluate(st.q0, st.qd0, m0.c);
     lagrangian_basis(P, m0.c, m0.L, m0.L_dot);
-    law->initial_states(m0, y.data() + 2 * r);
+    cl.initial_states(m0, y.data() + 2 * r);
     for (int trial = 0; trial < 3; ++trial) {
       Eigen::VectorXd yk = y;
       for (int j = 0; j < r; ++j) {
@@ -198,14 +198,20 @@ BOOST_AUTO_TEST_CASE(torque_jacobian_matches_central_differences) {
       for (int k = 2 * r; k < yk.size() - 6; ++k)  // μ and the estimates (not the accounting)
         yk[k] = yk[k] * (1.0 + 0.02 * (trial + 1)) + 0.005 * (k % 3);
       sim.set_continuation(st.q0);
-      Simulator::Instant in;
+      Simulator::Instant in = sim.make_instant();
       sim.solve_instant(0.3 * (trial + 1), yk.data(), in);
       Vec tau;
       MatNC dtau;
       BOOST_TEST_CONTEXT(c << " on " << a << ", trial " << trial) {
-        BOOST_REQUIRE(law->torque_jacobian(in.m, in.lambda, tau, dtau));
+        BOOST_REQUIRE(cl.torque(in, in.lambda, tau, &dtau, false));
+        // The τ of the derivative's evaluation against τ of a fresh instant: a new workspace,
+        // prepared from scratch on the same state, shares nothing with `in` (it used to be
+        // compared with a second read of the same cached evaluation, which could not fail).
+        Simulator::Instant fresh = sim.make_instant();
+        fresh.m = in.m;
+        cl.prepare(fresh, yk.data() + 2 * r);
         Vec tau_ref;
-        law->torque(in.m, in.lambda, tau_ref);
+        cl.torque(fresh, in.lambda, tau_ref, nullptr, false);
         BOOST_TEST((tau - tau_ref).cwiseAbs().maxCoeff() == 0.0);
         const int mc = static_cast<int>(in.lambda.size());
         MatNC fd(tau.size(), mc);
@@ -215,17 +221,16 @@ BOOST_AUTO_TEST_CASE(torque_jacobian_matches_central_differences) {
           lp[j] += h;
           lm[j] -= h;
           Vec tp, tm;
-          law->torque(in.m, lp, tp);
-          law->torque(in.m, lm, tm);
+          cl.torque(in, lp, tp, nullptr, false);
+          cl.torque(in, lm, tm, nullptr, false);
           fd.col(j) = (tp - tm) / (2.0 * h);
         }
         // The split regressor Ω1⁰ + Σ Δλ_j Ω1ʲ of prepare() against the regressor (36) evaluated
         // directly at the instant's ν̇ and ν (independent of the split; 1e-12: rounding of the
         // split's two regressor calls and products, on entries of order 10).
-        const auto* ac = dynamic_cast<const AdaptiveController*>(law.get());
+        const AdaptiveLaw* ac = cl.law().adaptive();
         BOOST_REQUIRE(ac);
-        ControllerSignals sig;
-        ac->compute(in.m, in.lambda, sig);
+        const ControllerSignals sig = ac->evaluate(in.m, in.lambda);
         Regressor direct;
         st.robot->regressor(in.m.q, in.m.qd, sig.nu_dot, sig.nu, direct);
         BOOST_TEST((sig.Omega1 - direct).cwiseAbs().maxCoeff() <=
@@ -278,8 +283,8 @@ BOOST_AUTO_TEST_CASE(recorded_inputs_are_right_continuous_at_the_lambda_d_step) 
   st.options.T = 10.05;
   st.options.output_rate = 1000.0;
   st.options.root_count_every = 0;
-  const auto law = make_controller(sc, st, ControllerRequest{"hinf2", "deadzone", false});
-  Simulator sim(st.plant(), *law, st.options);
+  Simulator sim(make_closed_loop(sc, st, ControllerRequest{"hinf2", "deadzone", false}),
+                st.options);
   const Trajectory tr = sim.run(st.q0, st.qd0);
   BOOST_REQUIRE(!tr.stopped_early);
   const int it = tr.column("t"), il = tr.column("lambda_d1");

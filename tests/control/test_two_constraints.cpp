@@ -21,7 +21,7 @@
 #include "hinfcon/common/error.h"
 #include "hinfcon/constraint/constraint.h"
 #include "hinfcon/constraint/reduced_model.h"
-#include "hinfcon/control/controller.h"
+#include "hinfcon/control/adaptive_law.h"
 #include "hinfcon/control/factory.h"
 #include "hinfcon/scenario/build.h"
 #include "hinfcon/scenario/scenario_file.h"
@@ -246,41 +246,37 @@ constexpr double kLambdaStep = 0.5;
 // no longer converges, CVODE shrinking its steps) the run stops with a ConfigError instead of
 // crawling on for many minutes.
 constexpr long kTorqueBudget = 200000;
-class SeededLaw final : public ClosedLoopLaw {
+class SeededLaw final : public Law {
  public:
-  explicit SeededLaw(const ClosedLoopLaw& base) : b_(base) {}
+  explicit SeededLaw(const Law& base) : b_(base) {}
   void seed(const VecC& l) { seed_ = l; }
   std::string name() const override { return b_.name(); }
   int num_states() const override { return b_.num_states(); }
-  void initial_states(const Measurement& m0, double* z0) const override { b_.initial_states(m0, z0); }
-  bool torque_depends_on_force() const override { return b_.torque_depends_on_force(); }
+  void initial_states(const Measurement& m0, const VecC& l0, double* z0) const override {
+    b_.initial_states(m0, l0, z0);
+  }
+  bool command_depends_on_force() const override { return b_.command_depends_on_force(); }
   bool multiplier_guess(const Measurement& m, VecC& l) const override {
     if (seed_.size() == 0) return b_.multiplier_guess(m, l);
     l = seed_;
     return true;
   }
-  void torque(const Measurement& m, const VecC& l, Vec& tau) const override {
+  std::unique_ptr<LawWorkspace> make_workspace() const override { return b_.make_workspace(); }
+  void prepare(const Measurement& m, LawWorkspace& w) const override { b_.prepare(m, w); }
+  bool command(const Measurement& m, LawWorkspace& w, const VecC& l, Vec& u,
+               MatNC* du) const override {
     count();
-    b_.torque(m, l, tau);
-  }
-  bool torque_jacobian(const Measurement& m, const VecC& l, Vec& tau, MatNC& d) const override {
-    count();
-    return b_.torque_jacobian(m, l, tau, d);
+    return b_.command(m, w, l, u, du);
   }
   long calls() const { return calls_; }
-  void state_derivative(const Measurement& m, const VecC& l, const Vec& tau, const Vec& qdd,
-                        double* zd) const override {
-    b_.state_derivative(m, l, tau, qdd, zd);
-  }
-  std::vector<std::string> signal_names() const override { return b_.signal_names(); }
-  void signals(const Measurement& m, const VecC& l, const Vec& tau, const Vec& qdd,
-               double* out) const override {
-    b_.signals(m, l, tau, qdd, out);
+  void rates(const Measurement& m, LawWorkspace& w, double* zd) const override {
+    b_.rates(m, w, zd);
   }
   std::vector<double> breakpoints(double T) const override { return b_.breakpoints(T); }
-  int num_events() const override { return b_.num_events(); }
-  void events(const Measurement& m, const VecC& l, const Vec& tau, double* g) const override {
-    b_.events(m, l, tau, g);
+  const AdaptiveLaw* adaptive() const override { return b_.adaptive(); }
+  void declare_signals(Columns& c) const override { b_.declare_signals(c); }
+  void signals(const Measurement& m, LawWorkspace& w, double* out) const override {
+    b_.signals(m, w, out);
   }
 
  private:
@@ -289,7 +285,7 @@ class SeededLaw final : public ClosedLoopLaw {
       throw ConfigError("test: more than " + std::to_string(kTorqueBudget) +
                         " torque evaluations (the loop solve no longer converges)");
   }
-  const ClosedLoopLaw& b_;
+  const Law& b_;
   VecC seed_;
   mutable long calls_ = 0;  // one thread
 };
@@ -297,8 +293,8 @@ class SeededLaw final : public ClosedLoopLaw {
 // One closed-loop run per law, kept with its law and simulator for the instants re-solved below.
 struct Run {
   Case cs;
-  std::unique_ptr<ClosedLoopLaw> law;
-  std::unique_ptr<SeededLaw> seeded;  // what the simulator runs: law, forwarded
+  ClosedLoopSpec loop;                // the law and the plant with its actuator
+  std::unique_ptr<SeededLaw> seeded;  // what the simulator runs: the law, forwarded
   std::unique_ptr<Simulator> sim;
   Trajectory tr;
   double wall_s = 0.0;
@@ -311,9 +307,9 @@ Run& cached_run(const std::string& c, const std::string& a) {
   if (it == cache.end()) {
     auto r = std::make_unique<Run>();
     r->cs = make_case(kT);
-    r->law = make_controller(r->cs.sc, r->cs.st, ControllerRequest{c, a, false});
-    r->seeded = std::make_unique<SeededLaw>(*r->law);
-    r->sim = std::make_unique<Simulator>(r->cs.st.plant(), *r->seeded, r->cs.st.options);
+    r->loop = make_closed_loop(r->cs.sc, r->cs.st, ControllerRequest{c, a, false});
+    r->seeded = std::make_unique<SeededLaw>(*r->loop.law);
+    r->sim = std::make_unique<Simulator>(r->loop.plant, *r->seeded, r->cs.st.options);
     const auto t0 = std::chrono::steady_clock::now();
     r->tr = r->sim->run(r->cs.st.q0, r->cs.st.qd0);
     r->wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -354,10 +350,10 @@ const std::vector<double>& recorded_row(const Run& r, double t) {
 void resolve_recorded(Run& r, double t, Simulator::Instant& in) {
   const Trajectory& tr = r.tr;
   const std::vector<double>& row = recorded_row(r, t);
-  const auto* ac = dynamic_cast<const AdaptiveController*>(r.law.get());
+  const AdaptiveLaw* ac = r.loop.law->adaptive();
   BOOST_REQUIRE(ac);
   const int n = 3, p = r.cs.st.robot->num_params(), n2 = ac->num_phi2();
-  BOOST_REQUIRE(r.law->num_states() == n + p + n2 + 6);
+  BOOST_REQUIRE(r.sim->closed_loop().num_states() == n + p + n2 + 6);
   std::vector<double> y;
   y.push_back(row[tr.column("theta1")]);
   y.push_back(row[tr.column("theta_dot1")]);
@@ -373,7 +369,7 @@ void resolve_recorded(Run& r, double t, Simulator::Instant& in) {
   std::unique_ptr<Simulator> fresh;
   Simulator* sim = r.sim.get();
   if (t < kLambdaStep) {
-    fresh = std::make_unique<Simulator>(r.cs.st.plant(), *r.seeded, r.cs.st.options);
+    fresh = std::make_unique<Simulator>(r.loop.plant, *r.seeded, r.cs.st.options);
     sim = fresh.get();
   }
   sim->set_continuation(q);
@@ -478,7 +474,7 @@ BOOST_AUTO_TEST_CASE(resolved_instants_reproduce_the_recording_and_the_plant) {
     BOOST_REQUIRE(!r.tr.stopped_early);
     for (double t : kInstants) {
       BOOST_TEST_CONTEXT(c << " on " << a << " at t = " << t) {
-        Simulator::Instant in;
+        Simulator::Instant in = r.sim->make_instant();
         try {
           resolve_recorded(r, t, in);
         } catch (const std::exception& e) {
@@ -497,8 +493,9 @@ BOOST_AUTO_TEST_CASE(resolved_instants_reproduce_the_recording_and_the_plant) {
                    1e-7 * (1.0 + tau_rec.lpNorm<Eigen::Infinity>()));
         BOOST_TEST(in.loop_slope > 0.0);
         BOOST_TEST(in.loop_residual <= 1e-12 * lscale);
+        const ClosedLoop& cl = r.sim->closed_loop();
         Vec tau_law;
-        r.law->torque(in.m, in.lambda, tau_law);
+        cl.torque(in, in.lambda, tau_law, nullptr, false);
         BOOST_TEST((tau_law - in.tau).cwiseAbs().maxCoeff() == 0.0);
         double condA = 0.0;
         const Eigen::Vector2d lp = plant_multiplier(*r.cs.st.robot, in.m.q, in.m.qd, in.tau, &condA);
@@ -508,10 +505,10 @@ BOOST_AUTO_TEST_CASE(resolved_instants_reproduce_the_recording_and_the_plant) {
         // The loop slope det(I + A⁻¹ J M⁻¹ ∂τ/∂λ) (simulator.h), from this test's own matrices
         // and the law's ∂τ/∂λ (checked against differences in the next case); 1e-9 relative:
         // rounding of two 2×2 determinants of entries up to 1e3 (|det| ≥ 20 here).
-        if (r.law->torque_depends_on_force()) {
+        if (cl.force_dependent()) {
           Vec tau_j;
           MatNC dtau;
-          BOOST_REQUIRE(r.law->torque_jacobian(in.m, in.lambda, tau_j, dtau));
+          BOOST_REQUIRE(cl.torque(in, in.lambda, tau_j, &dtau, false));
           Mat Mm;
           r.cs.st.robot->mass_matrix(in.m.q, Mm);
           MatCN J, Jd;
@@ -546,9 +543,9 @@ BOOST_AUTO_TEST_CASE(a_root_with_negative_loop_slope_is_refused_with_two_constra
   y.resize(static_cast<size_t>(r.sim->state_size()), 0.0);
   Vec q(3);
   for (int i = 0; i < 3; ++i) q[i] = row[tr.column("theta" + std::to_string(i + 1))];
-  Simulator sim(r.cs.st.plant(), *r.law, r.cs.st.options);  // the law itself: starts at λ_d
+  Simulator sim(r.loop, r.cs.st.options);  // the law itself: starts at λ_d
   sim.set_continuation(q);
-  Simulator::Instant in;
+  Simulator::Instant in = sim.make_instant();
   BOOST_CHECK_EXCEPTION(sim.solve_instant(0.1, y.data(), in), NumericalError,
                         [](const NumericalError& e) {
                           return std::string(e.what()).find("non-positive slope") !=
@@ -557,7 +554,7 @@ BOOST_AUTO_TEST_CASE(a_root_with_negative_loop_slope_is_refused_with_two_constra
 }
 
 BOOST_AUTO_TEST_CASE(torque_jacobian_has_two_columns_matching_central_differences) {
-  // The analytic ∂τ/∂λ (controller.h: (28) → (33) → (36) → v → (35)/(72) → (53) → (47)) has one
+  // The analytic ∂τ/∂λ (adaptive_law.h: (28) → (33) → (36) → v → (35)/(72) → (53) → (47)) has one
   // column per constraint, each from its own Ω1ʲ = ∂Ω1/∂λ_j (κ J_jᵀ in (33)). Checked at the
   // re-solved recorded instants (Φ̂1, Φ̂2, μ evolved by the run, so generic) against central
   // differences of torque() with step h = 1e-4 (1 + |λ_j|), as the m = 1 test. τ is at most
@@ -571,26 +568,27 @@ BOOST_AUTO_TEST_CASE(torque_jacobian_has_two_columns_matching_central_difference
   for (const auto& [c, a] : kRuns) {
     Run& r = cached_run(c, a);
     BOOST_TEST(!r.tr.stopped_early, r.tr.stop_message);  // the start instants do not need the run
-    const auto* ac = dynamic_cast<const AdaptiveController*>(r.law.get());
+    const AdaptiveLaw* ac = r.loop.law->adaptive();
     BOOST_REQUIRE(ac);
+    const ClosedLoop& cl = r.sim->closed_loop();
     int checked = 0;
     // Instants: first the start state at λ_d and at λ_d + (0.3, −0.2) (built here, no loop solve:
     // independent of the simulator), then the re-solved recorded instants.
-    std::vector<double> z0(static_cast<size_t>(r.law->num_states()));
+    std::vector<double> z0(static_cast<size_t>(cl.num_states()));
     const int n_start = 2;
     for (int k = 0; k < n_start + static_cast<int>(kInstants.size()); ++k) {
       if (k >= n_start && r.tr.stopped_early) break;
       const double t = k < n_start ? 0.0 : kInstants[static_cast<size_t>(k - n_start)];
       BOOST_TEST_CONTEXT(c << " on " << a << " at t = " << t << " (instant " << k << ")") {
-        Simulator::Instant in;
+        Simulator::Instant in = r.sim->make_instant();
         if (k < n_start) {
           const ScenarioSetup& st = r.cs.st;
           in.m.q = st.q0;
           in.m.qd = st.qd0;
           st.constraint->evaluate(in.m.q, in.m.qd, in.m.c);
           lagrangian_basis(st.partition, in.m.c, in.m.L, in.m.L_dot);
-          r.law->initial_states(in.m, z0.data());
-          in.m.z = z0.data();
+          cl.initial_states(in.m, z0.data());
+          cl.prepare(in, z0.data());
           in.lambda = st.desired->lambda_d(0.0);
           if (k == 1) in.lambda += Eigen::Vector2d(0.3, -0.2);
         } else {
@@ -603,11 +601,15 @@ BOOST_AUTO_TEST_CASE(torque_jacobian_has_two_columns_matching_central_difference
         BOOST_REQUIRE(in.lambda.size() == 2);
         Vec tau;
         MatNC dtau;
-        BOOST_REQUIRE(r.law->torque_jacobian(in.m, in.lambda, tau, dtau));
+        BOOST_REQUIRE(cl.torque(in, in.lambda, tau, &dtau, false));
         BOOST_REQUIRE(dtau.rows() == 3);
         BOOST_REQUIRE(dtau.cols() == 2);
+        // τ of the derivative's evaluation against τ of a fresh instant (nothing shared).
+        Simulator::Instant fresh = r.sim->make_instant();
+        fresh.m = in.m;
+        cl.prepare(fresh, in.z);
         Vec tau_ref;
-        r.law->torque(in.m, in.lambda, tau_ref);
+        cl.torque(fresh, in.lambda, tau_ref, nullptr, false);
         BOOST_TEST((tau - tau_ref).cwiseAbs().maxCoeff() == 0.0);
         MatNC fd(3, 2);
             for (int j = 0; j < 2; ++j) {
@@ -616,16 +618,15 @@ BOOST_AUTO_TEST_CASE(torque_jacobian_has_two_columns_matching_central_difference
           lp[j] += h;
           lm[j] -= h;
           Vec tp, tm;
-          r.law->torque(in.m, lp, tp);
-          r.law->torque(in.m, lm, tm);
+          cl.torque(in, lp, tp, nullptr, false);
+          cl.torque(in, lm, tm, nullptr, false);
           fd.col(j) = (tp - tm) / (2.0 * h);
         }
         if (a == "deadzone") {
           // Same side of every kink of (47) at λ and at the four points of the differences.
           const DeadzoneSpec& dz = *r.cs.sc.actuator.deadzone;
           auto side = [&](const VecC& l) {
-            ControllerSignals sig;
-            ac->compute(in.m, l, sig);
+            const ControllerSignals sig = ac->evaluate(in.m, l);
             std::vector<bool> v;
             for (int i = 0; i < 3; ++i) {
               v.push_back(sig.u[i] > dz.b_r[i]);
@@ -650,8 +651,7 @@ BOOST_AUTO_TEST_CASE(torque_jacobian_has_two_columns_matching_central_difference
                    "analytic\n" << dtau << "\nvs central differences\n" << fd);
         // The split regressor Ω1⁰ + Σ_j Δλ_j Ω1ʲ of prepare() against the regressor (36) evaluated
         // directly at the instant's ν̇ and ν (1e-12: rounding of the split on entries of order 10).
-        ControllerSignals sig;
-        ac->compute(in.m, in.lambda, sig);
+        const ControllerSignals sig = ac->evaluate(in.m, in.lambda);
         Regressor direct;
         r.cs.st.robot->regressor(in.m.q, in.m.qd, sig.nu_dot, sig.nu, direct);
         BOOST_TEST((sig.Omega1 - direct).cwiseAbs().maxCoeff() <=
@@ -670,9 +670,9 @@ BOOST_AUTO_TEST_CASE(energy_balance_error_shrinks_with_the_tolerance) {
     Case cs = make_case(kT);
     cs.st.options.rtol *= 0.1;
     cs.st.options.atol *= 0.1;
-    const auto law = make_controller(cs.sc, cs.st, ControllerRequest{c, a, false});
-    const SeededLaw budgeted(*law);
-    Simulator sim(cs.st.plant(), budgeted, cs.st.options);
+    const ClosedLoopSpec loop = make_closed_loop(cs.sc, cs.st, ControllerRequest{c, a, false});
+    const SeededLaw budgeted(*loop.law);
+    Simulator sim(loop.plant, budgeted, cs.st.options);
     const Trajectory tr = sim.run(cs.st.q0, cs.st.qd0);
     BOOST_TEST_MESSAGE(c << "/" << a << ": max |E| " << loose << " at rtol 1e-8, "
                          << tr.max_abs("energy_balance") << " at 1e-9");

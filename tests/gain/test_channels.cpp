@@ -9,7 +9,6 @@
 
 #include "hinfcon/analysis/gain/closed_loop_gain.h"
 #include "hinfcon/common/error.h"
-#include "hinfcon/control/controller.h"
 #include "hinfcon/control/exogenous.h"
 #include "hinfcon/control/factory.h"
 #include "hinfcon/scenario/build.h"
@@ -46,7 +45,7 @@ constexpr double kZeroInputTorqueTol = 1e-4;
 
 struct Run {
   Trajectory traj;
-  std::unique_ptr<ClosedLoopLaw> law;
+  ClosedLoopSpec loop;
 };
 
 Run run(const std::string& controller, const std::string& spec, double T = 3.0,
@@ -59,8 +58,8 @@ Run run(const std::string& controller, const std::string& spec, double T = 3.0,
   ControllerRequest req{controller, "deadzone", false, nullptr};
   if (attach) req.exogenous = std::make_shared<SpecExogenousInput>(d, 2, 1);
   Run r;
-  r.law = make_controller(sc, st, req);
-  Simulator sim(st.plant(), *r.law, st.options);
+  r.loop = make_closed_loop(sc, st, req);
+  Simulator sim(r.loop, st.options);
   r.traj = sim.run(st.q0, st.qd0);
   BOOST_REQUIRE_MESSAGE(!r.traj.stopped_early, r.traj.stop_message);
   return r;
@@ -81,8 +80,9 @@ BOOST_AUTO_TEST_CASE(zero_disturbance_changes_nothing_at_an_instant) {
   // every channel (the velocity channel recomputes L̇ at θ̇ + 0 with the same functions).
   const Scenario sc = load_scenario("planar2-wall");
   const ScenarioSetup st = build_setup(sc);
-  const auto plain = make_controller(sc, st, ControllerRequest{"hinf2", "deadzone", false});
-  const auto zero = make_controller(
+  const ClosedLoopSpec plain =
+      make_closed_loop(sc, st, ControllerRequest{"hinf2", "deadzone", false});
+  const ClosedLoopSpec zero = make_closed_loop(
       sc, st,
       ControllerRequest{"hinf2", "deadzone", false,
                         std::make_shared<SpecExogenousInput>(
@@ -90,8 +90,9 @@ BOOST_AUTO_TEST_CASE(zero_disturbance_changes_nothing_at_an_instant) {
                                 "torque1:const(0);torque2:sine(0,1);force1:step(0,0.5);"
                                 "velocity1:const(0);velocity2:pulse(0,0.1,0.2)"),
                             2, 1)});
-  BOOST_TEST(zero->num_states() == plain->num_states() + 4);
-  Simulator sa(st.plant(), *plain, st.options), sb(st.plant(), *zero, st.options);
+  Simulator sa(plain, st.options), sb(zero, st.options);
+  const ClosedLoop &la = sa.closed_loop(), &lb = sb.closed_loop();
+  BOOST_TEST(lb.num_states() == la.num_states() + 4);
   const int r = 1;
   Eigen::VectorXd ya(sa.state_size()), yb(sb.state_size());
   Measurement m0;
@@ -99,14 +100,14 @@ BOOST_AUTO_TEST_CASE(zero_disturbance_changes_nothing_at_an_instant) {
   m0.qd = st.qd0;
   st.constraint->evaluate(m0.q, m0.qd, m0.c);
   lagrangian_basis(st.partition, m0.c, m0.L, m0.L_dot);
-  plain->initial_states(m0, ya.data() + 2 * r);
-  zero->initial_states(m0, yb.data() + 2 * r);
+  la.initial_states(m0, ya.data() + 2 * r);
+  lb.initial_states(m0, yb.data() + 2 * r);
   ya[0] = yb[0] = st.q0[st.partition.independent[0]] + 0.01;
   ya[1] = yb[1] = 0.3;  // a moving arm, so the velocity channel's path is exercised
   yb.head(ya.size()) = ya;
   sa.set_continuation(st.q0);
   sb.set_continuation(st.q0);
-  Simulator::Instant ia, ib;
+  Simulator::Instant ia = sa.make_instant(), ib = sb.make_instant();
   sa.solve_instant(0.05, ya.data(), ia);
   sb.solve_instant(0.05, yb.data(), ib);
   BOOST_TEST(ia.lambda[0] == ib.lambda[0]);
@@ -114,9 +115,9 @@ BOOST_AUTO_TEST_CASE(zero_disturbance_changes_nothing_at_an_instant) {
     BOOST_TEST(ia.tau[i] == ib.tau[i]);
     BOOST_TEST(ia.qdd[i] == ib.qdd[i]);
   }
-  Eigen::VectorXd za(plain->num_states()), zb(zero->num_states());
-  plain->state_derivative(ia.m, ia.lambda, ia.tau, ia.qdd, za.data());
-  zero->state_derivative(ib.m, ib.lambda, ib.tau, ib.qdd, zb.data());
+  Eigen::VectorXd za(la.num_states()), zb(lb.num_states());
+  la.rates(ia, za.data());
+  lb.rates(ib, zb.data());
   for (int k = 0; k < za.size(); ++k) BOOST_TEST(za[k] == zb[k]);
   for (int k = 0; k < 4; ++k) BOOST_TEST(zb[za.size() + k] == 0.0);
 }
@@ -191,7 +192,8 @@ BOOST_AUTO_TEST_CASE(gain_evaluation_reads_the_integrated_inequality) {
   const Run r = run("hinf2", "torque1:sine(2,0.5)");
   const Run ref = run("hinf2", "none", 3.0, false);
   const DisturbanceSpec d = parse_disturbance_spec("torque1:sine(2,0.5)");
-  const gain::ClosedLoopGain g = gain::evaluate_gain(r.traj, "hinf2", sc.controller, d, &ref.traj);
+  const gain::ClosedLoopGain g =
+      gain::evaluate_gain(r.traj, r.loop.law->adaptive()->design(), d, &ref.traj);
   // Y from the columns; c² Σγ²W = Y − Π by definition of c; D(T) = Y − Π − Σγ²W.
   const double Y = last(r.traj, "int_z2") + last(r.traj, "storage") - r.traj.rows[0][r.traj.column("storage")];
   BOOST_TEST(std::abs(g.output_energy - Y) <= 1e-12 * std::abs(Y));
@@ -206,7 +208,9 @@ BOOST_AUTO_TEST_CASE(gain_evaluation_reads_the_integrated_inequality) {
   BOOST_TEST(g.channels.size() == 2u);
   BOOST_TEST(g.channels[1].name == "d");
   BOOST_TEST(g.channels[1].gamma == 1.0);
-  BOOST_CHECK_THROW(gain::inequality_channels("adaptive", sc.controller), ConfigError);
+  BOOST_CHECK_THROW(
+      gain::inequality_channels(*make_design(sc.controller, ControllerKind::kAdaptive)),
+      ConfigError);
 }
 
 BOOST_AUTO_TEST_CASE(bad_disturbance_specs_are_clear_errors) {

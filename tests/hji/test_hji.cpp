@@ -7,7 +7,7 @@
 #include "common/test_utils.h"
 #include "hinfcon/analysis/hji/hji_check.h"
 #include "hinfcon/analysis/hji/report.h"
-#include "hinfcon/control/controller.h"
+#include "hinfcon/control/adaptive_law.h"
 #include "hinfcon/control/factory.h"
 #include "hinfcon/scenario/build.h"
 #include "hinfcon/scenario/scenario_file.h"
@@ -110,8 +110,8 @@ BOOST_AUTO_TEST_CASE(law_matches_the_controller_at_random_states) {
     const HjiProblem pr = make_problem(wall(), wall_setup(), name);
     ControllerRequest req;
     req.controller = parse_kind<ControllerKind>(name, "controller");
-    const auto law = make_controller(wall(), wall_setup(), req);
-    const auto* ac = dynamic_cast<const AdaptiveController*>(law.get());
+    const ClosedLoopSpec loop = make_closed_loop(wall(), wall_setup(), req);
+    const AdaptiveLaw* ac = loop.law->adaptive();
     BOOST_REQUIRE(ac);
     const hji::Box box = default_box(wall(), pr);
     for (int trial = 0; trial < 20; ++trial) {
@@ -123,14 +123,13 @@ BOOST_AUTO_TEST_CASE(law_matches_the_controller_at_random_states) {
       lagrangian_basis(pr.setup.partition, m.c, m.L, m.L_dot);
       std::vector<double> z(ac->num_states(), 1.0);  // Φ̂2 = 1 (v does not depend on it)
       const int n = 2, p = kP;
-      z[0] = st[kMu1];  // state layout: μ, Φ̂1, Φ̂2, … (controller.cpp)
+      z[0] = st[kMu1];  // state layout: μ, Φ̂1, Φ̂2, … (adaptive_law.h)
       z[1] = st[kMu2];
       for (int k = 0; k < p; ++k) z[n + k] = st[kPhi1Hat + k];
       m.z = z.data();
       VecC lambda(1);
       lambda[0] = pr.setup.desired->lambda_d(m.t)[0] + uniform(-3.0, 3.0);
-      ControllerSignals s;
-      ac->compute(m, lambda, s);
+      const ControllerSignals s = ac->evaluate(m, lambda);
       st[kSigma1] = s.sigma[0];
       st[kSigma2] = s.sigma[1];
       st[kLambdaErr] = lambda[0] - s.lambda_d[0];

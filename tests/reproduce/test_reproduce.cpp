@@ -38,7 +38,9 @@ std::string slurp(const fs::path& p) {
 // A trajectory with columns t, dissipation_residual, energy_balance, storage sampled at 100 Hz.
 Trajectory synthetic_run(double (*D)(double), double (*E)(double)) {
   Trajectory tr;
-  tr.names = {"t", "dissipation_residual", "energy_balance", "storage"};
+  for (Signal s : {Signal::kTime, Signal::kDissipationResidual, Signal::kEnergyBalance,
+                   Signal::kStorage})
+    tr.columns.add(s);
   for (int k = 0; k <= 1000; ++k) {
     const double t = 0.01 * k;
     tr.rows.push_back({t, D(t), E(t), 1.0});

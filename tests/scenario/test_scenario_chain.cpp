@@ -524,8 +524,7 @@ Trajectory run_planar3_wall(const std::string& controller, const std::string& ac
   const Scenario sc = load_scenario("planar3-wall");
   ScenarioSetup s = build_setup(sc);
   s.options.T = T;
-  const auto law = make_controller(sc, s, ControllerRequest{controller, actuator, false});
-  Simulator sim(s.plant(), *law, s.options);
+  Simulator sim(make_closed_loop(sc, s, ControllerRequest{controller, actuator, false}), s.options);
   return sim.run(s.q0, s.qd0);
 }
 

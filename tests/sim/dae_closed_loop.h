@@ -5,8 +5,8 @@
 //
 //   y  = [θ (n), θ̇ (n), z (nz), λ (m)],   λ algebraic (IDASetId 0), everything else differential;
 //   F1 = θ' − θ̇                                        (n)
-//   F2 = M(θ) θ̇' + C(θ, θ̇) θ̇ + G(θ) − τ(λ) − J(θ)ᵀλ     (n)   (1), (4), τ from law.torque
-//   F3 = z' − ż(θ, θ̇, z, λ, τ, θ̈ = θ̇')                 (nz)  law.state_derivative
+//   F2 = M(θ) θ̇' + C(θ, θ̇) θ̇ + G(θ) − τ(λ) − J(θ)ᵀλ     (n)   (1), (4), τ of the closed loop
+//   F3 = z' − ż(θ, θ̇, z, λ)                             (nz)  ClosedLoop::rates
 //   F4 = J(θ) θ̇' + J̇(θ, θ̇) θ̇                           (m)   Ψ̈ = 0, acceleration level
 //
 // Index: with the acceleration-level constraint F4 the iteration matrix ∂F/∂y + c_j ∂F/∂y' is
@@ -52,6 +52,7 @@
 #include "hinfcon/constraint/reduced_model.h"
 #include "hinfcon/robot/robot_model.h"
 #include "hinfcon/sim/closed_loop.h"
+#include "hinfcon/sim/simulator.h"
 
 namespace hinfcon::test {
 
@@ -89,19 +90,22 @@ struct DaeResult {
 namespace dae_detail {
 
 struct Context {
+  const ClosedLoop& cl;
   const RobotModel& robot;
   const Constraint& con;
   const Partition& P;
-  const ClosedLoopLaw& law;
+  const Law& law;
   int n, m, nz, N;
-  Context(const RobotModel& r, const Constraint& c, const Partition& p, const ClosedLoopLaw& l)
-      : robot(r), con(c), P(p), law(l), n(r.dof()), m(c.num_constraints()),
-        nz(l.num_states()), N(2 * n + nz + m) {}
+  explicit Context(const ClosedLoop& loop)
+      : cl(loop), robot(*loop.plant().robot), con(*loop.plant().constraint),
+        P(loop.plant().partition), law(loop.law()), n(robot.dof()), m(con.num_constraints()),
+        nz(loop.num_states()), N(2 * n + nz + m), in(loop.make_instant()) {}
   double input_time = 0.0;
   std::exception_ptr pending;
   std::string last_message;
-  // scratch
-  Measurement ms;
+  // scratch: the instant (its measurement in full coordinates) and τ
+  ClosedLoop::Instant in;
+  Measurement& ms = in.m;
   Vec tau;
 
   void measurement(double t, const double* y) {
@@ -111,7 +115,7 @@ struct Context {
     ms.qd = Eigen::Map<const Eigen::VectorXd>(y + n, n);
     con.evaluate(ms.q, ms.qd, ms.c);
     lagrangian_basis(P, ms.c, ms.L, ms.L_dot);
-    ms.z = y + 2 * n;
+    cl.prepare(in, y + 2 * n);
   }
   VecC lambda_of(const double* y) const {
     return Eigen::Map<const Eigen::VectorXd>(y + 2 * n + nz, m);
@@ -120,7 +124,7 @@ struct Context {
   void residual(double t, const double* y, const double* yp, double* r) {
     measurement(t, y);
     const VecC lam = lambda_of(y);
-    law.torque(ms, lam, tau);
+    cl.torque(in, lam, tau, nullptr, false);
     Mat M, C;
     Vec G;
     robot.mass_matrix(ms.q, M);
@@ -134,7 +138,7 @@ struct Context {
       r[n + i] = F2[i];
     }
     if (nz > 0) {
-      law.state_derivative(ms, lam, tau, qdd, r + 2 * n);  // ż into r, then r = z' − ż
+      cl.rates(in, r + 2 * n);  // ż into r, then r = z' − ż
       for (int k = 0; k < nz; ++k) r[2 * n + k] = yp[2 * n + k] - r[2 * n + k];
     }
     for (int i = 0; i < m; ++i) r[2 * n + nz + i] = F4[i];
@@ -156,8 +160,8 @@ struct Context {
       const double* y = N_VGetArrayPointer(yy);
       c->measurement(t, y);
       const VecC lam = c->lambda_of(y);
-      c->law.torque(c->ms, lam, c->tau);
-      c->law.events(c->ms, lam, c->tau, g);
+      c->cl.torque(c->in, lam, c->tau, nullptr, false);
+      c->cl.events(c->in, g);
       return 0;
     } catch (...) {
       c->pending = std::current_exception();
@@ -191,15 +195,17 @@ struct Solver {
 
 // Integrates the closed loop from θ(0) = q0, θ̇(0) = qd0 (which must satisfy Ψ = 0, Jθ̇ = 0: the
 // caller makes them consistent; they are not projected here) to the last output time.
-inline DaeResult run_dae(const RobotModel& robot, const Constraint& con, const Partition& P,
-                         const ClosedLoopLaw& law, const Vec& q0, const Vec& qd0,
+inline DaeResult run_dae(const ClosedLoop& cl, const Vec& q0, const Vec& qd0,
                          const DaeOptions& opt) {
   using dae_detail::Context;
-  const int n = robot.dof(), m = con.num_constraints(), nz = law.num_states();
+  const RobotModel& robot = *cl.plant().robot;
+  const Constraint& con = *cl.plant().constraint;
+  const Law& law = cl.law();
+  const int n = robot.dof(), m = con.num_constraints(), nz = cl.num_states();
   const int N = 2 * n + nz + m;
   if (opt.out_times.empty()) throw std::invalid_argument("run_dae: no output times");
   const double T = opt.out_times.back();
-  Context c(robot, con, P, law);
+  Context c(cl);
   c.input_time = opt.t0;
   dae_detail::Solver S;
   DaeResult res;
@@ -227,7 +233,7 @@ inline DaeResult run_dae(const RobotModel& robot, const Constraint& con, const P
   y.segment(n, n) = qd0;
   {
     c.measurement(opt.t0, y.data());
-    if (nz > 0) law.initial_states(c.ms, y.data() + 2 * n);
+    if (nz > 0) cl.initial_states(c.ms, y.data() + 2 * n);
   }
   // λ guess at a (re)start: the law's (its affine root), else 0.
   auto guess_lambda = [&](double t) {
@@ -255,11 +261,11 @@ inline DaeResult run_dae(const RobotModel& robot, const Constraint& con, const P
   S.A = SUNDenseMatrix(N, N, S.ctx);
   S.LS = SUNLinSol_Dense(S.yy, S.A, S.ctx);
   check(IDASetLinearSolver(S.mem, S.LS, S.A), "IDASetLinearSolver", opt.t0);  // DQ Jacobian
-  const int nev = opt.locate_events ? law.num_events() : 0;
+  const int nev = opt.locate_events ? cl.num_events() : 0;
   if (nev > 0) check(IDARootInit(S.mem, nev, &Context::roots), "IDARootInit", opt.t0);
   std::vector<int> found(std::max(nev, 1), 0), direction(std::max(nev, 1), 0);
 
-  std::vector<double> stops = law.breakpoints(T);
+  std::vector<double> stops = cl.breakpoints(T);
   stops.push_back(T);
   std::sort(stops.begin(), stops.end());
   size_t istop = 0;

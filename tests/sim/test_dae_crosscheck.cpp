@@ -85,11 +85,12 @@ Comparison compare(const Case& k) {
   st.options.rtol = k.rtol;
   st.options.atol = k.atol;
   st.options.root_count_every = 0;  // a grid scan of the loop for the summary, not needed here
-  const auto law = make_controller(sc, st, ControllerRequest{k.controller, k.actuator, false});
+  const ClosedLoopSpec loop =
+      make_closed_loop(sc, st, ControllerRequest{k.controller, k.actuator, false});
 
   Comparison c;
   auto w0 = std::chrono::steady_clock::now();
-  Simulator sim(st.plant(), *law, st.options);
+  Simulator sim(loop, st.options);
   c.ode = sim.run(st.q0, st.qd0);
   c.ode_wall = seconds_since(w0);
   BOOST_REQUIRE_MESSAGE(!c.ode.stopped_early, c.ode.stop_message);
@@ -114,7 +115,10 @@ Comparison compare(const Case& k) {
   const int ct = c.ode.column("t");
   for (size_t i = 1; i < c.ode.rows.size(); ++i) dopt.out_times.push_back(c.ode.rows[i][ct]);
   w0 = std::chrono::steady_clock::now();
-  c.dae = run_dae(*robot, *st.constraint, st.partition, *law, st.q0, st.qd0, dopt);
+  Plant dae_plant = loop.plant;  // the DAE's plant: the same, or with link 2 heavier
+  dae_plant.robot = robot;
+  const ClosedLoop dae_loop(dae_plant, *loop.law, loop.exogenous);
+  c.dae = run_dae(dae_loop, st.q0, st.qd0, dopt);
   c.dae_wall = seconds_since(w0);
 
   BOOST_REQUIRE_EQUAL(c.dae.samples.size(), c.ode.rows.size());

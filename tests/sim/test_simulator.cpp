@@ -20,17 +20,15 @@ using hinfcon::test::matrices_near;
 namespace {
 
 // τ = 0: unforced, frictionless constrained motion.
-class ZeroTorque final : public ClosedLoopLaw {
+class ZeroTorque final : public StatelessLaw {
  public:
   std::string name() const override { return "zero"; }
-  int num_states() const override { return 0; }
-  void initial_states(const Measurement&, double*) const override {}
-  bool torque_depends_on_force() const override { return false; }
-  void torque(const Measurement& m, const VecC&, Vec& tau) const override {
+  bool command_depends_on_force() const override { return false; }
+
+ protected:
+  void command_of(const Measurement& m, const VecC&, Vec& tau) const override {
     tau.setZero(m.q.size());
   }
-  void state_derivative(const Measurement&, const VecC&, const Vec&, const Vec&,
-                        double*) const override {}
 };
 
 struct Wall {  // the reference arm and wall (scenarios/planar2-wall.md)
@@ -55,7 +53,7 @@ struct Wall {  // the reference arm and wall (scenarios/planar2-wall.md)
     b << -8.0;
     task.lambda_d.value = {a, b};
   }
-  Plant plant() const { return Plant{robot, wall, P}; }
+  Plant plant() const { return Plant{robot, wall, P, Actuator()}; }
   Vec start(double y) const {
     Vec q(2);
     q = robot->inverse_kinematics({1.2, y}, 1);
@@ -79,28 +77,26 @@ Vec row_vec(const Trajectory& tr, size_t k, const std::string& base, int n) {
 // A law whose force loop is chosen by construction: τ = −M Jᵀ (J Jᵀ)⁻¹ (J M⁻¹ Jᵀ) q(λ) makes the
 // plant answer λ_plant = λ_free + q(λ), so g(λ) = λ − λ_free − q(λ). With q = λ² + c (QuadraticLoop)
 // g has roots iff 1/4 ≥ c + λ_free; the physical one (dg/dλ > 0) is the smaller.
-class PrescribedLoop final : public ClosedLoopLaw {
+class PrescribedLoop final : public StatelessLaw {
  public:
   PrescribedLoop(std::shared_ptr<const RobotModel> robot, std::function<double(double)> q,
                  double guess)
       : robot_(robot), q_(std::move(q)), guess_(guess) {}
   std::string name() const override { return "prescribed-loop"; }
-  int num_states() const override { return 0; }
-  void initial_states(const Measurement&, double*) const override {}
-  bool torque_depends_on_force() const override { return true; }
+  bool command_depends_on_force() const override { return true; }
   bool multiplier_guess(const Measurement&, VecC& lambda) const override {
     lambda = VecC::Constant(1, guess_);
     return true;
   }
-  void torque(const Measurement& m, const VecC& lambda, Vec& tau) const override {
+
+ protected:
+  void command_of(const Measurement& m, const VecC& lambda, Vec& tau) const override {
     Mat M;
     robot_->mass_matrix(m.q, M);
     const MatNC JT = m.c.J.transpose();
     const double A = (m.c.J * M.llt().solve(JT))(0, 0);
     tau = -(M * JT) * (A * q_(lambda[0]) / (m.c.J * JT)(0, 0));
   }
-  void state_derivative(const Measurement&, const VecC&, const Vec&, const Vec&,
-                        double*) const override {}
 
  private:
   std::shared_ptr<const RobotModel> robot_;

@@ -39,8 +39,8 @@ Trajectory simulate(const ModeRun& r) {
   st.options.T = kT;
   st.options.rtol *= r.tol_scale;
   st.options.atol *= r.tol_scale;
-  const auto law = make_controller(sc, st, ControllerRequest{r.controller, "deadzone", false});
-  Simulator sim(st.plant(), *law, st.options);
+  Simulator sim(make_closed_loop(sc, st, ControllerRequest{r.controller, "deadzone", false}),
+                st.options);
   return sim.run(st.q0, st.qd0);
 }
 
@@ -184,7 +184,7 @@ BOOST_AUTO_TEST_CASE(causal_sampled_loop_diverges_with_rigid_contact) {
 BOOST_AUTO_TEST_CASE(bad_mode_settings_are_refused) {
   auto expect = [](Scenario sc, const std::string& field) {
     const ScenarioSetup st = build_setup(sc);
-    BOOST_CHECK_EXCEPTION(make_controller(sc, st, ControllerRequest{"hinf2", "deadzone", false}),
+    BOOST_CHECK_EXCEPTION(make_closed_loop(sc, st, ControllerRequest{"hinf2", "deadzone", false}),
                           ConfigError, [&](const ConfigError& e) {
                             return std::string(e.what()).find(field) != std::string::npos;
                           });

@@ -22,7 +22,7 @@ namespace {
 ClosedLoopSubject subject(const std::string& controller) {
   ClosedLoopSubject s;
   s.scenario = load_scenario("planar2-wall");
-  s.controller = controller;
+  s.controller = parse_kind<ControllerKind>(controller, "controller");
   return s;
 }
 
@@ -67,12 +67,13 @@ BOOST_AUTO_TEST_CASE(budgeted_search_does_not_break_the_inequality_and_is_reprod
       ScenarioSetup st = build_setup(sc);
       st.options.T = 2.0;
       const DisturbanceSpec d = sys.disturbance(one.coefficients);
-      const auto law = make_controller(
-          sc, st, ControllerRequest{c, "deadzone", false, make_exogenous(d, st)});
-      Simulator sim(st.plant(), *law, st.options);
+      const ClosedLoopSpec loop =
+          make_closed_loop(sc, st, ControllerRequest{c, "deadzone", false, make_exogenous(d, st)});
+      Simulator sim(loop, st.options);
       const Trajectory tr = sim.run(st.q0, st.qd0);
       BOOST_REQUIRE(!tr.stopped_early);
-      const gain::ClosedLoopGain g = gain::evaluate_gain(tr, c, sc.controller, d, nullptr);
+      const gain::ClosedLoopGain g =
+          gain::evaluate_gain(tr, loop.law->adaptive()->design(), d, nullptr);
       BOOST_TEST(g.holds);
       // the torque energy of the worst case is the search's E (pwc basis orthonormal); the
       // accounting integral carries rtol-level integration error

@@ -7,21 +7,16 @@
 
 namespace hinfcon::gain {
 
-std::vector<InequalityChannel> inequality_channels(const std::string& controller,
-                                                   const ControllerSpec& spec) {
-  if (controller == "hinf1") {
-    check_size("controller.gamma_hinf1", 3, spec.gamma_hinf1.size());
-    return {{"f_err", "int_f_err2", spec.gamma_hinf1[0]},      // (96): γ1 f̃
-            {"phi1_err", "int_phi1_err2", spec.gamma_hinf1[1]},  // γ2 Φ̃1
-            {"d", "int_d2", spec.gamma_hinf1[2]}};               // γ3 d
-  }
-  if (controller == "hinf2") {
-    check_size("controller.gamma_hinf2", 2, spec.gamma_hinf2.size());
-    return {{"phi1_err", "int_phi1_err2", spec.gamma_hinf2[0]},  // (107): γ1 Φ̃1
-            {"d", "int_d2", spec.gamma_hinf2[1]}};               // γ2 d
-  }
-  throw ConfigError("--controller: " + controller +
-                    " prescribes no L2 gain; the gain analysis needs hinf1 (96) or hinf2 (107)");
+std::vector<InequalityChannel> inequality_channels(const Design& design) {
+  const Weights w = design.weights();
+  std::vector<InequalityChannel> out;
+  if (w.f_err) out.push_back({"f_err", Signal::kIntForceError2, *w.f_err});   // (96): γ1 f̃
+  if (w.phi1) out.push_back({"phi1_err", Signal::kIntPhi1Error2, *w.phi1});  // γ2 (96), γ1 (107)
+  if (w.d) out.push_back({"d", Signal::kIntD2, *w.d});                       // γ3 (96), γ2 (107)
+  if (out.empty())
+    throw ConfigError("--controller: " + design.name() +
+                      " prescribes no L2 gain; the gain analysis needs hinf1 (96) or hinf2 (107)");
+  return out;
 }
 
 namespace {
@@ -29,12 +24,10 @@ namespace {
 double output_minus_cross(const Trajectory& t, double* Z, double* dV, double* Pi) {
   const auto& first = t.rows.front();
   const auto& last = t.rows.back();
-  const int cs = t.column("storage");
-  *Z = last[t.column("int_z2")];
+  const int cs = t.column(Signal::kStorage);
+  *Z = last[t.column(Signal::kIntZ2)];
   *dV = last[cs] - first[cs];
-  *Pi = 0.0;
-  for (size_t i = 0; i < t.names.size(); ++i)
-    if (t.names[i] == "int_pi_vel") *Pi = last[i];
+  *Pi = t.has(Signal::kIntPiVel) ? last[t.column(Signal::kIntPiVel)] : 0.0;
   return *Z + *dV - *Pi;
 }
 
@@ -48,14 +41,13 @@ void check_run(const Trajectory& t, const char* what) {
 
 }  // namespace
 
-ClosedLoopGain evaluate_gain(const Trajectory& traj, const std::string& controller,
-                             const ControllerSpec& spec, const DisturbanceSpec& disturbance,
-                             const Trajectory* reference) {
+ClosedLoopGain evaluate_gain(const Trajectory& traj, const Design& design,
+                             const DisturbanceSpec& disturbance, const Trajectory* reference) {
   check_run(traj, "gain");
   ClosedLoopGain g;
-  g.controller = controller;
-  g.inequality = controller == "hinf1" ? "(96)" : "(107)";
-  g.channels = inequality_channels(controller, spec);
+  g.controller = design.name();
+  g.inequality = design.inequality();
+  g.channels = inequality_channels(design);
   g.T = traj.rows.back()[0] - traj.rows.front()[0];
   const double net = output_minus_cross(traj, &g.output_integral, &g.storage_change, &g.cross_power);
   g.output_energy = g.output_integral + g.storage_change;
@@ -71,15 +63,16 @@ ClosedLoopGain evaluate_gain(const Trajectory& traj, const std::string& controll
     c.gain = c.energy > 0.0 ? std::sqrt(std::max(0.0, net - others) / c.energy) : 0.0;
     c.gain_alone = c.energy > 0.0 ? std::sqrt(std::max(0.0, net) / c.energy) : 0.0;
   }
-  g.max_residual = -1e300;
-  for (double v : traj.series("dissipation_residual")) g.max_residual = std::max(g.max_residual, v);
+  g.max_residual = std::max(-1e300, traj.max(Signal::kDissipationResidual));
 
   // Exogenous channels: which inequality channel each feeds (control/exogenous.h).
+  const Weights weights = design.weights();
   const double gamma_d = g.channels.back().gamma;
-  const double gamma_f = controller == "hinf1" ? g.channels.front().gamma : gamma_d;
+  const double gamma_f = weights.f_err.value_or(gamma_d);
   bool on[kNumExoChannels] = {false, false, false};
   for (const auto& t : disturbance.terms) on[static_cast<int>(t.channel)] = true;
-  const char* cols[kNumExoChannels] = {"int_w_tau2", "int_w_force2", "int_w_vel2"};
+  const Signal cols[kNumExoChannels] = {Signal::kIntWTau2, Signal::kIntWForce2,
+                                        Signal::kIntWVel2};
   int n_on = 0;
   for (int c = 0; c < kNumExoChannels; ++c) n_on += on[c] ? 1 : 0;
   for (int c = 0; c < kNumExoChannels; ++c) {
@@ -91,7 +84,7 @@ ClosedLoopGain evaluate_gain(const Trajectory& traj, const std::string& controll
       e.feeds = "d (tau = N(u) + w)";
       e.gamma = gamma_d;
     } else if (c == 1) {
-      e.feeds = controller == "hinf1" ? "f_err (measured) and d (-J^T w)" : "d (-J^T w)";
+      e.feeds = weights.f_err ? "f_err (measured) and d (-J^T w)" : "d (-J^T w)";
       e.gamma = gamma_f;
     } else {
       e.feeds = "d (equivalent torque) and the cross-power Pi";

@@ -10,7 +10,6 @@
 
 #include "hinfcon/common/error.h"
 #include "hinfcon/constraint/reduced_model.h"
-#include "hinfcon/control/controller.h"
 #include "hinfcon/control/factory.h"
 #include "hinfcon/sim/simulator.h"
 
@@ -322,18 +321,19 @@ RunSamples check_run(const Scenario& sc, const HjiProblem& pr, double T) {
   ControllerRequest req;
   req.controller = parse_kind<ControllerKind>(pr.controller, "controller");
   req.allow_violation = true;  // the checker reports (91) itself
-  const auto law = make_controller(sc, pr.setup, req);
   SimOptions opt = pr.setup.options;
   opt.T = std::min(T, opt.T);
-  Simulator sim(pr.setup.plant(), *law, opt);
+  Simulator sim(make_closed_loop(sc, pr.setup, req), opt);
   const Trajectory tr = sim.run(pr.setup.q0, pr.setup.qd0);
   RunSamples out;
   out.stopped_early = tr.stopped_early;
   out.stop_message = tr.stop_message;
   const int k = pr.model.i1;
-  const int ct = tr.column("t"), cq = tr.column("theta1"), cqd = tr.column("theta_dot1"),
-            cs = tr.column("sigma1"), cm = tr.column("mu1"), cl = tr.column("lambda1"),
-            cld = tr.column("lambda_d1"), cp = tr.column("phi1_hat1"), cv = tr.column("v1");
+  const int ct = tr.column(Signal::kTime), cq = tr.column(Signal::kTheta),
+            cqd = tr.column(Signal::kThetaDot), cs = tr.column(Signal::kSigma),
+            cm = tr.column(Signal::kMu), cl = tr.column(Signal::kLambda),
+            cld = tr.column(Signal::kLambdaDesired), cp = tr.column(Signal::kPhi1Hat),
+            cv = tr.column(Signal::kV);
   for (const auto& row : tr.rows) {
     Eigen::VectorXd s(kNumCoords);
     s[kT] = row[ct];

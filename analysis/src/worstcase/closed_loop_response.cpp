@@ -28,7 +28,12 @@ DisturbanceBasis ClosedLoopResponse::with_channels(const ClosedLoopSubject& s,
 ClosedLoopResponse::ClosedLoopResponse(ClosedLoopSubject subject, const DisturbanceBasis& basis)
     : DisturbedSystem(with_channels(subject, basis)), subject_(std::move(subject)),
       setup_(build_setup(subject_.scenario)) {
-  gain::inequality_channels(subject_.controller, subject_.scenario.controller);
+  law_ = make_closed_loop(subject_.scenario, setup_,
+                          ControllerRequest{subject_.controller, subject_.actuator})
+             .law;
+  if (!law_->adaptive())
+    throw ConfigError("worst-case: --controller: " + law_->name() + " prescribes no L2 gain");
+  gain::inequality_channels(design());
   if (subject_.channels.empty()) throw ConfigError("worst-case: --channels: give at least one");
   for (size_t i = 0; i < subject_.channels.size(); ++i)
     for (size_t j = 0; j < i; ++j)
@@ -66,14 +71,16 @@ DisturbanceSpec ClosedLoopResponse::disturbance(const Eigen::VectorXd& c) const 
   return spec;
 }
 
+const Design& ClosedLoopResponse::design() const { return law_->adaptive()->design(); }
+
 double ClosedLoopResponse::ratio(const Eigen::VectorXd& c) const {
   ++runs_;
   const DisturbanceSpec spec = disturbance(c);
-  const auto law =
-      make_controller(subject_.scenario, setup_,
-                      ControllerRequest{subject_.controller, subject_.actuator, false,
-                                        make_exogenous(spec, setup_)});
-  Simulator sim(setup_.plant(), *law, setup_.options);
+  const ClosedLoopSpec loop =
+      make_closed_loop(subject_.scenario, setup_,
+                       ControllerRequest{subject_.controller, subject_.actuator, false,
+                                         make_exogenous(spec, setup_)});
+  Simulator sim(loop, setup_.options);
   const Trajectory traj = sim.run(setup_.q0, setup_.qd0);
   if (traj.stopped_early) {
     ++failed_;
@@ -81,8 +88,7 @@ double ClosedLoopResponse::ratio(const Eigen::VectorXd& c) const {
     if (first_failure_.empty()) first_failure_ = traj.stop_message + " [" + spec.spec() + "]";
     return 0.0;
   }
-  const gain::ClosedLoopGain g =
-      gain::evaluate_gain(traj, subject_.controller, subject_.scenario.controller, spec, nullptr);
+  const gain::ClosedLoopGain g = gain::evaluate_gain(traj, design(), spec, nullptr);
   return g.scale * g.scale;
 }
 
@@ -123,10 +129,11 @@ std::string ClosedLoopResponse::DoDescribe() const {
   std::string ch;
   for (ExoChannel c : subject_.channels) ch += (ch.empty() ? "" : ",") + std::string(exo_channel_name(c));
   return "closed loop: scenario " + subject_.scenario.name + " (" + subject_.scenario.hash() +
-         "), controller " + subject_.controller + ", actuator " + subject_.actuator +
-         ", channels " + ch + ", T = " + std::to_string(basis().horizon) +
+         "), controller " + name_of(subject_.controller) + ", actuator " +
+         name_of(subject_.actuator) + ", channels " + ch + ", T = " +
+         std::to_string(basis().horizon) +
          " s; ratio = (output energy - Pi) / weighted disturbance energy of " +
-         (subject_.controller == "hinf1" ? "(96)" : "(107)");
+         design().inequality();
 }
 
 }  // namespace hinfcon::worstcase

@@ -4,6 +4,16 @@
 
 namespace hinfcon {
 
+namespace {
+
+struct ComputedTorqueWorkspace final : LawWorkspace {
+  DesiredState d;
+  VecC lambda_d;
+  Vec tau0;  // M θ̈_c + C θ̇ + G − f_d: everything but kf f̃
+};
+
+}  // namespace
+
 ComputedTorque::ComputedTorque(std::shared_ptr<const RobotModel> robot,
                                std::shared_ptr<const DesiredTrajectory> desired,
                                Partition partition, ComputedTorqueGains gains)
@@ -15,16 +25,19 @@ ComputedTorque::ComputedTorque(std::shared_ptr<const RobotModel> robot,
     throw ConfigError("computed-torque: kf must exceed -1 (the force loop gain is 1 + kf)");
 }
 
-void ComputedTorque::torque(const Measurement& m, const VecC& lambda, Vec& tau) const {
-  const int n = robot_->dof();
+std::unique_ptr<LawWorkspace> ComputedTorque::make_workspace() const {
+  return std::make_unique<ComputedTorqueWorkspace>();
+}
+
+void ComputedTorque::prepare(const Measurement& m, LawWorkspace& base) const {
+  auto& w = static_cast<ComputedTorqueWorkspace&>(base);
   const int r = static_cast<int>(partition_.independent.size());
-  DesiredState d;
-  desired_->evaluate(m.t, d);
+  desired_->evaluate(m.t, w.d);
   Vec a1(r), w1(r);
   for (int j = 0; j < r; ++j) {
     const int k = partition_.independent[j];
-    a1[j] = d.theta_ddot[k] - gains_.kd * (m.qd[k] - d.theta_dot[k]) -
-            gains_.kp * (m.q[k] - d.theta[k]);
+    a1[j] = w.d.theta_ddot[k] - gains_.kd * (m.qd[k] - w.d.theta_dot[k]) -
+            gains_.kp * (m.q[k] - w.d.theta[k]);
     w1[j] = m.qd[k];
   }
   const Vec qdd_c = m.L * a1 + m.L_dot * w1;
@@ -33,30 +46,32 @@ void ComputedTorque::torque(const Measurement& m, const VecC& lambda, Vec& tau) 
   robot_->mass_matrix(m.q, M);
   robot_->coriolis(m.q, m.qd, C);
   robot_->gravity(m.q, G);
-  const VecC lambda_d = desired_->lambda_d(m.input_time);
-  const Vec f_d = m.c.J.transpose() * lambda_d;
-  const Vec f_err = m.c.J.transpose() * (lambda - lambda_d);
-  tau.resize(n);
-  tau = M * qdd_c + C * m.qd + G - f_d + gains_.kf * f_err;
+  w.lambda_d = desired_->lambda_d(m.input_time);
+  const Vec f_d = m.c.J.transpose() * w.lambda_d;
+  w.tau0 = M * qdd_c + C * m.qd + G - f_d;
 }
 
-std::vector<std::string> ComputedTorque::signal_names() const {
-  std::vector<std::string> s;
-  const int n = robot_->dof();
-  for (int i = 0; i < n; ++i) s.push_back("theta_d" + std::to_string(i + 1));
-  for (int i = 0; i < n; ++i) s.push_back("theta_err" + std::to_string(i + 1));
-  s.push_back("lambda_d1");
-  return s;
+bool ComputedTorque::command(const Measurement& m, LawWorkspace& base, const VecC& lambda_m,
+                             Vec& u, MatNC* du) const {
+  const auto& w = static_cast<const ComputedTorqueWorkspace&>(base);
+  const Vec f_err = m.c.J.transpose() * (lambda_m - w.lambda_d);
+  u = w.tau0 + gains_.kf * f_err;
+  return du == nullptr;
 }
 
-void ComputedTorque::signals(const Measurement& m, const VecC& /*lambda*/, const Vec& /*tau*/,
-                             const Vec& /*qdd*/, double* out) const {
+void ComputedTorque::declare_signals(Columns& c) const {
   const int n = robot_->dof();
-  DesiredState d;
-  desired_->evaluate(m.t, d);
-  for (int i = 0; i < n; ++i) out[i] = d.theta[i];
-  for (int i = 0; i < n; ++i) out[n + i] = m.q[i] - d.theta[i];
-  out[2 * n] = desired_->lambda_d(m.input_time)[0];
+  c.add(Signal::kThetaDesired, n);
+  c.add(Signal::kThetaError, n);
+  c.add(Signal::kLambdaDesired, static_cast<int>(partition_.dependent.size()));
+}
+
+void ComputedTorque::signals(const Measurement& m, LawWorkspace& base, double* out) const {
+  const auto& w = static_cast<const ComputedTorqueWorkspace&>(base);
+  const int n = robot_->dof();
+  for (int i = 0; i < n; ++i) out[i] = w.d.theta[i];
+  for (int i = 0; i < n; ++i) out[n + i] = m.q[i] - w.d.theta[i];
+  for (Eigen::Index k = 0; k < w.lambda_d.size(); ++k) out[2 * n + k] = w.lambda_d[k];
 }
 
 }  // namespace hinfcon

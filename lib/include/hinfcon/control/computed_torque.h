@@ -9,7 +9,7 @@
 
 #include "hinfcon/robot/robot_model.h"
 #include "hinfcon/scenario/desired.h"
-#include "hinfcon/sim/closed_loop.h"
+#include "hinfcon/control/law.h"
 
 namespace hinfcon {
 
@@ -17,22 +17,24 @@ struct ComputedTorqueGains {
   double kp = 100.0, kd = 20.0, kf = 0.5;
 };
 
-class ComputedTorque final : public ClosedLoopLaw {
+class ComputedTorque final : public Law {
  public:
   ComputedTorque(std::shared_ptr<const RobotModel> robot,
                  std::shared_ptr<const DesiredTrajectory> desired, Partition partition,
                  ComputedTorqueGains gains);
   std::string name() const override { return "computed-torque"; }
   int num_states() const override { return 0; }
-  void initial_states(const Measurement&, double*) const override {}
-  bool torque_depends_on_force() const override { return gains_.kf != 0.0; }
-  void torque(const Measurement& m, const VecC& lambda, Vec& tau) const override;
-  void state_derivative(const Measurement&, const VecC&, const Vec&, const Vec&,
-                        double*) const override {}
-  std::vector<std::string> signal_names() const override;
-  void signals(const Measurement& m, const VecC& lambda, const Vec& tau, const Vec& qdd,
-               double* out) const override;
+  void initial_states(const Measurement&, const VecC&, double*) const override {}
+  bool command_depends_on_force() const override { return gains_.kf != 0.0; }
+  std::unique_ptr<LawWorkspace> make_workspace() const override;
+  void prepare(const Measurement& m, LawWorkspace& w) const override;
+  // τ = (the λ-independent part) + kf f̃ (no derivative: the loop differentiates numerically).
+  bool command(const Measurement& m, LawWorkspace& w, const VecC& lambda_m, Vec& u,
+               MatNC* du) const override;
+  void rates(const Measurement&, LawWorkspace&, double*) const override {}
   std::vector<double> breakpoints(double T) const override { return desired_->breakpoints(T); }
+  void declare_signals(Columns& c) const override;
+  void signals(const Measurement& m, LawWorkspace& w, double* out) const override;
 
  private:
   std::shared_ptr<const RobotModel> robot_;

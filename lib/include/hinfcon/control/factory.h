@@ -1,20 +1,22 @@
 #pragma once
-// Builds the closed-loop law a run asks for from a scenario: controller × actuator.
+// Builds the closed loop a run asks for from a scenario: the true plant with the requested
+// actuator, the controller (with the scenario's time mode) and the exogenous input.
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "hinfcon/common/kinds.h"
 #include "hinfcon/control/exogenous.h"
+#include "hinfcon/control/stabilizer.h"
 #include "hinfcon/scenario/build.h"
-#include "hinfcon/sim/closed_loop.h"
+#include "hinfcon/sim/simulator.h"
 
 namespace hinfcon {
 
 struct ControllerRequest {
   ControllerKind controller = ControllerKind::kHinf2;
   ActuatorKind actuator = ActuatorKind::kDeadzone;
-  bool allow_violation = false;      // run hinf1 with γ1² ≤ (1+α)/2 (91)
+  bool allow_violation = false;  // run hinf1 with γ1² ≤ (1+α)/2 (91)
   // Exogenous disturbance channels (exogenous.h); null: none. Adaptive controllers only.
   std::shared_ptr<const ExogenousInput> exogenous = nullptr;
 
@@ -37,10 +39,19 @@ std::shared_ptr<const ExogenousInput> make_exogenous(const DisturbanceSpec& spec
 inline std::vector<std::string> controller_names() { return names_of<ControllerKind>(); }
 inline std::vector<std::string> actuator_names() { return names_of<ActuatorKind>(); }
 
-// The time mode comes from the scenario's numerics.mode, Ts, sensor_bandwidth.
-// Throws ConfigError for an unknown name, a scenario without the actuator's parameters, or
-// settings a controller cannot use.
-std::unique_ptr<ClosedLoopLaw> make_controller(const Scenario& sc, const ScenarioSetup& setup,
-                                               const ControllerRequest& req);
+// The section design of a paper controller with the scenario's gains; ConfigError for
+// computed-torque (no section) or gains that do not fit.
+std::unique_ptr<Design> make_design(const ControllerSpec& spec, ControllerKind kind,
+                                    bool allow_violation = false);
+
+// The scenario's true actuator of the requested kind. ConfigError when the scenario has no such
+// section.
+Actuator make_actuator(const Scenario& sc, ActuatorKind kind, int joints);
+
+// The closed loop of a request. The time mode comes from the scenario's numerics.mode, Ts,
+// sensor_bandwidth, sample_force. Throws ConfigError for a scenario without the actuator's
+// parameters, or settings a controller cannot use.
+ClosedLoopSpec make_closed_loop(const Scenario& sc, const ScenarioSetup& setup,
+                                const ControllerRequest& req);
 
 }  // namespace hinfcon

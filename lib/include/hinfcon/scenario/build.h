@@ -17,7 +17,8 @@ struct ScenarioSetup {
   Vec q0, qd0;      // start, θ(0) on the constraint
   SimOptions options;
 
-  Plant plant() const { return Plant{robot, constraint, partition}; }
+  // The plant with an ideal actuator (control/factory.h puts the requested one in).
+  Plant plant() const { return Plant{robot, constraint, partition, Actuator()}; }
 };
 
 // Throws ConfigError when the robot, constraint or start cannot be built.

@@ -1,87 +1,105 @@
 #pragma once
-// What drives the constrained plant: a law that maps the measurement (θ, θ̇ and the measured
-// constraint force f = Jᵀλ) and its own states z (controller estimates, filters, actuator memory,
-// running integrals) to the joint torque τ, and gives ż.
+// The closed loop: the true plant (plant/plant.h), a control law (control/law.h), the exogenous
+// disturbance channels (control/exogenous.h) and, for the paper's laws, the energy accounting
+// (sim/accounting.h). The only place where what is true and what is estimated meet.
 //
-// τ may depend on λ: the contact force and the controller form an algebraic loop
-// (paper/NOTES.md). The simulator solves that loop exactly at every evaluation, calling torque()
-// for trial values of λ; a law must therefore make torque() a pure function of its arguments.
-#include <cstdint>
-#include <string>
-#include <vector>
+// Integrated state y = [θ¹ (r), θ̇¹ (r) | z], z = [the law's states | the actuator's memory | the
+// accounting]: the plant's independent coordinates and the closed loop's states.
+// At an instant: θ, θ̇ on the manifold; what the law reads (θ̇ + w_v, λ + w_λ); the law's command
+// u; the torque τ = N(u) + w_τ; the plant's multiplier λ_plant(τ) and θ̈.
+#include <memory>
+#include <optional>
 
-#include "hinfcon/constraint/constraint.h"
-#include "hinfcon/constraint/reduced_model.h"
+#include "hinfcon/control/exogenous.h"
+#include "hinfcon/control/law.h"
+#include "hinfcon/plant/plant.h"
+#include "hinfcon/sim/accounting.h"
 
 namespace hinfcon {
 
-// Everything known at one instant without the force: time, state on the manifold, the
-// constraint geometry (Ψ, J, J̇ — the controller knows the surface) and L, L̇ (15).
-struct Measurement {
-  double t = 0.0;
-  // Piecewise-constant inputs (λ_d) are read at this time: the start of the integration segment,
-  // so an evaluation at the very end of a segment (t = a breakpoint) still sees the segment's value.
-  double input_time = 0.0;
-  Vec q, qd;
-  ConstraintEval c;
-  Mat L, L_dot;       // n×(n−m)
-  const double* z = nullptr;  // the law's states (num_states() of them)
-  // Non-zero: a number unique to this instant (the simulator numbers each solve), which a law may
-  // use as the key of its caches instead of comparing t, θ, θ̇ and z. Whoever changes the fields
-  // (or what z points to) of a numbered Measurement must set instant = 0 or a new number.
-  std::uint64_t instant = 0;
-};
-
-// A fresh instant number (Measurement::instant), unique in the process.
-std::uint64_t next_instant_number();
-
-class ClosedLoopLaw {
+class ClosedLoop {
  public:
-  virtual ~ClosedLoopLaw() = default;
-  virtual std::string name() const = 0;
-  virtual int num_states() const = 0;
-  virtual void initial_states(const Measurement& m0, double* z0) const = 0;
-  // False when τ does not depend on λ: the simulator then computes λ in closed form.
-  virtual bool torque_depends_on_force() const = 0;
-  // Where the loop solve starts when there is no previous root to continue from (t = 0): a law
-  // whose torque is affine in λ at f̃ = 0 returns λ_d, the root of its affine part. False: the
-  // simulator starts from the multiplier of zero torque.
-  virtual bool multiplier_guess(const Measurement& /*m*/, VecC& /*lambda*/) const { return false; }
-  // The joint torque for multiplier λ (measured force f = Jᵀλ).
-  virtual void torque(const Measurement& m, const VecC& lambda, Vec& tau) const = 0;
-  // τ and its derivative ∂τ/∂λ (n×m) at λ, for the Newton solve of the loop. False: the law has
-  // no derivative here, and the simulator differentiates torque() by forward differences.
-  virtual bool torque_jacobian(const Measurement& /*m*/, const VecC& /*lambda*/, Vec& /*tau*/,
-                               MatNC& /*dtau*/) const {
-    return false;
+  // Throws ConfigError when the plant is incomplete, sizes disagree, or a channel's size does not
+  // match the robot.
+  ClosedLoop(Plant plant, const Law& law, std::shared_ptr<const ExogenousInput> exogenous);
+
+  const Plant& plant() const { return plant_; }
+  const Law& law() const { return law_; }
+  const ExogenousInput* exogenous() const { return exo_.get(); }
+  int independent() const { return r_; }
+  // |y| = 2r + |z|.
+  int state_size() const { return 2 * r_ + num_states(); }
+  // |z|: the law's, the actuator's and the accounting's states.
+  int num_states() const { return acc_off_ + (acc_ ? acc_->num_states() : 0); }
+  int actuator_offset() const { return act_off_; }  // in z
+
+  // τ depends on λ: the loop must be solved (the law's command sees the force and the actuator
+  // passes the command on instantly).
+  bool force_dependent() const {
+    return law_.command_depends_on_force() && plant_.actuator.memoryless();
   }
-  // ż at the solved loop; qdd is the plant's acceleration.
-  virtual void state_derivative(const Measurement& m, const VecC& lambda, const Vec& tau,
-                                const Vec& qdd, double* zdot) const = 0;
-  // Extra columns for the trajectory, and their values at a solved instant.
-  virtual std::vector<std::string> signal_names() const { return {}; }
-  virtual void signals(const Measurement& /*m*/, const VecC& /*lambda*/, const Vec& /*tau*/,
-                       const Vec& /*qdd*/, double* /*out*/) const {}
-  // Times in (0, T) where the law's inputs jump (λ_d steps): integration restarts there.
-  virtual std::vector<double> breakpoints(double /*T*/) const { return {}; }
-  // Event functions g_k (zero at a non-smooth point, e.g. a dead-zone breakpoint): the simulator
-  // locates each zero crossing and restarts the integrator there instead of stepping over it.
-  virtual int num_events() const { return 0; }
-  virtual void events(const Measurement& /*m*/, const VecC& /*lambda*/, const Vec& /*tau*/,
-                      double* /*g*/) const {}
-  // Discrete-time part of a law (a sampled-data controller with zero-order hold). When true, the
-  // simulator calls sample() at every breakpoint t_k (the integrator stops there anyway), after
-  // solving the instant with the states of the interval that ends at t_k, and restarts the
-  // integration from the states sample() wrote. The law's held values live in z with zero
-  // derivative, so torque() stays a pure function of (m, λ) between samples.
-  virtual bool has_samples() const { return false; }
-  virtual void sample(const Measurement& /*m*/, const VecC& /*lambda*/, double* /*z*/) const {}
-  // True when the force a sample measures is that of the new input (the sample solves the
-  // controller-contact loop at t_k, with sample_torque(): the torque the law would apply from a
-  // sample taken with multiplier λ); false when it is the force under the input held until t_k.
-  virtual bool sample_solves_loop() const { return false; }
-  virtual void sample_torque(const Measurement& /*m*/, const VecC& /*lambda*/,
-                             Vec& /*tau*/) const {}
+  // A sample instant solves the loop of the law's sample command.
+  bool sample_loop() const {
+    return law_.has_samples() && law_.sample_solves_loop() && plant_.actuator.memoryless();
+  }
+  // The actuator's kinks, unless the law holds its command between samples.
+  int num_events() const { return law_.holds_command() ? 0 : plant_.actuator.num_events(); }
+  // The law's breakpoints and the exogenous input's jumps in (0, T), sorted.
+  std::vector<double> breakpoints(double T) const;
+
+  // One instant's data (the loop solve evaluates τ at many trial λ of one instant). It owns a copy
+  // of the states it was prepared with (z, m.z point into it), so it stays valid when the caller's
+  // state vector goes away.
+  struct Instant {
+    Measurement m;      // the true state on the manifold (m.z: the law's states)
+    Measurement m_law;  // what the law reads: θ̇ + w_v (m itself without a velocity channel)
+    PlantInstant plant;
+    std::unique_ptr<LawWorkspace> law;
+    ExoValues w;
+    const double* z = nullptr;  // the closed loop's states at this instant (into z_storage)
+    std::vector<double> z_storage;
+    VecC lambda;                // the multiplier, once solved
+    Vec u, tau, qdd;            // the command and torque at the last torque() call
+    double loop_residual = 0.0, loop_slope = 0.0;
+    int loop_iterations = 0, loop_roots = 1;
+    bool velocity_error = false;  // m_law differs from m
+  };
+  Instant make_instant() const;
+
+  // Puts y on the manifold (measure_on_manifold) and prepares the instant with z = y + 2r. q_guess
+  // carries θ² from instant to instant.
+  void measure(double t, double input_time, const double* y, double singular_tol, Vec& q_guess,
+               Instant& in) const;
+  // Prepares the instant of in.m (filled by the caller: t, input_time, θ, θ̇ on the manifold, the
+  // constraint geometry, L, L̇) with a copy of the states z: factors the plant, reads the
+  // exogenous input and prepares the law.
+  void prepare(Instant& in, const double* z) const;
+  // τ(λ) at the instant: the law's command for the measured force λ + w_λ through N(u) + w_τ,
+  // with dτ/dλ when asked (false: no derivative). sample: the law's sample command.
+  bool torque(Instant& in, const VecC& lambda, Vec& tau, MatNC* dtau, bool sample) const;
+  // ẏ at the instant (the law's last command is the solved loop's; in.qdd the plant's θ̈).
+  void derivative(Instant& in, double* ydot) const;
+  // ż alone (the law, the actuator, the accounting) at the instant's last command.
+  void rates(Instant& in, double* zdot) const;
+  void events(const Instant& in, double* g) const { plant_.actuator.events(in.u, g); }
+  // The law's held values at a sample instant, written into the law's part of z.
+  void sample(Instant& in, double* z) const;
+
+  // z(0) of the law, the actuator and the accounting, at the start (θ0, θ̇0 on the manifold),
+  // with the force measured as λ_d(0) where a part needs one (control/law.h).
+  void initial_states(const Measurement& m0, double* z0) const;
+  void declare_signals(Columns& c) const;
+  void signals(Instant& in, double* out) const;
+
+ private:
+  void read_exogenous(double t, double input_time, Instant& in) const;
+  AccountingInstant accounting_instant(const Instant& in, const double* zdot_law) const;
+
+  Plant plant_;
+  const Law& law_;
+  std::shared_ptr<const ExogenousInput> exo_;
+  std::optional<Accounting> acc_;
+  int n_ = 0, m_ = 0, r_ = 0, act_off_ = 0, acc_off_ = 0;
 };
 
 }  // namespace hinfcon

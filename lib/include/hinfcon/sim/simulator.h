@@ -6,46 +6,42 @@
 // position and velocity constraints hold to round-off by construction (no drift, no Baumgarte
 // terms). The accelerations and the multiplier come from the full constrained equations
 //   M θ̈ = τ(λ) + Jᵀλ − Cθ̇ − G,   J θ̈ + J̇ θ̇ = 0,
-// i.e. the loop equation F(λ) = (J M⁻¹ Jᵀ) λ + J̇θ̇ + J M⁻¹ (τ(λ) − Cθ̇ − G) = 0, solved by Newton
-// started from the last root (continuation); inside the integration first by chord steps from
-// the root extrapolated in time, with Newton as the fallback (simulator.cpp). When τ does not
-// depend on λ this is one linear solve. dF/dλ = J M⁻¹ (I + ∂τ/∂f) Jᵀ must stay nonsingular with positive determinant on the
-// physical root (NOTES: Theorem 1, condition 3); a loop with no root (a fold) stops the run with a
-// NumericalError naming the time and the state.
+// i.e. the loop equation G(λ) = λ − λ_plant(τ(λ)) = 0 (sim/force_loop.h), solved by continuation
+// from the last root. When τ does not depend on λ this is one linear solve. dG/dλ must stay
+// nonsingular with positive determinant on the physical root (NOTES: Theorem 1, condition 3); a
+// loop with no root (a fold) stops the run with a NumericalError naming the time and the state.
 //
-// Sampled-data laws (ClosedLoopLaw::has_samples): the law's breakpoints include its sample
-// instants; at each one the integration stops, the instant is solved (with the held input, or
-// with the loop of sample_torque() when the law's sample sees its own new input), the law writes
-// its held values (sample()) and the integrator restarts from them.
-#include <chrono>
+// Sampled-data laws (Law::has_samples): the law's breakpoints include its sample instants; at each
+// one the integration stops, the instant is solved (with the held input, or with the loop of the
+// law's sample command when a sample sees its own new input), the law writes its held values and
+// the integrator restarts from them.
 #include <memory>
-#include <optional>
 #include <string>
 #include <vector>
 
 #include <Eigen/Core>
 
+#include "hinfcon/common/columns.h"
 #include "hinfcon/common/kinds.h"
-#include "hinfcon/constraint/constraint.h"
-#include "hinfcon/constraint/reduced_model.h"
-#include "hinfcon/robot/robot_model.h"
 #include "hinfcon/sim/closed_loop.h"
+#include "hinfcon/sim/force_loop.h"
 
 namespace hinfcon {
 
-struct Plant {
-  std::shared_ptr<const RobotModel> robot;
-  std::shared_ptr<const Constraint> constraint;
-  Partition partition;
+// What a run is made of: the true plant, the law (with its time mode), the exogenous input.
+struct ClosedLoopSpec {
+  Plant plant;
+  std::shared_ptr<const Law> law;
+  std::shared_ptr<const ExogenousInput> exogenous;  // null: none
 };
 
 struct SimOptions {
   double t0 = 0.0, T = 20.0;
   double rtol = 1e-8, atol = 1e-10;
-  double output_rate = 100.0;     // samples per second (t0 and T always included)
+  double output_rate = 100.0;  // samples per second (t0 and T always included)
   // Adams (fixed-point iteration) or BDF (Newton, dense direct solver).
   IntegratorMethod method = IntegratorMethod::kAdams;
-  long max_steps = 500000;        // per interval between restarts
+  long max_steps = 500000;  // per interval between restarts
   // CVODE's smallest step (s). Approaching a fold of the force loop, every trial stage beyond it
   // fails (recoverably) and the accepted steps shrink towards the fold without reaching it; below
   // this step the run stops with the fold's message, its time and state. 0: 10 ε max(1, |T|),
@@ -53,15 +49,14 @@ struct SimOptions {
   // a step CVODE would choose (at rtol 1e-9 restart steps of a few 1e-12 s occur).
   double min_step = 0.0;
   double singular_tol = 1e-6;     // |det J2| below this (relative to max(1, |J|)^m) stops the run
-  double loop_tol = 1e-12;        // |F(λ)| at the solved loop, scaled by 1 + |J M⁻¹ Jᵀ λ|
+  double loop_tol = 1e-12;        // |G(λ)| at the solved loop, scaled by 1 + |λ|∞
   double on_manifold_tol = 1e-9;  // |Ψ(θ(0))| accepted without projection
   bool project_start = false;     // put θ(0) on Ψ = 0 (θ¹ kept) instead of refusing it
   // Errors that stop the run are returned in the trajectory (stopped_early, message) instead of
   // thrown, so the part that was computed can still be written.
   bool keep_partial_on_failure = true;
-  // Every k-th recorded sample (0: never), count the roots of a single-constraint loop by sign
-  // changes of g(λ) = λ − λ_plant(τ(λ)) on 100 intervals of [λ* − W, λ* + W], W = 20 N + 2|λ*|,
-  // plus the root pairs hidden inside an interval where the slope of g changes sign (simulator.cpp).
+  // Every k-th recorded sample (0: never), count the roots of a single-constraint loop
+  // (ForceLoop::count_roots).
   int root_count_every = 10;
   // A plant state (θ¹, θ̇¹), multiplier or acceleration beyond this magnitude (or not finite)
   // stops the run: the closed loop diverged. A recoverable failure at a trial stage, like a fold.
@@ -81,23 +76,34 @@ struct SolverStats {
 };
 
 struct Trajectory {
-  std::vector<std::string> names;
-  std::vector<std::vector<double>> rows;  // one per sample, in `names` order
+  Columns columns;                        // the typed schema of rows (common/columns.h)
+  std::vector<std::vector<double>> rows;  // one per sample, in column order
   SolverStats stats;
-  double wall_time_s = 0.0;               // in-process wall time of the integration
-  std::string start_note;                 // e.g. "theta(0) projected onto Psi = 0 (|dtheta2| = …)"
+  double wall_time_s = 0.0;  // in-process wall time of the integration
+  std::string start_note;    // e.g. "theta(0) projected onto Psi = 0 (|dtheta2| = …)"
   bool stopped_early = false;
   double stop_time = 0.0;
   std::string stop_message;
 
-  int column(const std::string& name) const;  // throws ConfigError for an unknown name
+  const std::vector<std::string>& names() const { return columns.names(); }
+  bool has(Signal s) const { return columns.has(s); }
+  // The column of component k of s; throws ConfigError for a signal the run does not hold.
+  int column(Signal s, int k = 0) const { return columns.index(s, k); }
+  // The column of a CSV name ("lambda_d1"); throws ConfigError for an unknown name.
+  int column(const std::string& name) const;
+  std::vector<double> series(Signal s, int k = 0) const;
   std::vector<double> series(const std::string& name) const;
+  double max_abs(Signal s, int k = 0) const;
   double max_abs(const std::string& name) const;
+  // The largest value of s over components and samples (−∞ for no samples).
+  double max(Signal s) const;
 };
 
 class Simulator {
  public:
-  Simulator(Plant plant, const ClosedLoopLaw& law, SimOptions options);
+  Simulator(Plant plant, const Law& law, SimOptions options,
+            std::shared_ptr<const ExogenousInput> exogenous = nullptr);
+  Simulator(const ClosedLoopSpec& spec, SimOptions options);
   ~Simulator();
   Simulator(const Simulator&) = delete;
   Simulator& operator=(const Simulator&) = delete;
@@ -106,38 +112,29 @@ class Simulator {
   // θ̇(0) is made consistent through θ̇² = −J2⁻¹J1θ̇¹ and the change reported in start_note.
   Trajectory run(const Vec& q0, const Vec& qd0);
 
-  // Evaluates the solved instant at (t, y) without integrating (for tests and analyses):
-  // θ, θ̇ on the manifold, λ, τ and θ̈.
-  struct Instant {
-    Measurement m;
-    VecC lambda;
-    Vec tau, qdd;
-    double loop_residual = 0.0;
-    int loop_iterations = 0;
-    // det dG/dλ = det(I + A⁻¹ J M⁻¹ ∂τ/∂λ), G = λ − λ_plant(τ(λ)), of the sign of det dF/dλ: at
-    // the root here and in recorded samples, at the chord's start inside the integration
-    double loop_slope = 0.0;
-    int loop_roots = 1;       // roots of the loop found by the scan (recorded samples only)
-  };
+  // The solved instant at (t, y) without integrating (for tests and analyses): θ, θ̇ on the
+  // manifold, λ, τ and θ̈. loop_slope: det dG/dλ at the root.
+  using Instant = ClosedLoop::Instant;
+  Instant make_instant() const { return loop_.make_instant(); }
   void solve_instant(double t, const double* y, Instant& out);
   // Sets the configuration whose θ² starts the Newton solve of solve_instant (the branch).
   void set_continuation(const Vec& q);
-  int state_size() const;
-
-  const Plant& plant() const { return plant_; }
+  int state_size() const { return loop_.state_size(); }
+  const ClosedLoop& closed_loop() const { return loop_; }
+  const Plant& plant() const { return loop_.plant(); }
 
  private:
-  struct Impl;
-  // solve_instant; at_sample: the instant at a sample of a sampled-data law (ClosedLoopLaw::
-  // sample_solves_loop), where the loop of the law's sample_torque() is solved instead.
-  // slope_at_root: Instant::loop_slope at the root (false inside the integration's callbacks:
-  // there the chord solve keeps the slope of its start, simulator.cpp).
-  void solve(double t, const double* y, Instant& out, bool at_sample, bool slope_at_root);
-  Plant plant_;
-  const ClosedLoopLaw& law_;
+  struct Run;
+  // solve_instant; purpose: who asks (sim/force_loop.h). count_roots: also count the loop's roots.
+  void solve(double t, const double* y, Instant& out, LoopPurpose purpose, bool count_roots);
+  std::shared_ptr<const Law> keep_;  // the spec's law, when constructed from one
+  ClosedLoop loop_;
   SimOptions opt_;
-  std::unique_ptr<Impl> impl_;
-  bool count_roots_ = false;
+  ForceLoop force_loop_;
+  Vec q_guess_;  // continuation of θ²
+  double segment_start_ = 0.0;
+  long loop_solves_ = 0, loop_iterations_ = 0;
+  double loop_solve_s_ = 0.0, root_count_s_ = 0.0;
 };
 
 }  // namespace hinfcon

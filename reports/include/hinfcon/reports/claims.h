@@ -16,15 +16,16 @@ struct ClaimText {
 
 // ---- measures of a trajectory ----
 
-// The column's time series (column 0 is t).
+// A signal's time series (component k of a vector signal).
 struct Series {
   std::vector<double> t, y;
 };
-Series series_of(const Trajectory& tr, const std::string& column);
-// Euclidean norm over the columns base1, base2, … (all that exist; throws ConfigError if none).
-Series norm_of(const Trajectory& tr, const std::string& base);
-// √(Σ_k ‖base_k‖²) over several bases at each sample: ‖(θ̃ᵀ, μᵀ)‖ = stacked_norm({"theta_err", "mu"}).
-Series stacked_norm(const Trajectory& tr, const std::vector<std::string>& bases);
+Series series_of(const Trajectory& tr, Signal s, int k = 0);
+// Euclidean norm over the components of a signal (throws ConfigError if the run has none).
+Series norm_of(const Trajectory& tr, Signal s);
+// √(Σ_k ‖s_k‖²) over several signals at each sample:
+// ‖(θ̃ᵀ, μᵀ)‖ = stacked_norm({Signal::kThetaError, Signal::kMu}).
+Series stacked_norm(const Trajectory& tr, const std::vector<Signal>& signals);
 // RMS of y over t ≥ t_from (samples; throws ConfigError if there is none).
 double rms_from(const Series& s, double t_from);
 // Maximum of |y| over t ≥ t_from.

@@ -21,14 +21,15 @@
 #include <string>
 #include <vector>
 
+#include "hinfcon/control/stabilizer.h"
 #include "hinfcon/scenario/scenario.h"
 #include "hinfcon/sim/simulator.h"
 
 namespace hinfcon::gain {
 
 struct InequalityChannel {
-  std::string name;    // "f_err", "phi1_err", "d"
-  std::string column;  // accounting column, e.g. "int_d2"
+  std::string name;  // "f_err", "phi1_err", "d"
+  Signal column;     // its accounting integral, e.g. Signal::kIntD2
   double gamma = 0.0;
   double energy = 0.0;      // W_i
   double gain = 0.0;        // g_i
@@ -58,18 +59,16 @@ struct ClosedLoopGain {
   std::vector<ExogenousChannel> exogenous;
 };
 
-// The inequality channels of a controller with the scenario's γ's; throws ConfigError for a
-// controller without a prescribed L² gain (only hinf1 and hinf2 have one).
-std::vector<InequalityChannel> inequality_channels(const std::string& controller,
-                                                   const ControllerSpec& spec);
+// The inequality channels of a design with its γ's (Design::weights); throws ConfigError for a
+// design without a prescribed L² gain (only hinf1 and hinf2 have one).
+std::vector<InequalityChannel> inequality_channels(const Design& design);
 
 // Relative tolerance of `holds` (integration error of the accounting states, rtol-level).
 inline constexpr double kInequalityTol = 1e-7;
 
 // Evaluates a run; `reference` (the same run without exogenous input) gives the incremental gain.
 // Throws ConfigError when the run stopped early or lacks the accounting columns.
-ClosedLoopGain evaluate_gain(const Trajectory& traj, const std::string& controller,
-                             const ControllerSpec& spec, const DisturbanceSpec& disturbance,
-                             const Trajectory* reference);
+ClosedLoopGain evaluate_gain(const Trajectory& traj, const Design& design,
+                             const DisturbanceSpec& disturbance, const Trajectory* reference);
 
 }  // namespace hinfcon::gain

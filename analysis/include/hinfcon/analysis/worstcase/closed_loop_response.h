@@ -29,6 +29,7 @@
 
 #include "hinfcon/analysis/worstcase/disturbed_system.h"
 #include "hinfcon/control/exogenous.h"
+#include "hinfcon/control/stabilizer.h"
 #include "hinfcon/scenario/build.h"
 #include "hinfcon/scenario/scenario.h"
 
@@ -36,8 +37,8 @@ namespace hinfcon::worstcase {
 
 struct ClosedLoopSubject {
   Scenario scenario;
-  std::string controller = "hinf2";  // hinf1 | hinf2
-  std::string actuator = "deadzone";
+  ControllerKind controller = ControllerKind::kHinf2;  // one with a prescribed L² gain
+  ActuatorKind actuator = ActuatorKind::kDeadzone;
   std::vector<ExoChannel> channels{ExoChannel::kTorque};
   double fd_step = 1e-4;
 };
@@ -58,6 +59,8 @@ class ClosedLoopResponse final : public DisturbedSystem {
   std::string first_failure() const;
   const ClosedLoopSubject& subject() const { return subject_; }
   const ScenarioSetup& setup() const { return setup_; }
+  // The design whose inequality the ratio measures.
+  const Design& design() const;
 
   struct Evaluator;
 
@@ -69,6 +72,7 @@ class ClosedLoopResponse final : public DisturbedSystem {
 
   ClosedLoopSubject subject_;
   ScenarioSetup setup_;
+  std::shared_ptr<const Law> law_;  // the undisturbed closed loop's law (its design)
   std::vector<std::pair<ExoChannel, int>> components_;  // basis channel → (channel, component)
   mutable std::atomic<long> failed_{0}, runs_{0};
   mutable std::mutex failure_mutex_;
