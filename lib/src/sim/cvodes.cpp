@@ -140,6 +140,7 @@ void Cvodes::reinit(double t, const double* y) {
 }
 
 double* Cvodes::y() { return N_VGetArrayPointer(impl_->y); }
+const double* Cvodes::y() const { return N_VGetArrayPointer(impl_->y); }
 
 Cvodes::Stats Cvodes::stats() const {
   Stats s;

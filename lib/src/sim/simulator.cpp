@@ -205,75 +205,20 @@ void Simulator::solve(double t, const double* y, Instant& out, LoopPurpose purpo
   loop_iterations_ += out.loop_iterations;
 }
 
-}  // namespace hinfcon
-
-namespace hinfcon {
-
-// One run's integration: the CVODES callbacks and the recorder.
-struct Simulator::Run final : Cvodes::Callbacks {
-  Simulator& sim;
-  Instant scratch, rec;
-  Trajectory& traj;
-  long n_recorded = 0;
-
-  Run(Simulator& s, Trajectory& t)
-      : sim(s), scratch(s.make_instant()), rec(s.make_instant()), traj(t) {}
-
-  int rhs(double t, const double* y, double* yd) override {
-    try {
-      sim.solve(t, y, scratch, LoopPurpose::kStage, false);
-    } catch (const NumericalError& e) {
-      // A loop without a physical root (or a diverged state) at a trial stage of a step need not
-      // lie on the solution: recoverable, so CVODE retries with a smaller step. Only when the
-      // retries fail (the fold is on the trajectory) does CVode return an error, and the loop's
-      // exception is rethrown.
-      if (e.flag() == kLoopSolveFlag || e.flag() == kDivergenceFlag) {
-        pending = std::current_exception();
-        return 1;
-      }
-      throw;
-    }
-    sim.loop_.derivative(scratch, yd);
-    return 0;
-  }
-  int roots(double t, const double* y, double* g) override {
-    sim.solve(t, y, scratch, LoopPurpose::kStage, false);
-    sim.loop_.events(scratch, g);
-    return 0;
-  }
-  std::exception_ptr pending;  // a recoverable failure, rethrown if CVODES gives up
-
-  void record(double t, const double* y) {
-    const SimOptions& o = sim.opt_;
-    const bool count = o.root_count_every > 0 && n_recorded % o.root_count_every == 0;
-    ++n_recorded;
-    sim.solve(t, y, rec, LoopPurpose::kAtRoot, count);
-    const int n = sim.plant().dof(), m = sim.plant().num_constraints();
-    std::vector<double> row;
-    row.reserve(traj.columns.count());
-    row.push_back(t);
-    for (int i = 0; i < n; ++i) row.push_back(rec.m.q[i]);
-    for (int i = 0; i < n; ++i) row.push_back(rec.m.qd[i]);
-    for (int i = 0; i < n; ++i) row.push_back(rec.qdd[i]);
-    for (int i = 0; i < m; ++i) row.push_back(rec.lambda[i]);
-    const Vec f = rec.m.c.J.transpose() * rec.lambda;  // (4)
-    for (int i = 0; i < n; ++i) row.push_back(f[i]);
-    for (int i = 0; i < n; ++i) row.push_back(rec.tau[i]);
-    for (int i = 0; i < m; ++i) row.push_back(rec.m.c.psi[i]);
-    const VecC pd = rec.m.c.J * rec.m.qd;
-    for (int i = 0; i < m; ++i) row.push_back(pd[i]);
-    row.push_back(rec.loop_residual);
-    row.push_back(rec.loop_iterations);
-    row.push_back(rec.loop_slope);
-    row.push_back(rec.loop_roots);
-    const size_t base = row.size();
-    row.resize(static_cast<size_t>(traj.columns.count()), std::nan(""));
-    sim.loop_.signals(rec, row.data() + base);
-    traj.rows.push_back(std::move(row));
-  }
-};
-
 namespace {
+
+// The recorded samples: t0 + k/output_rate and T. At least one output interval: a horizon shorter
+// than 1/output_rate is still integrated (to T).
+struct OutputGrid {
+  double t0, T, dt;
+  long n, last;
+  OutputGrid(double t0_, double T_, double rate) : t0(t0_), T(T_), dt(1.0 / rate) {
+    n = std::max(1L, static_cast<long>(std::floor((T - t0) / dt + 1e-9)));
+    last = (at(n) < T - 1e-12) ? n + 1 : n;
+  }
+  double at(long k) const { return k >= n ? T : t0 + k * dt; }
+  double time(long k) const { return k > n ? T : at(k); }
+};
 
 void declare_plant_columns(int n, int m, Columns& c) {
   c.add(Signal::kTime);
@@ -301,11 +246,9 @@ void add_stats(const Cvodes& cv, SolverStats& s) {
   s.last_step = c.last_step;
 }
 
-}  // namespace
-
 // θ(0) on the manifold (θ¹ kept), θ̇(0) tangent; what was changed goes into the start note.
-static void start_on_manifold(const Plant& plant, const SimOptions& opt, Vec& q0, Vec& qd0,
-                              std::string& note) {
+void start_on_manifold(const Plant& plant, const SimOptions& opt, Vec& q0, Vec& qd0,
+                       std::string& note) {
   const Constraint& con = *plant.constraint;
   VecC psi;
   MatCN J;
@@ -334,11 +277,214 @@ static void start_on_manifold(const Plant& plant, const SimOptions& opt, Vec& q0
   }
 }
 
+}  // namespace
+
+// One run: the CVODES callbacks, the recorder, and the stepping between the stops (the law's
+// input jumps and T) with the outputs on their grid.
+struct Simulator::Run final : Cvodes::Callbacks {
+  Simulator& sim;
+  Trajectory& traj;
+  Instant scratch, rec;
+  long n_recorded = 0;
+  std::exception_ptr pending;  // a recoverable failure, rethrown if CVODES gives up
+
+  Run(Simulator& s, Trajectory& t)
+      : sim(s), traj(t), scratch(s.make_instant()), rec(s.make_instant()) {}
+
+  int rhs(double t, const double* y, double* yd) override {
+    try {
+      sim.solve(t, y, scratch, LoopPurpose::kStage, false);
+    } catch (const NumericalError& e) {
+      // A loop without a physical root (or a diverged state) at a trial stage of a step need not
+      // lie on the solution: recoverable, so CVODE retries with a smaller step. Only when the
+      // retries fail (the fold is on the trajectory) does CVode return an error, and the loop's
+      // exception is rethrown.
+      if (e.flag() == kLoopSolveFlag || e.flag() == kDivergenceFlag) {
+        pending = std::current_exception();
+        return 1;
+      }
+      throw;
+    }
+    sim.loop_.derivative(scratch, yd);
+    return 0;
+  }
+  int roots(double t, const double* y, double* g) override {
+    sim.solve(t, y, scratch, LoopPurpose::kStage, false);
+    sim.loop_.events(scratch, g);
+    return 0;
+  }
+
+  void record(double t, const double* y);
+  // The initial state y0 = [θ¹, θ̇¹, z(0)] (and the first sample of a sampled law solving its loop).
+  Eigen::VectorXd initial_state(const Vec& q0, const Vec& qd0);
+  void integrate(const Eigen::VectorXd& y0);
+  [[noreturn]] void step_failed(const Cvodes& cv, int flag, double t);
+  // After a step that reached a stop (or a root): events, a sample instant, the restart.
+  void restart(Cvodes& cv, bool root, bool stopped, double t);
+};
+
+void Simulator::Run::record(double t, const double* y) {
+  const SimOptions& o = sim.opt_;
+  const bool count = o.root_count_every > 0 && n_recorded % o.root_count_every == 0;
+  ++n_recorded;
+  sim.solve(t, y, rec, LoopPurpose::kAtRoot, count);
+  const int n = sim.plant().dof(), m = sim.plant().num_constraints();
+  std::vector<double> row;
+  row.reserve(traj.columns.count());
+  row.push_back(t);
+  for (int i = 0; i < n; ++i) row.push_back(rec.m.q[i]);
+  for (int i = 0; i < n; ++i) row.push_back(rec.m.qd[i]);
+  for (int i = 0; i < n; ++i) row.push_back(rec.qdd[i]);
+  for (int i = 0; i < m; ++i) row.push_back(rec.lambda[i]);
+  const Vec f = rec.m.c.J.transpose() * rec.lambda;  // (4)
+  for (int i = 0; i < n; ++i) row.push_back(f[i]);
+  for (int i = 0; i < n; ++i) row.push_back(rec.tau[i]);
+  for (int i = 0; i < m; ++i) row.push_back(rec.m.c.psi[i]);
+  const VecC pd = rec.m.c.J * rec.m.qd;
+  for (int i = 0; i < m; ++i) row.push_back(pd[i]);
+  row.push_back(rec.loop_residual);
+  row.push_back(rec.loop_iterations);
+  row.push_back(rec.loop_slope);
+  row.push_back(rec.loop_roots);
+  const size_t base = row.size();
+  row.resize(static_cast<size_t>(traj.columns.count()), std::nan(""));
+  sim.loop_.signals(rec, row.data() + base);
+  traj.rows.push_back(std::move(row));
+}
+
+Eigen::VectorXd Simulator::Run::initial_state(const Vec& q0, const Vec& qd0) {
+  const Plant& P = sim.plant();
+  const int r = sim.loop_.independent();
+  Eigen::VectorXd y0(sim.state_size());
+  for (int j = 0; j < r; ++j) {
+    y0[j] = q0[P.partition.independent[j]];
+    y0[r + j] = qd0[P.partition.independent[j]];
+  }
+  Measurement m0;
+  m0.t = sim.opt_.t0;
+  m0.input_time = sim.opt_.t0;
+  m0.q = q0;
+  m0.qd = qd0;
+  P.constraint->evaluate(q0, qd0, m0.c);
+  lagrangian_basis(P.partition, m0.c, m0.L, m0.L_dot);
+  sim.loop_.initial_states(m0, y0.data() + 2 * r);
+  if (sim.loop_.sample_loop()) {
+    // The first sample, at t0, sees the force of its own input as every later one does.
+    sim.solve(sim.opt_.t0, y0.data(), scratch, LoopPurpose::kSample, false);
+    sim.loop_.sample(scratch, y0.data() + 2 * r);
+  }
+  return y0;
+}
+
+void Simulator::Run::step_failed(const Cvodes& cv, int flag, double t) {
+  if (pending) std::rethrow_exception(pending);
+  if (cv.pending) std::rethrow_exception(cv.pending);
+  // The loop slope falling towards 0 (a fold ahead) makes λ̇ grow without bound, so the error
+  // test can fail before any loop solve does: the message gives the slope.
+  std::string slope_note;
+  if (sim.loop_.force_dependent() && !traj.rows.empty() && scratch.loop_slope != 0.0)
+    slope_note = "; the force loop's slope det(dG/dlambda) was " +
+                 format_number(scratch.loop_slope) + " at the last loop solve (t = " +
+                 format_number(scratch.m.t) + " s) and " +
+                 format_number(traj.rows.front()[traj.column(Signal::kLoopSlope)]) + " at t = " +
+                 format_number(sim.opt_.t0) +
+                 " s: a slope falling to 0 is a fold of the loop (Theorem 1, condition 3)";
+  const int N = sim.state_size();
+  throw NumericalError("CVODES CVode failed (" + cv.last_message() + ")" + slope_note, t,
+                       "y = " + format_vector(Eigen::Map<const Eigen::VectorXd>(cv.y(), N)),
+                       "flag " + Cvodes::flag_name(flag));
+}
+
+void Simulator::Run::restart(Cvodes& cv, bool root, bool stopped, double t) {
+  if (root) {
+    ++traj.stats.events;
+    cv.flip_root_directions();
+  }
+  if (stopped && sim.loop_.law().has_samples()) {
+    // A sample instant of a sampled-data law: the measurement at t_k is the instant solved with
+    // the input held over the interval that ends here; the law writes its new held values, and
+    // the integration restarts from them.
+    double* yv = cv.y();
+    sim.solve(t, yv, scratch,
+              sim.loop_.sample_loop() ? LoopPurpose::kSample : LoopPurpose::kAtRoot, false);
+    sim.loop_.sample(scratch, yv + 2 * sim.loop_.independent());
+  }
+  add_stats(cv, traj.stats);
+  cv.reinit(t, cv.y());
+  ++traj.stats.restarts;
+}
+
+void Simulator::Run::integrate(const Eigen::VectorXd& y0) {
+  const SimOptions& o = sim.opt_;
+  Cvodes::Settings cs;
+  cs.method = o.method;
+  cs.rtol = o.rtol;
+  cs.atol = o.atol;
+  cs.max_steps = o.max_steps;
+  cs.min_step = o.min_step > 0.0
+                    ? o.min_step
+                    : 10.0 * std::numeric_limits<double>::epsilon() * std::max(1.0, std::abs(o.T));
+  cs.num_roots = sim.loop_.num_events();
+  Cvodes cv(static_cast<int>(y0.size()), o.t0, y0.data(), cs, *this);
+  traj.stats.method = cv.method_name();
+  std::vector<double> stops = sim.loop_.breakpoints(o.T);
+  stops.push_back(o.T);
+  std::sort(stops.begin(), stops.end());
+  const OutputGrid out(o.t0, o.T, o.output_rate);
+  Eigen::VectorXd y_out(y0.size());
+  double t = o.t0;
+  try {
+    record(t, y0.data());
+    long next = 1;
+    size_t istop = 0;
+    while (next <= out.last) {
+      while (istop < stops.size() && stops[istop] <= t + 1e-14) ++istop;
+      const int flag = cv.step(stops[std::min(istop, stops.size() - 1)], t);
+      if (flag < 0) step_failed(cv, flag, t);
+      pending = nullptr;  // a failed trial stage that the step-size control recovered from
+      // At a jump of the law's inputs (λ_d) the loop equation itself jumps: its root is not
+      // continued in time across it but started afresh from the law's guess, as at t = 0. The
+      // inputs are right-continuous: samples of the step that ends at the jump and lie before it
+      // see the old inputs, a sample at the jump sees the new ones.
+      const bool stopped = Cvodes::reached_stop(flag), root = Cvodes::found_root(flag);
+      bool switched = !stopped;
+      auto switch_segment = [&]() {
+        sim.force_loop_.restart_segment();
+        sim.segment_start_ = t;
+        switched = true;
+      };
+      for (; next <= out.last && out.time(next) <= t + 1e-13; ++next) {
+        const double to = std::min(out.time(next), t);
+        if (!switched && to >= t) switch_segment();
+        cv.dense_output(to, y_out.data());
+        record(to, y_out.data());
+      }
+      if (!switched) switch_segment();
+      if (!root && !stopped) continue;
+      if (t >= o.T - 1e-13) {
+        if (root) ++traj.stats.events;
+        break;
+      }
+      restart(cv, root, stopped, t);
+    }
+  } catch (const NumericalError& e) {
+    if (!o.keep_partial_on_failure) throw;
+    traj.stopped_early = true;
+    traj.stop_time = e.time();
+    traj.stop_message = e.what();
+  } catch (const ConfigError& e) {
+    if (!o.keep_partial_on_failure) throw;
+    traj.stopped_early = true;
+    traj.stop_time = t;
+    traj.stop_message = std::string("numerical failure: ") + e.what();
+  }
+  add_stats(cv, traj.stats);
+}
+
 Trajectory Simulator::run(const Vec& q0_in, const Vec& qd0_in) {
   const Plant& P = plant();
-  const int n = P.dof(), m = P.num_constraints(), r = n - m;
-  check_size("simulate: theta(0)", n, q0_in.size());
-  check_size("simulate: theta_dot(0)", n, qd0_in.size());
+  check_size("simulate: theta(0)", P.dof(), q0_in.size());
+  check_size("simulate: theta_dot(0)", P.dof(), qd0_in.size());
   Trajectory traj;
   force_loop_.reset();
   loop_solves_ = loop_iterations_ = 0;
@@ -347,140 +493,14 @@ Trajectory Simulator::run(const Vec& q0_in, const Vec& qd0_in) {
   start_on_manifold(P, opt_, q0, qd0, traj.start_note);
   q_guess_ = q0;
   segment_start_ = opt_.t0;
-
-  const int N = state_size();
-  Eigen::VectorXd y0(N);
-  for (int j = 0; j < r; ++j) {
-    y0[j] = q0[P.partition.independent[j]];
-    y0[r + j] = qd0[P.partition.independent[j]];
-  }
-  {
-    Measurement m0;
-    m0.t = opt_.t0;
-    m0.input_time = opt_.t0;
-    m0.q = q0;
-    m0.qd = qd0;
-    P.constraint->evaluate(q0, qd0, m0.c);
-    lagrangian_basis(P.partition, m0.c, m0.L, m0.L_dot);
-    loop_.initial_states(m0, y0.data() + 2 * r);
-  }
   Run run(*this, traj);
-  if (loop_.sample_loop()) {
-    // The first sample, at t0, sees the force of its own input as every later one does.
-    solve(opt_.t0, y0.data(), run.scratch, LoopPurpose::kSample, false);
-    loop_.sample(run.scratch, y0.data() + 2 * r);
-  }
-  declare_plant_columns(n, m, traj.columns);
+  const Eigen::VectorXd y0 = run.initial_state(q0, qd0);
+  declare_plant_columns(P.dof(), P.num_constraints(), traj.columns);
   loop_.declare_signals(traj.columns);
-
-  Cvodes::Settings cs;
-  cs.method = opt_.method;
-  cs.rtol = opt_.rtol;
-  cs.atol = opt_.atol;
-  cs.max_steps = opt_.max_steps;
-  cs.min_step = opt_.min_step > 0.0 ? opt_.min_step
-                                    : 10.0 * std::numeric_limits<double>::epsilon() *
-                                          std::max(1.0, std::abs(opt_.T));
-  cs.num_roots = loop_.num_events();
-  Cvodes cv(N, opt_.t0, y0.data(), cs, run);
-  traj.stats.method = cv.method_name();
-
-  // Stops: the law's input jumps and the horizon; outputs on a uniform grid.
-  std::vector<double> stops = loop_.breakpoints(opt_.T);
-  stops.push_back(opt_.T);
-  std::sort(stops.begin(), stops.end());
-  const double dt_out = 1.0 / opt_.output_rate;
-  // At least one output interval: a horizon shorter than 1/output_rate is still integrated (to T).
-  const long n_out =
-      std::max(1L, static_cast<long>(std::floor((opt_.T - opt_.t0) / dt_out + 1e-9)));
-  auto out_time = [&](long k) { return k >= n_out ? opt_.T : opt_.t0 + k * dt_out; };
-  const long last_out = (out_time(n_out) < opt_.T - 1e-12) ? n_out + 1 : n_out;
-  auto out_time2 = [&](long k) { return k > n_out ? opt_.T : out_time(k); };
-  auto state_str = [&](const double* y) {
-    return "y = " + format_vector(Eigen::Map<const Eigen::VectorXd>(y, N));
-  };
-
   const auto wall0 = std::chrono::steady_clock::now();
-  long next = 0;
-  double t = opt_.t0;
-  Eigen::VectorXd y_out(N);
-  try {
-    run.record(t, y0.data());
-    next = 1;
-    size_t istop = 0;
-    while (next <= last_out) {
-      while (istop < stops.size() && stops[istop] <= t + 1e-14) ++istop;
-      const double tstop = stops[std::min(istop, stops.size() - 1)];
-      const int flag = cv.step(tstop, t);
-      if (flag < 0) {
-        if (run.pending) std::rethrow_exception(run.pending);
-        if (cv.pending) std::rethrow_exception(cv.pending);
-        // The loop slope falling towards 0 (a fold ahead) makes λ̇ grow without bound, so the
-        // error test can fail before any loop solve does: the message gives the slope.
-        std::string slope_note;
-        if (loop_.force_dependent() && !traj.rows.empty() && run.scratch.loop_slope != 0.0)
-          slope_note = "; the force loop's slope det(dG/dlambda) was " +
-                       format_number(run.scratch.loop_slope) + " at the last loop solve (t = " +
-                       format_number(run.scratch.m.t) + " s) and " +
-                       format_number(traj.rows.front()[traj.column(Signal::kLoopSlope)]) +
-                       " at t = " + format_number(opt_.t0) +
-                       " s: a slope falling to 0 is a fold of the loop (Theorem 1, condition 3)";
-        throw NumericalError("CVODES CVode failed (" + cv.last_message() + ")" + slope_note, t,
-                             state_str(cv.y()), "flag " + Cvodes::flag_name(flag));
-      }
-      run.pending = nullptr;  // a failed trial stage that the step-size control recovered from
-      // At a jump of the law's inputs (λ_d) the loop equation itself jumps: its root is not
-      // continued in time across it but started afresh from the law's guess, as at t = 0. The
-      // inputs are right-continuous: samples of the step that ends at the jump and lie before it
-      // see the old inputs, a sample at the jump sees the new ones.
-      const bool stopped = Cvodes::reached_stop(flag), root = Cvodes::found_root(flag);
-      bool switched = !stopped;
-      auto switch_segment = [&]() {
-        force_loop_.restart_segment();
-        segment_start_ = t;
-        switched = true;
-      };
-      while (next <= last_out && out_time2(next) <= t + 1e-13) {
-        const double to = std::min(out_time2(next), t);
-        if (!switched && to >= t) switch_segment();
-        cv.dense_output(to, y_out.data());
-        run.record(to, y_out.data());
-        ++next;
-      }
-      if (!switched) switch_segment();
-      if (!root && !stopped) continue;
-      if (root) {
-        ++traj.stats.events;
-        cv.flip_root_directions();
-      }
-      if (t >= opt_.T - 1e-13) break;
-      if (stopped && loop_.law().has_samples()) {
-        // A sample instant of a sampled-data law: the measurement at t_k is the instant solved
-        // with the input held over the interval that ends here; the law writes its new held
-        // values, and the integration restarts from them.
-        double* yv = cv.y();
-        solve(t, yv, run.scratch, loop_.sample_loop() ? LoopPurpose::kSample : LoopPurpose::kAtRoot,
-              false);
-        loop_.sample(run.scratch, yv + 2 * r);
-      }
-      add_stats(cv, traj.stats);
-      cv.reinit(t, cv.y());
-      ++traj.stats.restarts;
-    }
-  } catch (const NumericalError& e) {
-    if (!opt_.keep_partial_on_failure) throw;
-    traj.stopped_early = true;
-    traj.stop_time = e.time();
-    traj.stop_message = e.what();
-  } catch (const ConfigError& e) {
-    if (!opt_.keep_partial_on_failure) throw;
-    traj.stopped_early = true;
-    traj.stop_time = t;
-    traj.stop_message = std::string("numerical failure: ") + e.what();
-  }
+  run.integrate(y0);
   traj.wall_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  add_stats(cv, traj.stats);
   traj.stats.loop_solves = loop_solves_;
   traj.stats.loop_iterations = loop_iterations_;
   traj.stats.loop_solve_s = loop_solve_s_;

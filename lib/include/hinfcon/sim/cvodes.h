@@ -47,6 +47,7 @@ class Cvodes {
   void reinit(double t, const double* y);
   // The solution vector at the time the last step() reached.
   double* y();
+  const double* y() const;
 
   struct Stats {
     long steps = 0, rhs_evals = 0, error_test_failures = 0, nonlinear_iterations = 0,
