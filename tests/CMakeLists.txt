@@ -40,3 +40,8 @@ if(TARGET test_regression_reference_runs)
   target_link_libraries(test_regression_reference_runs PRIVATE nlohmann_json::nlohmann_json)
   add_dependencies(test_regression_reference_runs hinfcon_cli)
 endif()
+
+# The TOML reader's test parses TOML itself.
+if(TARGET test_scenario_toml_reader)
+  target_link_libraries(test_scenario_toml_reader PRIVATE tomlplusplus::tomlplusplus)
+endif()

@@ -1,15 +1,13 @@
 #include "hinfcon/analysis/gain/linear_system.h"
 
-#include <toml++/toml.h>
-
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <fstream>
 #include <sstream>
 #include <string_view>
 
 #include "hinfcon/common/error.h"
+#include "hinfcon/common/toml_reader.h"
 
 namespace hinfcon::gain {
 namespace {
@@ -18,7 +16,7 @@ constexpr const char* kKnownFields = "A, B, C, D, P";
 // P is accepted as symmetric when |P − Pᵀ| ≤ this times max |P| (round-off of a computed P).
 constexpr double kSymmetryTol = 1e-12;
 
-// The shortest decimal text that reads back as x, so messages show the numbers as written.
+// "rows x cols", for messages.
 std::string shape(Eigen::Index rows, Eigen::Index cols) {
   return std::to_string(rows) + "x" + std::to_string(cols);
 }
@@ -58,56 +56,6 @@ std::string asymmetry(const Eigen::MatrixXd& P) {
          ") = " + format_number(P(wj, wi));
 }
 
-int line_of(const toml::node& n) { return static_cast<int>(n.source().begin.line); }
-
-class Reader {
- public:
-  explicit Reader(std::string source) : source_(std::move(source)) {}
-
-  [[noreturn]] void fail(int line, const std::string& field, const std::string& what) const {
-    throw ConfigError(source_ + ":" + std::to_string(std::max(line, 1)) + ": " + field + ": " +
-                      what);
-  }
-
-  // An array of rows of finite numbers, all rows of one length.
-  Eigen::MatrixXd matrix(const toml::node& n, const std::string& field) const {
-    const auto* rows = n.as_array();
-    if (!rows || rows->empty() || !(*rows)[0].is_array())
-      fail(line_of(n), field, "expected a matrix as an array of rows, e.g. [[1, 0], [0, 1]]");
-    const std::size_t cols = (*rows)[0].as_array()->size();
-    if (cols == 0) fail(line_of(n), field, "expected at least one column, got an empty row");
-    Eigen::MatrixXd m(static_cast<Eigen::Index>(rows->size()), static_cast<Eigen::Index>(cols));
-    for (std::size_t i = 0; i < rows->size(); ++i) {
-      const toml::node& r = (*rows)[i];
-      const auto* row = r.as_array();
-      const std::string where = "row " + std::to_string(i + 1);
-      if (!row) fail(line_of(r), field, where + ": expected an array of numbers");
-      if (row->size() != cols)
-        fail(line_of(r), field,
-             where + ": expected " + std::to_string(cols) + " entries (as row 1), got " +
-                 std::to_string(row->size()));
-      for (std::size_t j = 0; j < cols; ++j) {
-        const toml::node& e = (*row)[j];
-        const std::string at =
-            field + "(" + std::to_string(i + 1) + "," + std::to_string(j + 1) + ")";
-        double x;
-        if (const auto* k = e.as_integer())
-          x = static_cast<double>(k->get());
-        else if (const auto* f = e.as_floating_point())
-          x = f->get();
-        else
-          fail(line_of(e), at, "expected a number");
-        if (!std::isfinite(x)) fail(line_of(e), at, "expected a finite number, got " + format_number(x));
-        m(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = x;
-      }
-    }
-    return m;
-  }
-
- private:
-  std::string source_;
-};
-
 }  // namespace
 
 void LinearSystem::validate(const std::string& what) const {
@@ -128,18 +76,12 @@ void LinearSystem::validate(const std::string& what) const {
 }
 
 LinearSystem parse_linear_system(const std::string& text, const std::string& source) {
-  const Reader reader(source);
-  toml::table table;
-  try {
-    table = toml::parse(std::string_view(text), std::string_view(source));
-  } catch (const toml::parse_error& e) {
-    reader.fail(static_cast<int>(e.source().begin.line), "TOML syntax",
-                std::string(e.description()));
-  }
+  const TomlReader reader(source);
+  const toml::table table = reader.parse(text, TomlReader::SyntaxColumn::kOmitted);
   for (const auto& [key, node] : table) {
     const std::string_view k = key.str();
     if (k != "A" && k != "B" && k != "C" && k != "D" && k != "P")
-      reader.fail(line_of(node), std::string(k),
+      reader.fail(toml_line(node), std::string(k),
                   std::string("unknown field (known: ") + kKnownFields + ")");
   }
   LinearSystem s;
@@ -154,12 +96,12 @@ LinearSystem parse_linear_system(const std::string& text, const std::string& sou
   if (table.contains("P")) s.P = reader.matrix(*table.get("P"), "P");
   check_shapes(s, [&](const std::string& field, const std::string& message) {
     const toml::node* node = table.get(field);
-    reader.fail(node ? line_of(*node) : 0, field, message);
+    reader.fail(node ? toml_line(*node) : 0, field, message);
   });
   if (s.has_storage()) {
     const std::string why = asymmetry(s.P);
     if (!why.empty())
-      reader.fail(line_of(*table.get("P")), "P", "expected a symmetric matrix, got " + why);
+      reader.fail(toml_line(*table.get("P")), "P", "expected a symmetric matrix, got " + why);
   }
   return s;
 }

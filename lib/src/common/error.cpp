@@ -1,12 +1,19 @@
 #include "hinfcon/common/error.h"
 
 #include <charconv>
+#include <cstdio>
 
 namespace hinfcon {
 
 std::string format_number(double x) {
   char buf[32];
   return std::string(buf, std::to_chars(buf, buf + sizeof buf, x).ptr);
+}
+
+std::string format_approx(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", x);
+  return buf;
 }
 
 std::string format_vector(const Eigen::Ref<const Eigen::VectorXd>& v) {

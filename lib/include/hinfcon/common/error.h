@@ -34,6 +34,9 @@ class NumericalError : public std::runtime_error {
 // The shortest text that reads back as exactly x (std::to_chars), for messages and outputs.
 std::string format_number(double x);
 
+// Six significant digits (%.6g), for computed values (not ones read from a file) in messages.
+std::string format_approx(double x);
+
 // "[a, b, c]" with format_number, for messages.
 std::string format_vector(const Eigen::Ref<const Eigen::VectorXd>& v);
 
