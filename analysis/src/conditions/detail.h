@@ -1,5 +1,7 @@
 #pragma once
 // Helpers shared by the conditions sources (not installed).
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -15,6 +17,34 @@ inline std::string g6(double x) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.6g", x);
   return buf;
+}
+
+// The minimum of f on [a, b] (f unimodal there) by golden-section search: the bracket shrinks by
+// 1/φ per evaluation of f while b − a > tolerance(b) (b the current upper end). Returns the best
+// point, with f's value there in `value`.
+template <class F, class Tolerance>
+double golden_section_minimum(const F& f, double a, double b, const Tolerance& tolerance,
+                              double& value) {
+  const double r = 0.5 * (std::sqrt(5.0) - 1.0);
+  double x1 = b - r * (b - a), x2 = a + r * (b - a);
+  double f1 = f(x1), f2 = f(x2);
+  while (b - a > tolerance(b)) {
+    if (f1 <= f2) {
+      b = x2;
+      x2 = x1;
+      f2 = f1;
+      x1 = b - r * (b - a);
+      f1 = f(x1);
+    } else {
+      a = x1;
+      x1 = x2;
+      f1 = f2;
+      x2 = a + r * (b - a);
+      f2 = f(x2);
+    }
+  }
+  value = std::min(f1, f2);
+  return f1 <= f2 ? x1 : x2;
 }
 
 }  // namespace hinfcon::conditions::detail

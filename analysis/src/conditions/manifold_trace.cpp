@@ -535,28 +535,10 @@ double segment_root(const Constraint& c, const TracePoint& from, const TracePoin
 double segment_minimum(const Constraint& c, const TracePoint& from, const TracePoint& to,
                        const std::function<double(const Vec&)>& f, double& value) {
   const auto at = [&](double s) { return f(point_on_segment(c, from, to, s)); };
-  const double h = to.s - from.s, r = 0.5 * (std::sqrt(5.0) - 1.0);
-  double a = 0.0, b = h;
-  double x1 = b - r * (b - a), x2 = a + r * (b - a);
-  double f1 = at(x1), f2 = at(x2);
-  while (b - a > 1e-12 * (1.0 + h)) {
-    if (f1 <= f2) {
-      b = x2;
-      x2 = x1;
-      f2 = f1;
-      x1 = b - r * (b - a);
-      f1 = at(x1);
-    } else {
-      a = x1;
-      x1 = x2;
-      f1 = f2;
-      x2 = a + r * (b - a);
-      f2 = at(x2);
-    }
-  }
+  const double h = to.s - from.s;
+  const auto tolerance = [h](double) { return 1e-12 * (1.0 + h); };
+  double s = detail::golden_section_minimum(at, 0.0, h, tolerance, value);
   const double f0 = f(from.q), fh = f(to.q);
-  double s = f1 <= f2 ? x1 : x2;
-  value = std::min(f1, f2);
   if (f0 < value) {
     value = f0;
     s = 0.0;

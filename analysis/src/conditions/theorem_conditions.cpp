@@ -61,29 +61,6 @@ void refine_minimum(const Constraint& c, const ManifoldTrace& trace, int compone
   }
 }
 
-// Golden-section refinement of min f(t) on [a, b].
-double golden_in_t(const std::function<double(double)>& f, double a, double b, double& value) {
-  const double r = 0.5 * (std::sqrt(5.0) - 1.0);
-  double x1 = b - r * (b - a), x2 = a + r * (b - a), f1 = f(x1), f2 = f(x2);
-  while (b - a > 1e-12 * (1.0 + std::abs(b))) {
-    if (f1 <= f2) {
-      b = x2;
-      x2 = x1;
-      f2 = f1;
-      x1 = b - r * (b - a);
-      f1 = f(x1);
-    } else {
-      a = x1;
-      x1 = x2;
-      f1 = f2;
-      x2 = a + r * (b - a);
-      f2 = f(x2);
-    }
-  }
-  value = std::min(f1, f2);
-  return f1 <= f2 ? x1 : x2;
-}
-
 double min_lambda_over(const RobotModel& robot, const Vec& q, const std::vector<BoxVertex>& vs,
                        double alpha, double kappa, int* arg) {
   double best = kInf;
@@ -526,7 +503,9 @@ PathResult check_desired_path(const RobotModel& robot, const Constraint& c,
                           double& t_at) {
     t_at = i * dt;
     double v;
-    const double t = golden_in_t(f, std::max(0.0, (i - 1) * dt), std::min(T, (i + 1) * dt), v);
+    const double t = detail::golden_section_minimum(
+        f, std::max(0.0, (i - 1) * dt), std::min(T, (i + 1) * dt),
+        [](double b) { return 1e-12 * (1.0 + std::abs(b)); }, v);
     if (v < value) {
       value = v;
       t_at = t;
