@@ -1,6 +1,5 @@
 #include "hinfcon/analysis/conditions/report.h"
 
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -100,17 +99,19 @@ std::string verdict(const ConditionsReport& r, const std::string& indent) {
   return v;
 }
 
-}  // namespace
-
-std::string conditions_json(const ConditionsReport& r, const ConditionsProvenance& from) {
-  const ManifoldTrace& t = r.trace;
-  const ConditionsOptions& o = r.options;
+json windows_json(const ManifoldTrace& t) {
   json windows = json::array();
   for (std::size_t k = 0; k < t.windows.size(); ++k)
     windows.push_back({{"joint", k + 1},
                        {"lower", t.windows[k].lower},
                        {"upper", t.windows[k].upper},
                        {"periodic", t.windows[k].periodic}});
+  return windows;
+}
+
+// The traced components, every point with its conditions as one row.
+json manifold_json(const ConditionsReport& r) {
+  const ManifoldTrace& t = r.trace;
   json components = json::array();
   for (std::size_t ci = 0; ci < t.components.size(); ++ci) {
     const TraceComponent& comp = t.components[ci];
@@ -133,7 +134,14 @@ std::string conditions_json(const ConditionsReport& r, const ConditionsProvenanc
   }
   json branch_points = json::array();
   for (const CurvePoint& b : t.branch_points) branch_points.push_back(curve_point(t, b));
+  return {{"seeds", t.seeds},
+          {"length", t.length()},
+          {"branch_points", branch_points},
+          {"components", components}};
+}
 
+json condition2_json(const ConditionsReport& r) {
+  const ManifoldTrace& t = r.trace;
   const Condition2Result& c2 = r.c2;
   json singular = json::array(), branches = json::array(), switches = json::array(),
        partitions = json::array();
@@ -150,7 +158,25 @@ std::string conditions_json(const ConditionsReport& r, const ConditionsProvenanc
   }
   for (const PartitionSwitch& s : c2.switches)
     switches.push_back({{"at", curve_point(t, s.at)}, {"from", s.from}, {"to", s.to}});
+  return {{"holds", c2.holds},
+          {"margin", "sigma_min(J2), = |det J2| for m = 1"},
+          {"min_abs_det_J2", c2.min_abs_det_J2},
+          {"min_margin", c2.min_margin},
+          {"min_margin_at", curve_point(t, c2.at_min)},
+          {"max_norm_J2inv_J1", number(c2.max_norm_X)},
+          {"max_norm_at", curve_point(t, c2.at_max)},
+          {"unbounded", c2.unbounded},
+          {"singular_length", c2.singular_length},
+          {"singular_points", singular},
+          {"branches", branches},
+          {"partitions", partitions},
+          {"switches", switches},
+          {"min_best_margin", c2.min_best_margin},
+          {"min_best_margin_at", curve_point(t, c2.at_min_best)}};
+}
 
+json condition3_json(const ConditionsReport& r) {
+  const ManifoldTrace& t = r.trace;
   const Condition3Result& c3 = r.c3;
   json vertices = json::array();
   for (const VertexResult& v : c3.vertices) {
@@ -161,25 +187,145 @@ std::string conditions_json(const ConditionsReport& r, const ConditionsProvenanc
                         {"min_lambda", v.min_lambda},
                         {"at", curve_point(t, v.at)}});
   }
+  return {{"holds", c3.holds},
+          {"min_lambda", c3.min_lambda},
+          {"vertex", c3.vertex},
+          {"at", curve_point(t, c3.at)},
+          {"failing_vertices", c3.failing_vertices},
+          {"failing_length", c3.failing_length},
+          {"at_true_phi1", c3.at_true ? json(*c3.at_true) : json(nullptr)},
+          {"at_phi1_hat0", c3.at_hat0 ? json(*c3.at_hat0) : json(nullptr)},
+          {"box_holds_true_phi1", c3.box_holds_true ? json(*c3.box_holds_true) : json(nullptr)},
+          {"vertices", vertices}};
+}
 
-  json path = nullptr;
-  if (r.path) {
-    const PathResult& p = *r.path;
-    path = {{"T", p.T},
-            {"samples", p.samples},
-            {"on_constraint", p.on_constraint},
-            {"max_abs_psi", p.max_abs_psi},
-            {"condition2_min_margin", p.min_margin},
-            {"condition2_t", p.t_min_margin},
-            {"condition2_q", vec_json(p.q_min_margin)},
-            {"max_norm_J2inv_J1", number(p.max_norm_X)},
-            {"max_norm_t", p.t_max_norm_X},
-            {"condition3_min_lambda", p.min_lambda},
-            {"condition3_t", p.t_min_lambda},
-            {"condition3_vertex", p.vertex},
-            {"good", p.good}};
+// The desired path's conditions, or null without a path.
+json path_json(const ConditionsReport& r) {
+  if (!r.path) return nullptr;
+  const PathResult& p = *r.path;
+  return {{"T", p.T},
+          {"samples", p.samples},
+          {"on_constraint", p.on_constraint},
+          {"max_abs_psi", p.max_abs_psi},
+          {"condition2_min_margin", p.min_margin},
+          {"condition2_t", p.t_min_margin},
+          {"condition2_q", vec_json(p.q_min_margin)},
+          {"max_norm_J2inv_J1", number(p.max_norm_X)},
+          {"max_norm_t", p.t_max_norm_X},
+          {"condition3_min_lambda", p.min_lambda},
+          {"condition3_t", p.t_min_lambda},
+          {"condition3_vertex", p.vertex},
+          {"good", p.good}};
+}
+
+// The summary's first lines: scenario, constraint, partition, region and the traced manifold.
+void summary_header(std::ostringstream& s, const ConditionsReport& r,
+                    const ConditionsProvenance& from) {
+  const ManifoldTrace& t = r.trace;
+  int closed = 0;
+  for (const TraceComponent& comp : t.components) closed += comp.closed;
+  s << "hinfcon check conditions: Theorem 1 on " << from.scenario << " (" << from.scenario_hash
+    << ")\n"
+    << "constraint   " << from.constraint << " [" << from.constraint_source << "]\n"
+    << "partition    " << partition_text(r.options.partition) << "; alpha = " << g6(r.options.alpha)
+    << ", kappa = " << g6(r.options.kappa) << "\n"
+    << "region       " << window_text(t) << "\n"
+    << "manifold     " << t.components.size() << " component(s), " << closed << " closed; length "
+    << g6(t.length()) << " rad, " << t.size() << " points; " << t.branch_points.size()
+    << " bifurcation point(s)";
+  for (const CurvePoint& b : t.branch_points) s << " " << point_text(t, b.q);
+  s << "\n\n";
+}
+
+// Condition 2's singular points, singular length and branches θ²(θ¹).
+void summary_singularities(std::ostringstream& s, const ConditionsReport& r,
+                           const std::string& indent) {
+  const ManifoldTrace& t = r.trace;
+  const Condition2Result& c2 = r.c2;
+  if (!c2.singular_points.empty()) {
+    s << indent << c2.singular_points.size() << " singular point(s) det J2 = 0 at q =";
+    std::size_t shown = 0;
+    for (const CurvePoint& p : c2.singular_points)
+      if (shown++ < 3) s << " " << point_text(t, p.q);
+    if (c2.singular_points.size() > 3) s << " ...";
   }
+  if (c2.singular_length > 0.0)
+    s << indent << "J2 singular along " << g6(c2.singular_length) << " rad of the trace";
+  s << indent << c2.branches.size() << " branch(es) theta2(theta1), q"
+    << r.options.partition.independent[0] + 1 << " in";
+  std::size_t shown = 0;
+  for (const Branch& b : c2.branches)
+    if (shown++ < 2)
+      s << (shown > 1 ? ", [" : " [") << g6(b.theta1_lower) << ", " << g6(b.theta1_upper) << "] ("
+        << b.begin_kind << "-" << b.end_kind << ")";
+  if (c2.branches.size() > 2) s << ", ...";
+}
 
+void summary_condition2(std::ostringstream& s, const ConditionsReport& r,
+                        const std::string& indent) {
+  const ManifoldTrace& t = r.trace;
+  const Condition2Result& c2 = r.c2;
+  s << "condition 2  " << (c2.holds ? "holds" : "FAILS")
+    << " on the traced manifold: min |det J2| = " << g6(c2.min_abs_det_J2)
+    << ", max ||J2^-1 J1|| = "
+    << (c2.unbounded ? "unbounded" + indent + "(" + g6(c2.max_norm_X) + " at the nearest sample)"
+                     : g6(c2.max_norm_X));
+  summary_singularities(s, r, indent);
+  s << indent << "best partition:";
+  const char* sep = " ";
+  for (std::size_t k = 0; k < c2.partitions.size(); ++k)
+    if (c2.best_length[k] > 0.0) {
+      s << sep << "theta1 = [q" << c2.partitions[k].independent[0] + 1 << "] on "
+        << percent(c2.best_length[k], t.length());
+      sep = ", ";
+    }
+  s << "; " << c2.switches.size() << " switch(es)" << indent << "min margin with switching "
+    << g6(c2.min_best_margin)
+    << (c2.min_best_margin > r.options.singular_tol ? " (the manifold is regular)"
+                                                    : " (J = 0 there: not a manifold)")
+    << "\n";
+}
+
+void summary_condition3(std::ostringstream& s, const ConditionsReport& r,
+                        const std::string& indent) {
+  const ManifoldTrace& t = r.trace;
+  const Condition3Result& c3 = r.c3;
+  s << "condition 3  " << (c3.holds ? "holds" : "FAILS")
+    << ": min lambda_min((1+alpha)I + kappa M^) = " << g6(c3.min_lambda)
+    << " at q = " << point_text(t, c3.at.q) << "," << indent << "vertex "
+    << vertex_text(c3.vertices[c3.vertex].vertex) << " of the Phi1 box;" << indent
+    << c3.failing_vertices << " of " << c3.vertices.size() << " vertices fail somewhere, on "
+    << percent(c3.failing_length, t.length()) << " of the trace";
+  if (c3.at_true || c3.at_hat0) {
+    s << indent << "min over the trace";
+    if (c3.at_true) s << " at the true Phi1 " << g6(*c3.at_true);
+    if (c3.at_true && c3.at_hat0) s << ",";
+    if (c3.at_hat0) s << " at Phi1_hat(0) " << g6(*c3.at_hat0);
+  }
+  if (c3.box_holds_true && !*c3.box_holds_true)
+    s << indent << "note: the box does not hold the true Phi1";
+  s << "\n";
+}
+
+void summary_path(std::ostringstream& s, const ConditionsReport& r, const std::string& indent) {
+  if (!r.path) return;
+  const PathResult& p = *r.path;
+  s << "desired path theta_d(t), t in [0, " << g6(p.T) << "] s: ";
+  if (!p.on_constraint) {
+    s << "NOT on this constraint (max |Psi(theta_d)| = " << g6(p.max_abs_psi) << ")\n";
+  } else {
+    s << (p.good ? "stays in the good region" : "LEAVES the good region") << indent
+      << "condition-2 margin min " << g6(p.min_margin) << " at t = " << g6(p.t_min_margin)
+      << " s, max ||J2^-1 J1|| " << g6(p.max_norm_X) << indent << "condition-3 margin min "
+      << g6(p.min_lambda) << " at t = " << g6(p.t_min_lambda) << " s, vertex "
+      << vertex_text(r.c3.vertices[p.vertex].vertex) << "\n";
+  }
+}
+
+}  // namespace
+
+std::string conditions_json(const ConditionsReport& r, const ConditionsProvenance& from) {
+  const ConditionsOptions& o = r.options;
   json j = {
       {"hinfcon_version", HINFCON_VERSION},
       {"command", from.command},
@@ -198,137 +344,29 @@ std::string conditions_json(const ConditionsReport& r, const ConditionsProvenanc
         {"phi1_box_lower", vec_json(o.box_lower)},
         {"phi1_box_upper", vec_json(o.box_upper)},
         {"singular_tol", o.singular_tol},
-        {"windows", windows}}},
-      {"manifold",
-       {{"seeds", t.seeds},
-        {"length", t.length()},
-        {"branch_points", branch_points},
-        {"components", components}}},
+        {"windows", windows_json(r.trace)}}},
+      {"manifold", manifold_json(r)},
       {"condition1",
        {{"holds", r.c1.holds},
         {"reason", r.c1.reason},
         {"max_norm_pinv_L", r.c1.max_norm},
         {"points_evaluated", r.c1.evaluated}}},
-      {"condition2",
-       {{"holds", c2.holds},
-        {"margin", "sigma_min(J2), = |det J2| for m = 1"},
-        {"min_abs_det_J2", c2.min_abs_det_J2},
-        {"min_margin", c2.min_margin},
-        {"min_margin_at", curve_point(t, c2.at_min)},
-        {"max_norm_J2inv_J1", number(c2.max_norm_X)},
-        {"max_norm_at", curve_point(t, c2.at_max)},
-        {"unbounded", c2.unbounded},
-        {"singular_length", c2.singular_length},
-        {"singular_points", singular},
-        {"branches", branches},
-        {"partitions", partitions},
-        {"switches", switches},
-        {"min_best_margin", c2.min_best_margin},
-        {"min_best_margin_at", curve_point(t, c2.at_min_best)}}},
-      {"condition3",
-       {{"holds", c3.holds},
-        {"min_lambda", c3.min_lambda},
-        {"vertex", c3.vertex},
-        {"at", curve_point(t, c3.at)},
-        {"failing_vertices", c3.failing_vertices},
-        {"failing_length", c3.failing_length},
-        {"at_true_phi1", c3.at_true ? json(*c3.at_true) : json(nullptr)},
-        {"at_phi1_hat0", c3.at_hat0 ? json(*c3.at_hat0) : json(nullptr)},
-        {"box_holds_true_phi1", c3.box_holds_true ? json(*c3.box_holds_true) : json(nullptr)},
-        {"vertices", vertices}}},
-      {"desired_path", path}};
+      {"condition2", condition2_json(r)},
+      {"condition3", condition3_json(r)},
+      {"desired_path", path_json(r)}};
   return j.dump(2) + "\n";
 }
 
 std::string conditions_summary(const ConditionsReport& r, const ConditionsProvenance& from) {
-  const ManifoldTrace& t = r.trace;
-  const Condition2Result& c2 = r.c2;
-  const Condition3Result& c3 = r.c3;
   const std::string indent = "\n             ";
   std::ostringstream s;
-  int closed = 0;
-  for (const TraceComponent& comp : t.components) closed += comp.closed;
-  s << "hinfcon check conditions: Theorem 1 on " << from.scenario << " (" << from.scenario_hash
-    << ")\n"
-    << "constraint   " << from.constraint << " [" << from.constraint_source << "]\n"
-    << "partition    " << partition_text(r.options.partition) << "; alpha = " << g6(r.options.alpha)
-    << ", kappa = " << g6(r.options.kappa) << "\n"
-    << "region       " << window_text(t) << "\n"
-    << "manifold     " << t.components.size() << " component(s), " << closed << " closed; length "
-    << g6(t.length()) << " rad, " << t.size() << " points; " << t.branch_points.size()
-    << " bifurcation point(s)";
-  for (const CurvePoint& b : t.branch_points) s << " " << point_text(t, b.q);
-  s << "\n\n";
-
+  summary_header(s, r, from);
   s << "condition 1  " << (r.c1.holds ? "holds" : "FAILS")
     << ": L^T L = I + X^T X >= I for L = [I; X] (15), so ||(L^T L)^-1 L^T|| <= 1;" << indent
     << "max along the trace " << g6(r.c1.max_norm) << " (" << r.c1.evaluated << " points)\n";
-
-  s << "condition 2  " << (c2.holds ? "holds" : "FAILS")
-    << " on the traced manifold: min |det J2| = " << g6(c2.min_abs_det_J2)
-    << ", max ||J2^-1 J1|| = "
-    << (c2.unbounded ? "unbounded" + indent + "(" + g6(c2.max_norm_X) + " at the nearest sample)"
-                     : g6(c2.max_norm_X));
-  if (!c2.singular_points.empty()) {
-    s << indent << c2.singular_points.size() << " singular point(s) det J2 = 0 at q =";
-    std::size_t shown = 0;
-    for (const CurvePoint& p : c2.singular_points)
-      if (shown++ < 3) s << " " << point_text(t, p.q);
-    if (c2.singular_points.size() > 3) s << " ...";
-  }
-  if (c2.singular_length > 0.0)
-    s << indent << "J2 singular along " << g6(c2.singular_length) << " rad of the trace";
-  s << indent << c2.branches.size() << " branch(es) theta2(theta1), q"
-    << r.options.partition.independent[0] + 1 << " in";
-  std::size_t shown = 0;
-  for (const Branch& b : c2.branches)
-    if (shown++ < 2)
-      s << (shown > 1 ? ", [" : " [") << g6(b.theta1_lower) << ", " << g6(b.theta1_upper) << "] ("
-        << b.begin_kind << "-" << b.end_kind << ")";
-  if (c2.branches.size() > 2) s << ", ...";
-  s << indent << "best partition:";
-  const char* sep = " ";
-  for (std::size_t k = 0; k < c2.partitions.size(); ++k)
-    if (c2.best_length[k] > 0.0) {
-      s << sep << "theta1 = [q" << c2.partitions[k].independent[0] + 1 << "] on "
-        << percent(c2.best_length[k], t.length());
-      sep = ", ";
-    }
-  s << "; " << c2.switches.size() << " switch(es)" << indent << "min margin with switching "
-    << g6(c2.min_best_margin)
-    << (c2.min_best_margin > r.options.singular_tol ? " (the manifold is regular)"
-                                                    : " (J = 0 there: not a manifold)")
-    << "\n";
-
-  s << "condition 3  " << (c3.holds ? "holds" : "FAILS")
-    << ": min lambda_min((1+alpha)I + kappa M^) = " << g6(c3.min_lambda)
-    << " at q = " << point_text(t, c3.at.q) << "," << indent << "vertex "
-    << vertex_text(c3.vertices[c3.vertex].vertex) << " of the Phi1 box;" << indent
-    << c3.failing_vertices << " of " << c3.vertices.size() << " vertices fail somewhere, on "
-    << percent(c3.failing_length, t.length()) << " of the trace";
-  if (c3.at_true || c3.at_hat0) {
-    s << indent << "min over the trace";
-    if (c3.at_true) s << " at the true Phi1 " << g6(*c3.at_true);
-    if (c3.at_true && c3.at_hat0) s << ",";
-    if (c3.at_hat0) s << " at Phi1_hat(0) " << g6(*c3.at_hat0);
-  }
-  if (c3.box_holds_true && !*c3.box_holds_true)
-    s << indent << "note: the box does not hold the true Phi1";
-  s << "\n";
-
-  if (r.path) {
-    const PathResult& p = *r.path;
-    s << "desired path theta_d(t), t in [0, " << g6(p.T) << "] s: ";
-    if (!p.on_constraint) {
-      s << "NOT on this constraint (max |Psi(theta_d)| = " << g6(p.max_abs_psi) << ")\n";
-    } else {
-      s << (p.good ? "stays in the good region" : "LEAVES the good region") << indent
-        << "condition-2 margin min " << g6(p.min_margin) << " at t = " << g6(p.t_min_margin)
-        << " s, max ||J2^-1 J1|| " << g6(p.max_norm_X) << indent << "condition-3 margin min "
-        << g6(p.min_lambda) << " at t = " << g6(p.t_min_lambda) << " s, vertex "
-        << vertex_text(c3.vertices[p.vertex].vertex) << "\n";
-    }
-  }
+  summary_condition2(s, r, indent);
+  summary_condition3(s, r, indent);
+  summary_path(s, r, indent);
   s << "\nverdict      " << verdict(r, indent) << "\n";
   return s.str();
 }

@@ -232,14 +232,25 @@ std::string vertex_text(const BoxVertex& v) {
   return s + "]";
 }
 
-ConditionsReport check_conditions(const RobotModel& robot, const Constraint& c, ManifoldTrace trace,
-                                  const ConditionsOptions& o) {
-  o.validate(robot, c);
-  if (trace.components.empty()) throw ConfigError("conditions: the trace has no points");
+namespace {
+
+// Where a sampled extreme is attained: a point of a trace component.
+struct SampleIndex {
+  int component = -1;
+  std::size_t index = 0;
+};
+
+// The sampled extremes of conditions 2 and 3, refined afterwards.
+struct SampledExtremes {
+  SampleIndex min_margin, max_norm, min_best, min_lambda;
+};
+
+// The report before sampling: options, trace, partitions and the extremes at their neutral values.
+ConditionsReport start_report(const Constraint& c, ManifoldTrace trace, const ConditionsOptions& o,
+                              const std::vector<BoxVertex>& vertices) {
   ConditionsReport r;
   r.trace = std::move(trace);
   r.options = o;
-  const std::vector<BoxVertex> vertices = box_vertices(o.box_lower, o.box_upper);
   Condition2Result& c2 = r.c2;
   Condition3Result& c3 = r.c3;
   c2.partition = o.partition;
@@ -249,42 +260,57 @@ ConditionsReport check_conditions(const RobotModel& robot, const Constraint& c, 
   c2.max_norm_X = 0.0;
   for (const BoxVertex& v : vertices) c3.vertices.push_back({v, kInf, {}});
   c3.min_lambda = kInf;
+  return r;
+}
 
-  // Pointwise values, and the sampled extremes with the index where each is attained.
-  struct Arg {
-    int component = -1;
-    std::size_t index = 0;
-  };
-  Arg min_margin, max_norm, min_best, min_lambda;
+// Conditions 1-3 at the trace point `p` of component `comp_id`; each vertex's minimum of
+// condition 3 over the trace is updated on the way.
+PointConditions conditions_at_point(const RobotModel& robot, const Constraint& c,
+                                    const ConditionsOptions& o,
+                                    const std::vector<BoxVertex>& vertices, int comp_id,
+                                    const TracePoint& p, ConditionsReport& r) {
+  const Vec& q = p.q;
+  const MatCN J = jacobian(c, q);
+  PointConditions pc;
+  pc.c2 = condition2_at(J, o.partition, o.singular_tol);
+  pc.c1 = condition1_at(J, o.partition, o.singular_tol);
+  for (std::size_t k = 0; k < r.c2.partitions.size(); ++k) {
+    const double m = condition2_at(J, r.c2.partitions[k], o.singular_tol).margin;
+    if (pc.best < 0 || m > pc.best_margin) {
+      pc.best = static_cast<int>(k);
+      pc.best_margin = m;
+    }
+  }
+  pc.lambda = kInf;
+  for (std::size_t v = 0; v < vertices.size(); ++v) {
+    const double l = condition3_at(robot, q, vertices[v].phi, o.alpha, o.kappa);
+    VertexResult& at_vertex = r.c3.vertices[v];
+    if (l < at_vertex.min_lambda) {
+      at_vertex.min_lambda = l;
+      at_vertex.at = {comp_id, p.s, q};
+    }
+    if (l < pc.lambda) {
+      pc.lambda = l;
+      pc.vertex = static_cast<int>(v);
+    }
+  }
+  return pc;
+}
+
+// Pointwise values at every trace point (r.points), and the sampled extremes with the index where
+// each is attained.
+SampledExtremes sample_conditions(const RobotModel& robot, const Constraint& c,
+                                  const ConditionsOptions& o,
+                                  const std::vector<BoxVertex>& vertices, ConditionsReport& r) {
+  Condition2Result& c2 = r.c2;
+  Condition3Result& c3 = r.c3;
+  SampledExtremes x;
   r.points.resize(r.trace.components.size());
   for (std::size_t ci = 0; ci < r.trace.components.size(); ++ci) {
     const TraceComponent& comp = r.trace.components[ci];
     const int comp_id = static_cast<int>(ci);
     for (std::size_t i = 0; i < comp.points.size(); ++i) {
-      const Vec& q = comp.points[i].q;
-      const MatCN J = jacobian(c, q);
-      PointConditions pc;
-      pc.c2 = condition2_at(J, o.partition, o.singular_tol);
-      pc.c1 = condition1_at(J, o.partition, o.singular_tol);
-      for (std::size_t k = 0; k < c2.partitions.size(); ++k) {
-        const double m = condition2_at(J, c2.partitions[k], o.singular_tol).margin;
-        if (pc.best < 0 || m > pc.best_margin) {
-          pc.best = static_cast<int>(k);
-          pc.best_margin = m;
-        }
-      }
-      pc.lambda = kInf;
-      for (std::size_t v = 0; v < vertices.size(); ++v) {
-        const double l = condition3_at(robot, q, vertices[v].phi, o.alpha, o.kappa);
-        if (l < c3.vertices[v].min_lambda) {
-          c3.vertices[v].min_lambda = l;
-          c3.vertices[v].at = {comp_id, comp.points[i].s, q};
-        }
-        if (l < pc.lambda) {
-          pc.lambda = l;
-          pc.vertex = static_cast<int>(v);
-        }
-      }
+      const PointConditions pc = conditions_at_point(robot, c, o, vertices, comp_id, comp.points[i], r);
       if (std::isfinite(pc.c1)) {
         r.c1.max_norm = std::max(r.c1.max_norm, pc.c1);
         ++r.c1.evaluated;
@@ -292,114 +318,141 @@ ConditionsReport check_conditions(const RobotModel& robot, const Constraint& c, 
       c2.min_abs_det_J2 = std::min(c2.min_abs_det_J2, std::abs(pc.c2.det_J2));
       if (pc.c2.margin < c2.min_margin) {
         c2.min_margin = pc.c2.margin;
-        min_margin = {comp_id, i};
+        x.min_margin = {comp_id, i};
       }
-      if (pc.c2.norm_X > c2.max_norm_X || max_norm.component < 0) {
+      if (pc.c2.norm_X > c2.max_norm_X || x.max_norm.component < 0) {
         c2.max_norm_X = pc.c2.norm_X;
-        max_norm = {comp_id, i};
+        x.max_norm = {comp_id, i};
       }
       if (pc.best_margin < c2.min_best_margin) {
         c2.min_best_margin = pc.best_margin;
-        min_best = {comp_id, i};
+        x.min_best = {comp_id, i};
       }
       if (pc.lambda < c3.min_lambda) {
         c3.min_lambda = pc.lambda;
         c3.vertex = pc.vertex;
-        min_lambda = {comp_id, i};
+        x.min_lambda = {comp_id, i};
       }
       r.points[ci].push_back(pc);
     }
   }
+  return x;
+}
 
-  // Events between consecutive points: singular points of J2 (sign change of det J2), best
-  // partition switches, and lengths. A point the trace passes twice (a bifurcation point) is
-  // listed once.
-  std::vector<CurvePoint> crossings;  // every passage, for the branches
-  const auto add_singular = [&](const CurvePoint& p) {
-    crossings.push_back(p);
-    for (const CurvePoint& known : c2.singular_points)
-      if (same_point(r.trace, known.q, p.q)) return;
-    c2.singular_points.push_back(p);
+// Records every passage through a singular point of J2 in `crossings`, and each point once in
+// c2.singular_points (a point the trace passes twice, a bifurcation point, is listed once).
+class SingularPoints {
+ public:
+  explicit SingularPoints(ConditionsReport& r) : r_(r) {}
+  void add(const CurvePoint& p) {
+    crossings_.push_back(p);
+    for (const CurvePoint& known : r_.c2.singular_points)
+      if (same_point(r_.trace, known.q, p.q)) return;
+    r_.c2.singular_points.push_back(p);
+  }
+  const std::vector<CurvePoint>& crossings() const { return crossings_; }
+
+ private:
+  ConditionsReport& r_;
+  std::vector<CurvePoint> crossings_;
+};
+
+// The switch of the best partition from a.best to b.best on the segment from → to, and the
+// lengths on either side of it.
+void add_best_switch(const Constraint& c, const TracePoint& from, const TracePoint& to,
+                     const PointConditions& a, const PointConditions& b, int comp_id,
+                     const std::optional<CurvePoint>& bifurcation, Condition2Result& c2) {
+  const double h = to.s - from.s;
+  const Partition &Pa = c2.partitions[a.best], &Pb = c2.partitions[b.best];
+  const auto g = [&](const Vec& q) {
+    const MatCN J = jacobian(c, q);
+    return condition2_at(J, Pa, 0.0).margin - condition2_at(J, Pb, 0.0).margin;
   };
+  const double ga = a.best_margin - condition2_at(jacobian(c, from.q), Pb, 0.0).margin;
+  const double gb = condition2_at(jacobian(c, to.q), Pa, 0.0).margin - b.best_margin;
+  CurvePoint at;
+  if (bifurcation) {
+    at = *bifurcation;
+  } else {
+    const double s = ga * gb < 0.0 ? segment_root(c, from, to, g, ga, gb) : 0.5 * h;
+    at = {comp_id, from.s + s, point_on_segment(c, from, to, s)};
+  }
+  const double s = at.s - from.s;
+  c2.switches.push_back({at, a.best, b.best});
+  c2.best_length[a.best] += s;
+  c2.best_length[b.best] += h - s;
+}
+
+// The events on segment i of component comp_id: a singular point of J2 (sign change of det J2),
+// a best-partition switch, and the singular and failing lengths.
+void segment_events(const Constraint& c, const ConditionsOptions& o, int comp_id, std::size_t i,
+                    ConditionsReport& r, SingularPoints& singular) {
+  const TraceComponent& comp = r.trace.components[static_cast<std::size_t>(comp_id)];
+  const std::vector<PointConditions>& pts = r.points[static_cast<std::size_t>(comp_id)];
+  Condition2Result& c2 = r.c2;
+  const TracePoint &from = comp.points[i], &to = comp.points[i + 1];
+  const double h = to.s - from.s;
+  const PointConditions &a = pts[i], &b = pts[i + 1];
+  // At a bifurcation point J = 0: det J2 vanishes and every partition's margin ties there.
+  const std::optional<CurvePoint> bifurcation = bifurcation_on_segment(r.trace, comp_id, from, to);
+  if (a.c2.det_J2 == 0.0) {  // exactly at a sample: once per run of zeros
+    if (i == 0 || pts[i - 1].c2.det_J2 != 0.0) singular.add({comp_id, from.s, from.q});
+  } else if (a.c2.det_J2 * b.c2.det_J2 < 0.0) {
+    if (bifurcation) {
+      singular.add(*bifurcation);
+    } else {
+      const auto g = [&](const Vec& q) {
+        return condition2_at(jacobian(c, q), o.partition, o.singular_tol).det_J2;
+      };
+      const double s = segment_root(c, from, to, g, a.c2.det_J2, b.c2.det_J2);
+      singular.add({comp_id, from.s + s, point_on_segment(c, from, to, s)});
+    }
+  }
+  if (a.c2.margin <= o.singular_tol && b.c2.margin <= o.singular_tol) c2.singular_length += h;
+  if (a.best == b.best)
+    c2.best_length[a.best] += h;
+  else
+    add_best_switch(c, from, to, a, b, comp_id, bifurcation, c2);
+  if (a.lambda <= 0.0 && b.lambda <= 0.0) {
+    r.c3.failing_length += h;
+  } else if (a.lambda <= 0.0 || b.lambda <= 0.0) {
+    r.c3.failing_length += h * std::max(-a.lambda, -b.lambda) / std::abs(a.lambda - b.lambda);
+  }
+}
+
+// Events between consecutive points: singular points of J2, best partition switches, and
+// lengths. Returns every passage through a singular point, for the branches.
+std::vector<CurvePoint> trace_events(const Constraint& c, const ConditionsOptions& o,
+                                     ConditionsReport& r) {
+  SingularPoints singular(r);
   for (std::size_t ci = 0; ci < r.trace.components.size(); ++ci) {
     const TraceComponent& comp = r.trace.components[ci];
-    const std::vector<PointConditions>& pts = r.points[ci];
     const int comp_id = static_cast<int>(ci);
-    for (std::size_t i = 0; i + 1 < comp.points.size(); ++i) {
-      const TracePoint &from = comp.points[i], &to = comp.points[i + 1];
-      const double h = to.s - from.s;
-      const PointConditions &a = pts[i], &b = pts[i + 1];
-      // At a bifurcation point J = 0: det J2 vanishes and every partition's margin ties there.
-      const std::optional<CurvePoint> bifurcation =
-          bifurcation_on_segment(r.trace, comp_id, from, to);
-      if (a.c2.det_J2 == 0.0) {  // exactly at a sample: once per run of zeros
-        if (i == 0 || pts[i - 1].c2.det_J2 != 0.0) add_singular({comp_id, from.s, from.q});
-      } else if (a.c2.det_J2 * b.c2.det_J2 < 0.0) {
-        if (bifurcation) {
-          add_singular(*bifurcation);
-        } else {
-          const auto g = [&](const Vec& q) {
-            return condition2_at(jacobian(c, q), o.partition, o.singular_tol).det_J2;
-          };
-          const double s = segment_root(c, from, to, g, a.c2.det_J2, b.c2.det_J2);
-          add_singular({comp_id, from.s + s, point_on_segment(c, from, to, s)});
-        }
-      }
-      if (a.c2.margin <= o.singular_tol && b.c2.margin <= o.singular_tol) c2.singular_length += h;
-      if (a.best == b.best) {
-        c2.best_length[a.best] += h;
-      } else {
-        const Partition &Pa = c2.partitions[a.best], &Pb = c2.partitions[b.best];
-        const auto g = [&](const Vec& q) {
-          const MatCN J = jacobian(c, q);
-          return condition2_at(J, Pa, 0.0).margin - condition2_at(J, Pb, 0.0).margin;
-        };
-        const double ga = a.best_margin - condition2_at(jacobian(c, from.q), Pb, 0.0).margin;
-        const double gb = condition2_at(jacobian(c, to.q), Pa, 0.0).margin - b.best_margin;
-        CurvePoint at;
-        if (bifurcation) {
-          at = *bifurcation;
-        } else {
-          const double s = ga * gb < 0.0 ? segment_root(c, from, to, g, ga, gb) : 0.5 * h;
-          at = {comp_id, from.s + s, point_on_segment(c, from, to, s)};
-        }
-        const double s = at.s - from.s;
-        c2.switches.push_back({at, a.best, b.best});
-        c2.best_length[a.best] += s;
-        c2.best_length[b.best] += h - s;
-      }
-      if (a.lambda <= 0.0 && b.lambda <= 0.0) {
-        c3.failing_length += h;
-      } else if (a.lambda <= 0.0 || b.lambda <= 0.0) {
-        c3.failing_length += h * std::max(-a.lambda, -b.lambda) / std::abs(a.lambda - b.lambda);
-      }
-    }
+    for (std::size_t i = 0; i + 1 < comp.points.size(); ++i)
+      segment_events(c, o, comp_id, i, r, singular);
     // The end of an open component is a point of its own (a closed one repeats its start).
-    if (!comp.closed && pts.back().c2.det_J2 == 0.0)
-      add_singular({comp_id, comp.points.back().s, comp.points.back().q});
+    if (!comp.closed && r.points[ci].back().c2.det_J2 == 0.0)
+      singular.add({comp_id, comp.points.back().s, comp.points.back().q});
   }
+  return singular.crossings();
+}
 
-  // Refine the sampled extremes along the trace.
-  const auto at_index = [&](const Arg& a) {
-    const TracePoint& p = r.trace.components[a.component].points[a.index];
-    return CurvePoint{a.component, p.s, p.q};
-  };
-  c2.at_min = at_index(min_margin);
-  c2.at_max = at_index(max_norm);
-  c2.at_min_best = at_index(min_best);
-  c3.at = at_index(min_lambda);
+// Condition 2's sampled extremes refined along the trace (or set to 0 on a singular trace).
+void refine_condition2(const Constraint& c, const ConditionsOptions& o, const SampledExtremes& x,
+                       ConditionsReport& r) {
+  Condition2Result& c2 = r.c2;
   c2.unbounded = !c2.singular_points.empty() || !std::isfinite(c2.max_norm_X);
   if (c2.singular_points.empty() && c2.min_margin > o.singular_tol) {
     const auto margin = [&](const Vec& q) {
       return condition2_at(jacobian(c, q), o.partition, o.singular_tol).margin;
     };
-    refine_minimum(c, r.trace, min_margin.component, min_margin.index, margin, c2.min_margin,
+    refine_minimum(c, r.trace, x.min_margin.component, x.min_margin.index, margin, c2.min_margin,
                    c2.at_min);
     double neg = -c2.max_norm_X;
     const auto neg_norm = [&](const Vec& q) {
       return -condition2_at(jacobian(c, q), o.partition, o.singular_tol).norm_X;
     };
-    refine_minimum(c, r.trace, max_norm.component, max_norm.index, neg_norm, neg, c2.at_max);
+    refine_minimum(c, r.trace, x.max_norm.component, x.max_norm.index, neg_norm, neg, c2.at_max);
     c2.max_norm_X = -neg;
   } else {
     c2.min_margin = 0.0;
@@ -412,13 +465,22 @@ ConditionsReport check_conditions(const RobotModel& robot, const Constraint& c, 
     for (const Partition& P : c2.partitions) best = std::max(best, condition2_at(J, P, 0.0).margin);
     return best;
   };
-  refine_minimum(c, r.trace, min_best.component, min_best.index, best_margin, c2.min_best_margin,
-                 c2.at_min_best);
+  refine_minimum(c, r.trace, x.min_best.component, x.min_best.index, best_margin,
+                 c2.min_best_margin, c2.at_min_best);
+}
+
+// Condition 3's sampled minimum refined along the trace for the worst vertex, and the minima
+// for the true Φ1 and for Φ̂1(0).
+void refine_condition3(const RobotModel& robot, const Constraint& c, const ConditionsOptions& o,
+                       const std::vector<BoxVertex>& vertices, const SampledExtremes& x,
+                       ConditionsReport& r) {
+  Condition3Result& c3 = r.c3;
   const BoxVertex& worst = vertices[c3.vertex];
   const auto lambda = [&](const Vec& q) {
     return condition3_at(robot, q, worst.phi, o.alpha, o.kappa);
   };
-  refine_minimum(c, r.trace, min_lambda.component, min_lambda.index, lambda, c3.min_lambda, c3.at);
+  refine_minimum(c, r.trace, x.min_lambda.component, x.min_lambda.index, lambda, c3.min_lambda,
+                 c3.at);
   if (c3.min_lambda < c3.vertices[c3.vertex].min_lambda) {
     c3.vertices[c3.vertex].min_lambda = c3.min_lambda;
     c3.vertices[c3.vertex].at = c3.at;
@@ -438,11 +500,35 @@ ConditionsReport check_conditions(const RobotModel& robot, const Constraint& c, 
                         (o.phi_true.array() <= o.box_upper.array()).all();
   }
   if (o.phi_hat0.size() > 0) c3.at_hat0 = min_at(o.phi_hat0);
+}
 
-  c2.holds = c2.singular_points.empty() && c2.min_margin > o.singular_tol;
+}  // namespace
+
+ConditionsReport check_conditions(const RobotModel& robot, const Constraint& c, ManifoldTrace trace,
+                                  const ConditionsOptions& o) {
+  o.validate(robot, c);
+  if (trace.components.empty()) throw ConfigError("conditions: the trace has no points");
+  const std::vector<BoxVertex> vertices = box_vertices(o.box_lower, o.box_upper);
+  ConditionsReport r = start_report(c, std::move(trace), o, vertices);
+  const SampledExtremes x = sample_conditions(robot, c, o, vertices, r);
+  const std::vector<CurvePoint> crossings = trace_events(c, o, r);
+
+  // Refine the sampled extremes along the trace.
+  const auto at_index = [&](const SampleIndex& a) {
+    const TracePoint& p = r.trace.components[a.component].points[a.index];
+    return CurvePoint{a.component, p.s, p.q};
+  };
+  r.c2.at_min = at_index(x.min_margin);
+  r.c2.at_max = at_index(x.max_norm);
+  r.c2.at_min_best = at_index(x.min_best);
+  r.c3.at = at_index(x.min_lambda);
+  refine_condition2(c, o, x, r);
+  refine_condition3(robot, c, o, vertices, x, r);
+
+  r.c2.holds = r.c2.singular_points.empty() && r.c2.min_margin > o.singular_tol;
   for (std::size_t ci = 0; ci < r.trace.components.size(); ++ci) {
     const std::vector<Branch> b = branches_of(r, static_cast<int>(ci), crossings);
-    c2.branches.insert(c2.branches.end(), b.begin(), b.end());
+    r.c2.branches.insert(r.c2.branches.end(), b.begin(), b.end());
   }
   r.c1.holds = r.c1.max_norm <= 1.0 + 1e-12;
   r.c1.reason =

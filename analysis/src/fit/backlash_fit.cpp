@@ -82,10 +82,11 @@ std::vector<double> simulate_backlash(const BacklashParams& p, const std::vector
   return out;
 }
 
-BacklashFit fit_backlash(const BacklashSeries& data, const FitOptions& opt) {
-  const auto start = std::chrono::steady_clock::now();
-  const std::string what = "backlash fit";
-  const std::vector<std::string> names = backlash_parameter_names();
+namespace {
+
+// Equal column lengths, more samples than parameters, finite values, strictly increasing time,
+// and u rising and falling somewhere (else b_r or b_l cannot be identified).
+void check_backlash_series(const BacklashSeries& data, const std::string& what) {
   const std::size_t n = data.t.size();
   if (data.u.size() != n || data.tau.size() != n)
     throw ConfigError(what + ": columns of different lengths: t " + std::to_string(n) + ", u " +
@@ -102,7 +103,6 @@ BacklashFit fit_backlash(const BacklashSeries& data, const FitOptions& opt) {
       throw ConfigError(what + ": time stamps must increase strictly, sample " +
                         std::to_string(k + 1) + " has t = " + format_number(data.t[k]) +
                         " after t = " + format_number(data.t[k - 1]));
-  std::vector<double> rising, falling;  // u − τ/m over the samples where u rises / falls
   double n_up = 0, n_down = 0;
   for (std::size_t k = 1; k < n; ++k) {
     n_up += data.u[k] > data.u[k - 1] ? 1 : 0;
@@ -116,21 +116,54 @@ BacklashFit fit_backlash(const BacklashSeries& data, const FitOptions& opt) {
     throw ConfigError(what +
                       ": u never falls, so the left branch is never engaged: b_l cannot "
                       "be identified");
+}
 
-  // Automatic guess: the slope of a straight line through all samples, then the offsets.
+// Automatic guess (m, b_r, b_l): the slope of a straight line through all samples, then the
+// offsets, the medians of u − τ/m over the samples where u rises / falls.
+Eigen::VectorXd backlash_guess(const BacklashSeries& data) {
+  const std::size_t n = data.t.size();
   const Eigen::Map<const Eigen::VectorXd> u(data.u.data(), static_cast<Eigen::Index>(n)),
       tau(data.tau.data(), static_cast<Eigen::Index>(n));
   const double du2 = (u.array() - u.mean()).square().sum();
   const double slope =
       du2 > 0.0 ? ((u.array() - u.mean()) * (tau.array() - tau.mean())).sum() / du2 : 0.0;
   const double m0 = slope > 0.0 ? slope : 1.0;
+  std::vector<double> rising, falling;
   for (std::size_t k = 1; k < n; ++k) {
     if (data.u[k] > data.u[k - 1]) rising.push_back(data.u[k] - data.tau[k] / m0);
     if (data.u[k] < data.u[k - 1]) falling.push_back(data.u[k] - data.tau[k] / m0);
   }
-  const double inf = std::numeric_limits<double>::infinity();
-  Eigen::VectorXd init(kParams), lower(kParams), upper(kParams);
+  Eigen::VectorXd init(kParams);
   init << m0, std::max(detail::median(rising), 1e-3), std::min(detail::median(falling), -1e-3);
+  return init;
+}
+
+// Engaged on a branch: the play output sits on that edge of the band, at two samples at least.
+void check_branches_engaged(const BacklashFit& fit, const BacklashSeries& data,
+                            const std::string& what) {
+  int right = 0, left = 0;
+  for (std::size_t k = 0; k < data.u.size(); ++k) {
+    right += fit.tau_fit[k] == fit.params.m * (data.u[k] - fit.params.b_r) ? 1 : 0;
+    left += fit.tau_fit[k] == fit.params.m * (data.u[k] - fit.params.b_l) ? 1 : 0;
+  }
+  if (right < 2)
+    throw ConfigError(what + ": the fitted play is on the right (rising) branch at " +
+                      std::to_string(right) + " sample(s): b_r cannot be identified");
+  if (left < 2)
+    throw ConfigError(what + ": the fitted play is on the left (falling) branch at " +
+                      std::to_string(left) + " sample(s): b_l cannot be identified");
+}
+
+}  // namespace
+
+BacklashFit fit_backlash(const BacklashSeries& data, const FitOptions& opt) {
+  const auto start = std::chrono::steady_clock::now();
+  const std::string what = "backlash fit";
+  const std::vector<std::string> names = backlash_parameter_names();
+  check_backlash_series(data, what);
+  const std::size_t n = data.t.size();
+  const double inf = std::numeric_limits<double>::infinity();
+  Eigen::VectorXd init = backlash_guess(data), lower(kParams), upper(kParams);
   lower << 1e-6, 0.0, -inf;
   upper << inf, inf, 0.0;
   detail::resolve(opt, names, init, lower, upper);
@@ -145,18 +178,7 @@ BacklashFit fit_backlash(const BacklashSeries& data, const FitOptions& opt) {
   out.summary = detail::solve(p, theta, names, lower, upper, opt);
   out.params = {theta[0], theta[1], theta[2]};
   out.tau_fit = simulate_backlash(out.params, data.u, data.tau[0]);
-  // Engaged on a branch: the play output sits on that edge of the band.
-  int right = 0, left = 0;
-  for (std::size_t k = 0; k < n; ++k) {
-    right += out.tau_fit[k] == out.params.m * (data.u[k] - out.params.b_r) ? 1 : 0;
-    left += out.tau_fit[k] == out.params.m * (data.u[k] - out.params.b_l) ? 1 : 0;
-  }
-  if (right < 2)
-    throw ConfigError(what + ": the fitted play is on the right (rising) branch at " +
-                      std::to_string(right) + " sample(s): b_r cannot be identified");
-  if (left < 2)
-    throw ConfigError(what + ": the fitted play is on the left (falling) branch at " +
-                      std::to_string(left) + " sample(s): b_l cannot be identified");
+  check_branches_engaged(out, data, what);
   detail::check_slope_off_bound(out.summary, 0, what, "slope");
   detail::add_covariance(p, theta, out.summary, what);
   detail::check_slope_significant(out.summary, 0, what, "slope");
