@@ -1,7 +1,6 @@
 # One Boost.Test executable per tests/<concept>/test_<name>.cpp, registered with CTest as
-# <concept>.<name>. Shared helpers live in tests/common.
-file(GLOB_RECURSE HINFCON_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*/test_*.cpp)
-foreach(src ${HINFCON_TEST_SOURCES})
+# <concept>.<name>. Shared helpers live in tests/common. A new test file is added to the list.
+function(hinfcon_add_test src)
   get_filename_component(name ${src} NAME_WE)
   get_filename_component(dir ${src} DIRECTORY)
   get_filename_component(concept ${dir} NAME)
@@ -14,19 +13,48 @@ foreach(src ${HINFCON_TEST_SOURCES})
   target_compile_definitions(${target} PRIVATE
     HINFCON_SOURCE_DIR="${PROJECT_SOURCE_DIR}" HINFCON_BINARY_DIR="${PROJECT_BINARY_DIR}")
   add_test(NAME ${concept}.${short} COMMAND ${target})
+endfunction()
+
+set(HINFCON_TEST_SOURCES
+  actuator/test_backlash.cpp
+  actuator/test_deadzone.cpp
+  actuator/test_projection.cpp
+  conditions/test_conditions.cpp
+  constraint/test_constraint.cpp
+  constraint/test_spatial_surfaces.cpp
+  control/test_controllers.cpp
+  control/test_two_constraints.cpp
+  fit/test_fit.cpp
+  gain/test_channels.cpp
+  gain/test_hinf_norm.cpp
+  hji/test_hji.cpp
+  regression/test_reference_runs.cpp
+  reproduce/test_reproduce.cpp
+  robot/test_base_parameters.cpp
+  robot/test_kdl_crosscheck.cpp
+  robot/test_planar2.cpp
+  robot/test_serial_chain.cpp
+  robot/test_urdf.cpp
+  scenario/test_desired.cpp
+  scenario/test_scenario_chain.cpp
+  scenario/test_scenario_file.cpp
+  scenario/test_toml_reader.cpp
+  sim/test_dae_crosscheck.cpp
+  sim/test_simulator.cpp
+  sim/test_time_modes.cpp
+  worstcase/test_closed_loop_search.cpp
+  worstcase/test_worstcase.cpp)
+foreach(src IN LISTS HINFCON_TEST_SOURCES)
+  hinfcon_add_test(${src})
 endforeach()
 
 # The Orocos KDL cross-check of the serial-chain dynamics (KDL is used by this test only).
-if(TARGET test_robot_kdl_crosscheck)
-  find_package(orocos_kdl REQUIRED)
-  target_include_directories(test_robot_kdl_crosscheck SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS})
-  target_link_libraries(test_robot_kdl_crosscheck PRIVATE ${orocos_kdl_LIBRARIES})
-endif()
+find_package(orocos_kdl REQUIRED)
+target_include_directories(test_robot_kdl_crosscheck SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS})
+target_link_libraries(test_robot_kdl_crosscheck PRIVATE ${orocos_kdl_LIBRARIES})
 
 # The IDAS (DAE) cross-check of the simulator links IDAS itself (the library uses CVODES only).
-if(TARGET test_sim_dae_crosscheck)
-  target_link_libraries(test_sim_dae_crosscheck PRIVATE SUNDIALS::idas)
-endif()
+target_link_libraries(test_sim_dae_crosscheck PRIVATE SUNDIALS::idas)
 
 # Google Benchmark programs (run by hand, not registered with CTest).
 if(HINFCON_BUILD_BENCHMARKS)
@@ -36,12 +64,8 @@ if(HINFCON_BUILD_BENCHMARKS)
 endif()
 
 # The reference runs go through the command line (summary.json, read with nlohmann_json).
-if(TARGET test_regression_reference_runs)
-  target_link_libraries(test_regression_reference_runs PRIVATE nlohmann_json::nlohmann_json)
-  add_dependencies(test_regression_reference_runs hinfcon_cli)
-endif()
+target_link_libraries(test_regression_reference_runs PRIVATE nlohmann_json::nlohmann_json)
+add_dependencies(test_regression_reference_runs hinfcon_cli)
 
 # The TOML reader's test parses TOML itself.
-if(TARGET test_scenario_toml_reader)
-  target_link_libraries(test_scenario_toml_reader PRIVATE tomlplusplus::tomlplusplus)
-endif()
+target_link_libraries(test_scenario_toml_reader PRIVATE tomlplusplus::tomlplusplus)
