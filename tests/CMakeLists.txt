@@ -39,6 +39,7 @@ set(HINFCON_TEST_SOURCES
   scenario/test_scenario_chain.cpp
   scenario/test_scenario_file.cpp
   scenario/test_toml_reader.cpp
+  shape/test_check.cpp
   sim/test_dae_crosscheck.cpp
   sim/test_simulator.cpp
   sim/test_time_modes.cpp
@@ -66,6 +67,9 @@ endif()
 # The reference runs go through the command line (summary.json, read with nlohmann_json).
 target_link_libraries(test_regression_reference_runs PRIVATE nlohmann_json::nlohmann_json)
 add_dependencies(test_regression_reference_runs hinfcon_cli)
+
+# The shape rules of issue 14 on the sources (tests/shape/allowlist.txt lists the exceptions).
+target_sources(test_shape_check PRIVATE shape/shape_rules.cpp)
 
 # The TOML reader's test parses TOML itself.
 target_link_libraries(test_scenario_toml_reader PRIVATE tomlplusplus::tomlplusplus)
