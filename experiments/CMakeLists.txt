@@ -10,6 +10,7 @@ add_executable(hinfcon_cli
   cmd_reproduce.cpp
   cmd_simulate.cpp
   cmd_worstcase.cpp
+  common_options.cpp
   run_summary.cpp
   reproduce/exp_compensation.cpp
   reproduce/exp_conditions.cpp

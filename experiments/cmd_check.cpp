@@ -9,6 +9,7 @@
 #include <string>
 
 #include "commands.h"
+#include "common_options.h"
 #include "hinfcon/analysis/conditions/expression_constraint.h"
 #include "hinfcon/analysis/conditions/manifold_trace.h"
 #include "hinfcon/analysis/conditions/report.h"
@@ -90,9 +91,7 @@ void register_check(CLI::App& app) {
       "Trace the constraint manifold Psi = 0 over a region of joint space and check Theorem 1's "
       "conditions 1)-3) on it and along the desired path; writes DIR/conditions.json and "
       "DIR/conditions.svg.");
-  cmd->add_option("--scenario", args->scenario,
-                  "Built-in scenario name (planar2-wall, planar2-wall-vertical, planar3-wall) or a TOML file")
-      ->capture_default_str();
+  add_scenario_option(*cmd, args->scenario);
   cmd->add_option("--constraint", args->constraint,
                   "Constraint Psi as an expression in q1, q2 (or theta1, theta2) and the end "
                   "effector's x, y, e.g. 'x - 1.2' or '(x - 0.8)^2 + y^2 - 0.25' (default: the "
@@ -100,8 +99,7 @@ void register_check(CLI::App& app) {
   cmd->add_option("--region", args->region,
                   "Joint interval to trace, JOINT=LOWER:UPPER, e.g. q1=-pi/2:pi/2 (default: a full "
                   "turn of theta1)");
-  cmd->add_option("--out", args->out, "Output directory (created if missing)")
-      ->capture_default_str();
+  add_out_option(*cmd, args->out);
   cmd->callback([args]() { run_conditions(*args); });
 }
 

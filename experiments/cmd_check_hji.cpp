@@ -8,6 +8,7 @@
 #include <string>
 
 #include "commands.h"
+#include "common_options.h"
 #include "hinfcon/analysis/hji/hji_check.h"
 #include "hinfcon/analysis/hji/report.h"
 #include "hinfcon/common/error.h"
@@ -118,11 +119,9 @@ void register_check_hji(CLI::App& app) {
       "constraint), and with --certify proved over the box by interval branch-and-bound. "
       "Side conditions: (91), q(x) > 0, R > 0. Writes DIR/hji.json and DIR/hji-slice.svg/.png; "
       "exit status 0 whatever the verdict (read it from the output).");
-  cmd->add_option("--scenario", args->scenario,
-                  "Built-in scenario name (planar2-wall, planar2-wall-vertical) or a TOML file")
-      ->capture_default_str();
-  cmd->add_option("--controller", args->controller, "hinf1 (Section VI) or hinf2 (Section VII)")
-      ->capture_default_str();
+  add_scenario_option(*cmd, args->scenario);
+  // Checked by the HJI problem, whose message names the command.
+  add_hinf_controller_option(*cmd, args->controller);
   cmd->add_option("--samples", args->samples, "Number of Halton points in the box")
       ->capture_default_str();
   cmd->add_option("--box", args->box,
@@ -152,8 +151,7 @@ void register_check_hji(CLI::App& app) {
   cmd->add_option("--run-horizon", args->run_horizon,
                   "Horizon of the simulated run in s (default: the scenario's T)");
   cmd->add_flag("--no-run", args->no_run, "Skip the simulated run");
-  cmd->add_option("--out", args->out, "Output directory (created if missing)")
-      ->capture_default_str();
+  add_out_option(*cmd, args->out);
   cmd->callback([args]() { run_hji(*args); });
 }
 

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "commands.h"
+#include "common_options.h"
 #include "hinfcon/analysis/figure.h"
 #include "hinfcon/analysis/gain/closed_loop_gain.h"
 #include "hinfcon/common/error.h"
@@ -259,29 +260,18 @@ void register_gain(CLI::App& app) {
       "smallest common scale c on the gammas for which the inequality holds on this run (c <= 1: "
       "it holds). Writes DIR/gain.json and DIR/gain.csv; with --sweep, DIR/sweep.csv and the "
       "gain plot DIR/gain_plot.svg/.png.");
-  cmd->add_option("--scenario", args->scenario,
-                  "Built-in scenario name (planar2-wall, planar2-wall-vertical) or a TOML file")
-      ->capture_default_str();
-  cmd->add_option("--controller", args->controller,
-                  "hinf1 (Section VI, (96)) or hinf2 (Section VII, (107))")
-      ->capture_default_str()
-      ->check(CLI::IsMember({"hinf1", "hinf2"}));
-  cmd->add_option("--actuator", args->actuator, "Plant actuator: ideal, deadzone or backlash")
-      ->capture_default_str()
-      ->check(CLI::IsMember(actuator_names()));
-  args->disturbance_option = cmd->add_option(
-      "--disturbance", args->disturbance,
-      "Exogenous channels replacing the scenario's [disturbance]: 'none' or terms CHANNEL "
-      "INDEX:KIND(ARGS) joined by ';' (see hinfcon simulate --help), e.g. 'torque1:sine(1,0.5)'");
+  add_scenario_option(*cmd, args->scenario);
+  add_hinf_controller_option(*cmd, args->controller)->check(CLI::IsMember({"hinf1", "hinf2"}));
+  add_actuator_option(*cmd, args->actuator)->check(CLI::IsMember(actuator_names()));
+  args->disturbance_option = add_disturbance_option(*cmd, args->disturbance);
   cmd->add_option("--sweep", args->sweep,
                   "NAME=a:b:n: repeat for n values from a to b of NAME (" + sweep_names() +
                       "; gammas in the design's own numbering, K_R as a multiple of I) and draw "
                       "the gain plot");
-  cmd->add_option("--T", args->T, "Horizon in s (default: the scenario's numerics.T)");
+  add_horizon_option(*cmd, args->T);
   cmd->add_flag("--no-reference", args->no_reference,
                 "Skip the reference run without exogenous input (no incremental gain)");
-  cmd->add_option("--out", args->out, "Output directory (created if missing)")
-      ->capture_default_str();
+  add_out_option(*cmd, args->out);
   cmd->callback([args]() { run_gain(*args); });
 }
 

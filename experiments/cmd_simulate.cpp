@@ -4,6 +4,7 @@
 #include <string>
 
 #include "commands.h"
+#include "common_options.h"
 #include "hinfcon/common/error.h"
 #include "hinfcon/common/io.h"
 #include "hinfcon/control/factory.h"
@@ -82,19 +83,9 @@ void register_simulate(CLI::App& app) {
       "simulate",
       "Simulate one closed-loop run of a scenario and write DIR/trajectory.csv (every signal, one "
       "column each) and DIR/summary.json (settings, solver statistics, metrics).");
-  cmd->add_option("--scenario", args->scenario,
-                  "Built-in scenario name (planar2-wall, planar2-wall-vertical, planar3-wall) or a TOML file")
-      ->capture_default_str();
-  cmd->add_option("--controller", args->controller,
-                  "computed-torque (baseline, true model), adaptive (Section III), "
-                  "adaptive-inverse (Section V), hinf1 (Section VI), hinf2 (Section VII)")
-      ->capture_default_str()
-      ->check(CLI::IsMember(controller_names()));
-  cmd->add_option("--actuator", args->actuator,
-                  "Plant actuator: ideal (tau = u), deadzone (47) or backlash (51), with the "
-                  "scenario's true parameters")
-      ->capture_default_str()
-      ->check(CLI::IsMember(actuator_names()));
+  add_scenario_option(*cmd, args->scenario);
+  add_controller_option(*cmd, args->controller);
+  add_actuator_option(*cmd, args->actuator)->check(CLI::IsMember(actuator_names()));
   cmd->add_option("--root-count-every", args->root_count_every,
                   "Count the roots of the force loop (grid scan, single constraint) at every N-th "
                   "output sample; 0 disables it (the scan is inside the timed integration)")
@@ -103,9 +94,8 @@ void register_simulate(CLI::App& app) {
   cmd->add_flag("--allow-violation", args->allow_violation,
                 "Run hinf1 even when gamma1^2 <= (1 + alpha)/2, i.e. (91) is violated (the run "
                 "is marked in summary.json)");
-  cmd->add_option("--out", args->out, "Output directory (created if missing)")
-      ->capture_default_str();
-  cmd->add_option("--T", args->T, "Horizon in s (default: the scenario's numerics.T)");
+  add_out_option(*cmd, args->out);
+  add_horizon_option(*cmd, args->T);
   cmd->add_option("--mode", args->mode,
                   "Time mode: continuous (force loop solved exactly), sampled (period --Ts, "
                   "zero-order hold on u) or sensor (first-order force sensor of bandwidth "
@@ -138,13 +128,7 @@ void register_simulate(CLI::App& app) {
                   "Integrator: adams (CVODES Adams, fixed-point) or bdf (CVODES BDF, Newton)")
       ->capture_default_str()
       ->check(CLI::IsMember({"adams", "bdf"}));
-  args->disturbance_option = cmd->add_option(
-      "--disturbance", args->disturbance,
-      "Exogenous disturbance channels, replacing the scenario's [disturbance]: 'none' or terms "
-      "CHANNEL INDEX:KIND(ARGS) joined by ';', channels torque (N m, added to tau), force (N, "
-      "error of the measured lambda), velocity (rad/s, error of the measured theta_dot); kinds "
-      "const(a), sine(a,f_Hz[,phase]), step(a,t), pulse(a,t0,t1), pwc(t0,t1,v1,...), "
-      "fourier(t0,t1,h0,c1,...). Example: 'torque1:sine(0.5,1);force1:step(2,5)'");
+  args->disturbance_option = add_disturbance_option(*cmd, args->disturbance);
   cmd->callback([args]() { run_simulate(*args); });
 }
 

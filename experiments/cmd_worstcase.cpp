@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "commands.h"
+#include "common_options.h"
 #include "hinfcon/analysis/gain/hinf_norm.h"
 #include "hinfcon/analysis/gain/linear_system.h"
 #include "hinfcon/analysis/worstcase/closed_loop_response.h"
@@ -219,31 +220,26 @@ void register_worstcase(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "worst-case",
       "Search for the disturbance w (energy-normalised, piecewise-constant or Fourier) that "
-      "maximises the output-to-disturbance energy ratio, and compare its gain with the bound. "
+      "maximises the output-to-disturbance energy ratio, and compare its gain with the bound: "
+      "a linear system's H-infinity norm (--linear), or for the closed loop of a scenario "
+      "(--scenario), driven through its exogenous channels, the integrated inequality "
+      "(96)/(107). "
       "Writes DIR/worst_disturbance.csv, DIR/worst_case.json and DIR/history.svg.");
   cmd->add_option("--linear", args->linear,
                   "System under test: a linear system file (TOML: A, B, C, optional D and P); "
                   "the bound is its H-infinity norm")
       ->group("System");
-  cmd->add_option("--scenario", args->scenario,
-                  "System under test: the closed loop of this scenario (built-in name or TOML "
-                  "file), driven through its exogenous channels; the bound is the integrated "
-                  "inequality (96)/(107)")
-      ->group("System");
-  cmd->add_option("--controller", args->controller, "Closed loop: hinf1 (96) or hinf2 (107)")
-      ->capture_default_str()
+  add_scenario_option(*cmd, args->scenario)->group("System");
+  add_hinf_controller_option(*cmd, args->controller)
       ->check(CLI::IsMember({"hinf1", "hinf2"}))
       ->group("System");
-  cmd->add_option("--actuator", args->actuator, "Closed loop: ideal, deadzone or backlash")
-      ->capture_default_str()
-      ->group("System");
+  add_actuator_option(*cmd, args->actuator)->group("System");
   cmd->add_option("--channels", args->channels,
                   "Closed loop: exogenous channels the disturbance enters, comma-separated: "
                   "torque (N m), force (N), velocity (rad/s); one basis channel per component")
       ->capture_default_str()
       ->group("System");
-  cmd->add_option("--T", args->T, "Closed loop: horizon in s (default: the scenario's)")
-      ->group("System");
+  add_horizon_option(*cmd, args->T)->group("System");
   cmd->add_option("--fd-step", args->fd_step,
                   "Closed loop, mma/slsqp: central-difference step relative to the disturbance's "
                   "norm (2 simulations per coefficient per gradient)")
@@ -277,8 +273,7 @@ void register_worstcase(CLI::App& app) {
                   "Disturbance energy: integral of |w|^2 (a linear system's ratio does not depend "
                   "on it)")
       ->capture_default_str();
-  cmd->add_option("--out", args->out, "Output directory (created if missing)")
-      ->capture_default_str();
+  add_out_option(*cmd, args->out);
   cmd->callback([args]() { run_worstcase(*args); });
 }
 

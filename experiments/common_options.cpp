@@ -1,0 +1,59 @@
+#include "common_options.h"
+
+#include "hinfcon/common/kinds.h"
+#include "hinfcon/scenario/scenario_file.h"
+
+namespace hinfcon::cli {
+
+CLI::Option* add_scenario_option(CLI::App& cmd, std::string& scenario) {
+  return cmd
+      .add_option("--scenario", scenario,
+                  "Built-in scenario name (" + join_names(builtin_scenario_names()) +
+                      ") or a TOML file")
+      ->capture_default_str();
+}
+
+CLI::Option* add_controller_option(CLI::App& cmd, std::string& controller) {
+  return cmd
+      .add_option("--controller", controller,
+                  "computed-torque (baseline, true model), adaptive (Section III), "
+                  "adaptive-inverse (Section V), hinf1 (Section VI), hinf2 (Section VII)")
+      ->capture_default_str()
+      ->check(CLI::IsMember(names_of<ControllerKind>()));
+}
+
+CLI::Option* add_hinf_controller_option(CLI::App& cmd, std::string& controller) {
+  return cmd
+      .add_option("--controller", controller,
+                  "hinf1 (Section VI, (96)) or hinf2 (Section VII, (107))")
+      ->capture_default_str();
+}
+
+CLI::Option* add_actuator_option(CLI::App& cmd, std::string& actuator) {
+  return cmd
+      .add_option("--actuator", actuator,
+                  "Plant actuator: ideal (tau = u), deadzone (47) or backlash (51), with the "
+                  "scenario's true parameters")
+      ->capture_default_str();
+}
+
+CLI::Option* add_horizon_option(CLI::App& cmd, double& T) {
+  return cmd.add_option("--T", T, "Horizon in s (default: the scenario's numerics.T)");
+}
+
+CLI::Option* add_out_option(CLI::App& cmd, std::string& out) {
+  return cmd.add_option("--out", out, "Output directory (created if missing)")
+      ->capture_default_str();
+}
+
+CLI::Option* add_disturbance_option(CLI::App& cmd, std::string& disturbance) {
+  return cmd.add_option(
+      "--disturbance", disturbance,
+      "Exogenous disturbance channels, replacing the scenario's [disturbance]: 'none' or terms "
+      "CHANNEL INDEX:KIND(ARGS) joined by ';', channels torque (N m, added to tau), force (N, "
+      "error of the measured lambda), velocity (rad/s, error of the measured theta_dot); kinds "
+      "const(a), sine(a,f_Hz[,phase]), step(a,t), pulse(a,t0,t1), pwc(t0,t1,v1,...), "
+      "fourier(t0,t1,h0,c1,...). Example: 'torque1:sine(0.5,1);force1:step(2,5)'");
+}
+
+}  // namespace hinfcon::cli
