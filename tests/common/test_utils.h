@@ -2,12 +2,15 @@
 // Shared test helpers: named tolerances and a matrix comparison that prints both matrices and the
 // worst entry when it fails (after Drake's CompareMatrices).
 #include <cmath>
+#include <functional>
 #include <random>
 #include <sstream>
 #include <string>
 
 #include <Eigen/Core>
 #include <boost/test/unit_test.hpp>
+
+#include "hinfcon/common/error.h"
 
 namespace hinfcon::test {
 
@@ -55,6 +58,16 @@ inline std::mt19937_64& rng() {
 }
 inline double uniform(double lo, double hi) {
   return std::uniform_real_distribution<double>(lo, hi)(rng());
+}
+
+// The message of the ConfigError that f throws, or "(no ConfigError)".
+inline std::string config_error(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "(no ConfigError)";
 }
 
 }  // namespace hinfcon::test

@@ -17,6 +17,7 @@
 
 using namespace hinfcon;
 using namespace hinfcon::conditions;
+using hinfcon::test::config_error;
 using hinfcon::test::kCentralStep;
 using hinfcon::test::kCentralTol;
 using hinfcon::test::kRoundoff;
@@ -58,15 +59,6 @@ ConditionsOptions reference_options() {
   o.box_upper = sc.controller.phi1_box.upper;
   o.phi_true = arm()->parameters();
   return o;
-}
-
-std::string config_error(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  return "(no ConfigError)";
 }
 
 bool contains(const std::string& s, const std::string& part) {

@@ -22,7 +22,19 @@ void check_inside(const TomlTable& t, const char* key, double x, const Eigen::Ve
                                             format_number(box[1]) + "]");
 }
 
-std::string joint_suffix(size_t i) { return " (joint " + std::to_string(i + 1) + ")"; }
+// b_l < 0 < b_r for every joint; `what` names them in the message ("breakpoint", "gap").
+void check_sides(const TomlTable& t, const std::vector<double>& b_r, const std::vector<double>& b_l,
+                 const std::string& what) {
+  for (size_t i = 0; i < b_r.size(); ++i) {
+    const std::string joint = " (joint " + std::to_string(i + 1) + ")";
+    if (!(b_r[i] > 0.0))
+      t.fail("b_r", "the right " + what + " must be positive (b_l < 0 < b_r), got " +
+                        format_number(b_r[i]) + joint);
+    if (!(b_l[i] < 0.0))
+      t.fail("b_l", "the left " + what + " must be negative (b_l < 0 < b_r), got " +
+                        format_number(b_l[i]) + joint);
+  }
+}
 
 std::string component_suffix(int k) { return " (component " + std::to_string(k + 1) + ")"; }
 
@@ -34,14 +46,7 @@ DeadzoneSpec read_deadzone(const TomlTable& dz, size_t nn) {
   d.b_r = dz.numbers("b_r", nn);
   d.m_l = dz.positives("m_l", nn, "slopes");
   d.b_l = dz.numbers("b_l", nn);
-  for (size_t i = 0; i < nn; ++i) {
-    if (!(d.b_r[i] > 0.0))
-      dz.fail("b_r", "the right breakpoint must be positive (b_l < 0 < b_r), got " +
-                         format_number(d.b_r[i]) + joint_suffix(i));
-    if (!(d.b_l[i] < 0.0))
-      dz.fail("b_l", "the left breakpoint must be negative (b_l < 0 < b_r), got " +
-                         format_number(d.b_l[i]) + joint_suffix(i));
-  }
+  check_sides(dz, d.b_r, d.b_l, "breakpoint");
   return d;
 }
 
@@ -52,14 +57,7 @@ BacklashSpec read_backlash(const TomlTable& bl, size_t nn) {
   b.m = bl.positives("m", nn, "slopes");
   b.b_r = bl.numbers("b_r", nn);
   b.b_l = bl.numbers("b_l", nn);
-  for (size_t i = 0; i < nn; ++i) {
-    if (!(b.b_r[i] > 0.0))
-      bl.fail("b_r", "the right gap must be positive (b_l < 0 < b_r), got " +
-                         format_number(b.b_r[i]) + joint_suffix(i));
-    if (!(b.b_l[i] < 0.0))
-      bl.fail("b_l", "the left gap must be negative (b_l < 0 < b_r), got " +
-                         format_number(b.b_l[i]) + joint_suffix(i));
-  }
+  check_sides(bl, b.b_r, b.b_l, "gap");
   return b;
 }
 
