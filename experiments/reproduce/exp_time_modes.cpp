@@ -18,6 +18,8 @@ namespace hinfcon::cli::reproduce {
 
 namespace {
 
+using namespace reports;
+
 // The "within 1 %" of the issue (issue 8: "how small Ts must be for (107) to hold within 1 %").
 constexpr double kWithin = 0.01;
 // "at about |1 - slope| per sample": the first growth factor (the linearised iteration, before
@@ -32,15 +34,18 @@ std::string file_id(double x) {
   return s;
 }
 
-}  // namespace
+// The runs of the three parts, in one list for run_all.
+struct Plan {
+  double T1 = 0.0, T2 = 0.0;                          // parts 1 and 2: horizons
+  std::vector<double> Ts;                             // part 2: the swept periods
+  double T3 = 0.01, Ts3 = 1e-3, rate3 = 10000.0;      // part 3: ten output rows per sample period
+  std::vector<RunSpec> specs;
+  std::vector<std::string> skipped;
+  std::size_t first_sweep = 0, held_index = 0;        // part 2's continuous run, part 3's run
+};
 
-Output run_time_modes(const Context& ctx) {
-  using namespace reports;
-  Output out;
-  Section& s = out.section;
-
-  // ---- 1. large-error starts in the three modes ----
-  const double T1 = ctx.quick ? 0.5 : 1.0;
+// 1. The large-error starts in the three modes.
+void plan_mode_runs(Plan& p) {
   const std::vector<double> starts = {0.20, 0.30};
   const std::vector<std::string> laws = {"hinf1", "hinf2"};
   struct ModeCase {
@@ -48,14 +53,13 @@ Output run_time_modes(const Context& ctx) {
   };
   const std::vector<ModeCase> modes = {
       {"continuous", "continuous"}, {"sampled", "sampled Ts = 1 ms"}, {"sensor", "sensor"}};
-  std::vector<RunSpec> specs;
-  std::vector<std::string> skipped;
+  const double T1 = p.T1;
   for (double y0 : starts)
     for (const ModeCase& m : modes) {
       // The sensor mode from 0.30 m is left out: its integration crawls (more than 10 min of CPU
       // for less than 0.5 s simulated, measured on hinf1), a cost the reproduction cannot carry.
       if (m.mode == "sensor" && y0 > 0.25) {
-        skipped.push_back("sensor from y(0) = " + fmt(y0) + " m");
+        p.skipped.push_back("sensor from y(0) = " + fmt(y0) + " m");
         continue;
       }
       const Variant v = make_variant(
@@ -71,23 +75,21 @@ Output run_time_modes(const Context& ctx) {
       for (const std::string& law : laws) {
         RunSpec r{v, law, "deadzone"};
         r.failure_is_stop = true;
-        specs.push_back(r);
+        p.specs.push_back(r);
       }
     }
+}
 
-  // ---- 2. Ts sweep for (107) ----
-  const double T2 = ctx.quick ? 2.0 : 5.0;
-  const std::vector<double> Ts = ctx.quick
-                                     ? std::vector<double>{0.25e-3, 0.5e-3, 1e-3, 2e-3, 4e-3, 8e-3}
-                                     : std::vector<double>{0.125e-3, 0.25e-3, 0.5e-3, 1e-3, 2e-3,
-                                                           4e-3, 8e-3, 16e-3};
-  const std::size_t first_sweep = specs.size();
-  specs.push_back(RunSpec{make_variant("planar2-wall", "planar2-wall-T" + file_id(T2),
-                                       "continuous, T = " + fmt(T2) + " s",
-                                       [T2](toml::table& t) { set_value(t, "numerics", "T", T2); }),
-                          "hinf2", "deadzone"});
-  for (double ts : Ts)
-    specs.push_back(RunSpec{
+// 2. The Ts sweep for (107), after its continuous run; 3. the causal sampled loop.
+void plan_sweep_and_held_runs(Plan& p) {
+  const double T2 = p.T2;
+  p.first_sweep = p.specs.size();
+  p.specs.push_back(RunSpec{make_variant("planar2-wall", "planar2-wall-T" + file_id(T2),
+                                         "continuous, T = " + fmt(T2) + " s",
+                                         [T2](toml::table& t) { set_value(t, "numerics", "T", T2); }),
+                            "hinf2", "deadzone"});
+  for (double ts : p.Ts)
+    p.specs.push_back(RunSpec{
         make_variant("planar2-wall", "planar2-wall-T" + file_id(T2) + "-Ts" + file_id(ts * 1e3),
                      "sampled Ts = " + fmt(ts * 1e3) + " ms, T = " + fmt(T2) + " s",
                      [T2, ts](toml::table& t) {
@@ -96,56 +98,64 @@ Output run_time_modes(const Context& ctx) {
                        set_value(t, "numerics", "Ts", ts);
                      }),
         "hinf2", "deadzone"});
-
-  // ---- 3. the causal sampled loop ----
-  const double T3 = 0.01, Ts3 = 1e-3, rate3 = 10000.0;  // ten output rows per sample period
-  const std::size_t held_index = specs.size();
-  specs.push_back(RunSpec{
+  p.held_index = p.specs.size();
+  p.specs.push_back(RunSpec{
       make_variant("planar2-wall", "planar2-wall-held", "sampled Ts = 1 ms, sample_force = held",
-                   [&](toml::table& t) {
-                     set_value(t, "numerics", "T", T3);
-                     set_value(t, "numerics", "output_rate", rate3);
+                   [&p](toml::table& t) {
+                     set_value(t, "numerics", "T", p.T3);
+                     set_value(t, "numerics", "output_rate", p.rate3);
                      set_text(t, "numerics", "mode", "sampled");
-                     set_value(t, "numerics", "Ts", Ts3);
+                     set_value(t, "numerics", "Ts", p.Ts3);
                      set_text(t, "numerics", "sample_force", "held");
                    }),
       "hinf2", "deadzone"});
-  write_variants(specs, ctx.report_dir, "time-modes");
-  const std::vector<RunResult> runs = run_all(specs, ctx.threads);
+}
 
-  s.title = "The force loop against the time modes: sampled data, force sensor, and Ts for (107)";
-  s.summary =
-      "hinf1 and hinf2 on the dead-zone plant from the large initial errors y(0) = 0.20 and "
-      "0.30 m (T = " + fmt(T1) + " s) in the continuous mode (the loop solved at every "
+Plan plan_runs(const Context& ctx) {
+  Plan p;
+  p.T1 = ctx.quick ? 0.5 : 1.0;
+  p.T2 = ctx.quick ? 2.0 : 5.0;
+  p.Ts = ctx.quick ? std::vector<double>{0.25e-3, 0.5e-3, 1e-3, 2e-3, 4e-3, 8e-3}
+                   : std::vector<double>{0.125e-3, 0.25e-3, 0.5e-3, 1e-3, 2e-3, 4e-3, 8e-3,
+                                         16e-3};
+  plan_mode_runs(p);
+  plan_sweep_and_held_runs(p);
+  return p;
+}
+
+std::string section_summary(const Plan& p) {
+  return "hinf1 and hinf2 on the dead-zone plant from the large initial errors y(0) = 0.20 and "
+      "0.30 m (T = " + fmt(p.T1) + " s) in the continuous mode (the loop solved at every "
       "evaluation), the sampled mode (Ts = 1 ms, zero-order hold, the loop solved at each sample: "
       "sample_force = solved) and the sensor mode (first-order force sensor, omega_s = 2 pi 100 "
       "rad/s, the loop broken). Verdict rule: a mode removes the fold when every one of its runs "
-      "reaches T. Then hinf2 from the reference start over T = " + fmt(T2) + " s, sampled with Ts "
-      "from " + fmt(Ts.front() * 1e3) + " to " + fmt(Ts.back() * 1e3) + " ms against the "
+      "reaches T. Then hinf2 from the reference start over T = " + fmt(p.T2) + " s, sampled with Ts "
+      "from " + fmt(p.Ts.front() * 1e3) + " to " + fmt(p.Ts.back() * 1e3) + " ms against the "
       "continuous run: delta(Ts) = |c(Ts)/c_cont - 1|, c the common gamma scale of (107) "
       "(sqrt((Y - Pi)/sum gamma_i^2 W_i), hinfcon gain). Verdict rule: (107) holds within 1 % for "
       "small Ts when delta <= 0.01 at the smallest Ts and delta decreases with Ts (log-log slope > "
       "0); the measured figure is the largest swept Ts within 1 % and the crossing Ts* "
       "interpolated on log-log axes. Last, the causal sampled loop (sample_force = held, Ts = 1 "
-      "ms, T = " + fmt(T3) + " s): its growth factor per sample, |dlambda_(k+1)/dlambda_k| for the "
+      "ms, T = " + fmt(p.T3) + " s): its growth factor per sample, |dlambda_(k+1)/dlambda_k| for the "
       "change of the multiplier over each sample period, against |1 - slope| predicted from the "
       "loop slope at t = 0 of the continuous run. Verdict rule: it diverges as predicted when the "
       "run stops before T or its last growth factor exceeds 1, and the first growth factor is "
       "within 10 % of |1 - slope|." +
-      (skipped.empty() ? std::string() : " Left out: " + skipped.front() +
-                                             " (its integration crawls: more than 10 min of CPU "
-                                             "for less than 0.5 s simulated).");
+      (p.skipped.empty() ? std::string() : " Left out: " + p.skipped.front() +
+                                               " (its integration crawls: more than 10 min of CPU "
+                                               "for less than 0.5 s simulated).");
+}
 
-  s.table = {{"run", "controller", "reached t (s)", "c (107)/(96)", "max D", "stop", "command"}};
-  // 1.
+// 1. Which of the large-error runs reach T, and the claim that the two modes remove the fold.
+void judge_modes(const Plan& p, const std::vector<RunResult>& runs, Output& out) {
+  Section& s = out.section;
   bool modes_ok = true;
   std::string modes_measured, cont_measured;
   bool cont_folds = false;
-  std::vector<std::vector<double>> bars;  // x index, reached t per (mode) for hinf1, hinf2
-  for (std::size_t k = 0; k < first_sweep; ++k) {
+  for (std::size_t k = 0; k < p.first_sweep; ++k) {
     const RunResult& r = runs[k];
     const Trajectory& tr = r.traj;
-    const double reached = tr.stopped_early ? tr.stop_time : T1;
+    const double reached = tr.stopped_early ? tr.stop_time : p.T1;
     s.table.push_back({r.spec.variant.label, r.spec.controller, fmt(reached), "", "",
                        tr.stopped_early ? tr.stop_message.substr(0, 120) : "none",
                        run_command(r.spec)});
@@ -163,153 +173,176 @@ Output run_time_modes(const Context& ctx) {
                         fmt(tr.stop_time) + " s";
     }
   }
-  {
-    const std::string measured =
-        (modes_ok ? std::string("every sampled and sensor run reaches T = ") + fmt(T1) + " s"
-                  : "stopped: " + modes_measured) +
-        (cont_folds ? "; continuous folds: " + cont_measured : "; no continuous run folds");
-    s.claims.push_back(boolean_claim(
-        {"the sampled-data (Ts = 1 ms, loop solved at the samples) and force-sensor modes have no "
-         "fold from the starts where the continuous loop folds",
-         "Theorems 3, 4; paper/NOTES.md (force loop)", "time-modes"},
-        modes_ok, measured,
-        modes_ok ? "every run of the two modes reached T"
-                 : "a sampled or sensor run stopped: the mode does not remove the fold there"));
-    out.answers.text("verdict.modes_no_fold", verdict_text(s.claims.back().verdict));
-  }
+  const std::string measured =
+      (modes_ok ? std::string("every sampled and sensor run reaches T = ") + fmt(p.T1) + " s"
+                : "stopped: " + modes_measured) +
+      (cont_folds ? "; continuous folds: " + cont_measured : "; no continuous run folds");
+  s.claims.push_back(boolean_claim(
+      {"the sampled-data (Ts = 1 ms, loop solved at the samples) and force-sensor modes have no "
+       "fold from the starts where the continuous loop folds",
+       "Theorems 3, 4; paper/NOTES.md (force loop)", "time-modes"},
+      modes_ok, measured,
+      modes_ok ? "every run of the two modes reached T"
+               : "a sampled or sensor run stopped: the mode does not remove the fold there"));
+  out.answers.text("verdict.modes_no_fold", verdict_text(s.claims.back().verdict));
+}
 
-  // 2.
+// Ts* with delta = 1 %: interpolated on log–log axes between the bracketing points.
+double crossing_period(const std::vector<double>& xs, const std::vector<double>& deltas) {
+  double crossing = NAN;
+  for (std::size_t i = 0; i + 1 < xs.size(); ++i)
+    if (deltas[i] <= kWithin && deltas[i + 1] > kWithin) {
+      const double a = std::log(deltas[i]), b = std::log(deltas[i + 1]);
+      crossing = std::exp(std::log(xs[i]) + (std::log(kWithin) - a) / (b - a) *
+                                                (std::log(xs[i + 1]) - std::log(xs[i])));
+    }
+  return crossing;
+}
+
+// The sweep's claim from δ(Ts) of the runs that reached T.
+void claim_sweep(const std::vector<double>& xs, const std::vector<double>& deltas,
+                 double largest_ok, double c_cont, const std::string& sweep_stop, Output& out) {
+  Section& s = out.section;
+  bool ok = deltas.size() >= 2 && !deltas.empty() && deltas.front() <= kWithin;
+  std::string measured;
+  if (deltas.size() >= 2) {
+    const LogLogFit fit = fit_loglog(xs, deltas);
+    ok = ok && fit.slope > 0.0;
+    const double crossing = crossing_period(xs, deltas);
+    measured = "largest swept Ts with |c/c_cont - 1| <= 1 %: " +
+               (std::isnan(largest_ok) ? std::string("none") : fmt(largest_ok * 1e3) + " ms") +
+               (std::isnan(crossing) ? std::string() : " (crossing Ts* = " +
+                                                           fmt(crossing * 1e3) + " ms)") +
+               "; log-log slope " + fmt(fit.slope) + " +- " + fmt(fit.slope_se) +
+               "; c_cont = " + fmt(c_cont);
+    out.answers.number("delta_slope", fit.slope, 3);
+  } else {
+    measured = "fewer than two sampled runs reached T";
+  }
+  if (!sweep_stop.empty()) measured += "; " + sweep_stop;
+  s.claims.push_back(boolean_claim(
+      {"(107) holds within 1 % in the sampled mode for small enough Ts (how small Ts must be)",
+       "(107); paper/NOTES.md (force loop)", "time-modes"},
+      ok, measured,
+      ok ? "delta <= 1 % at the smallest Ts and delta decreases as Ts -> 0"
+         : "delta above 1 % at the smallest Ts or not decreasing with Ts"));
+  out.answers.text("verdict.Ts_107", verdict_text(s.claims.back().verdict));
+  out.answers.number("Ts_within_1pct_ms", std::isnan(largest_ok) ? -1.0 : largest_ok * 1e3, 3);
+}
+
+// 2. δ(Ts) against the continuous run; returns the figure's rows (Ts in ms, δ, max D).
+std::vector<std::vector<double>> judge_sweep(const Plan& p, const std::vector<RunResult>& runs,
+                                             Output& out) {
+  Section& s = out.section;
+  const RunResult& continuous = runs[p.first_sweep];
   const gain::ClosedLoopGain cont =
-      gain::evaluate_gain(runs[first_sweep].traj, "hinf2", runs[first_sweep].spec.variant.scenario.controller,
+      gain::evaluate_gain(continuous.traj, "hinf2", continuous.spec.variant.scenario.controller,
                           DisturbanceSpec{}, nullptr);
-  s.table.push_back({runs[first_sweep].spec.variant.label, "hinf2", fmt(T2), fmt(cont.scale),
-                     fmt(cont.max_residual), "none", run_command(runs[first_sweep].spec)});
+  s.table.push_back({continuous.spec.variant.label, "hinf2", fmt(p.T2), fmt(cont.scale),
+                     fmt(cont.max_residual), "none", run_command(continuous.spec)});
   out.answers.number("c.continuous", cont.scale, 4);
   std::vector<double> xs, deltas;
   std::vector<std::vector<double>> rows;
   double largest_ok = NAN;
   std::string sweep_stop;
-  for (std::size_t i = 0; i < Ts.size(); ++i) {
-    const RunResult& r = runs[first_sweep + 1 + i];
+  for (std::size_t i = 0; i < p.Ts.size(); ++i) {
+    const RunResult& r = runs[p.first_sweep + 1 + i];
     const Trajectory& tr = r.traj;
+    const double ts = p.Ts[i];
     if (tr.stopped_early) {
-      sweep_stop += (sweep_stop.empty() ? "" : "; ") + std::string("Ts = ") + fmt(Ts[i] * 1e3) +
+      sweep_stop += (sweep_stop.empty() ? "" : "; ") + std::string("Ts = ") + fmt(ts * 1e3) +
                     " ms stops at t = " + fmt(tr.stop_time) + " s";
       s.table.push_back({r.spec.variant.label, "hinf2", fmt(tr.stop_time), "", "",
                          tr.stop_message.substr(0, 120), run_command(r.spec)});
-      rows.push_back({Ts[i] * 1e3, NAN, NAN});
+      rows.push_back({ts * 1e3, NAN, NAN});
       continue;
     }
     const gain::ClosedLoopGain g = gain::evaluate_gain(
         tr, "hinf2", r.spec.variant.scenario.controller, DisturbanceSpec{}, nullptr);
     const double delta = std::abs(g.scale / cont.scale - 1.0);
-    s.table.push_back({r.spec.variant.label, "hinf2", fmt(T2), fmt(g.scale), fmt(g.max_residual),
+    s.table.push_back({r.spec.variant.label, "hinf2", fmt(p.T2), fmt(g.scale), fmt(g.max_residual),
                        "none", run_command(r.spec)});
-    out.answers.number("delta_c.Ts_" + fmt(Ts[i] * 1e3) + "ms", delta, 3);
-    xs.push_back(Ts[i]);
+    out.answers.number("delta_c.Ts_" + fmt(ts * 1e3) + "ms", delta, 3);
+    xs.push_back(ts);
     deltas.push_back(delta);
-    rows.push_back({Ts[i] * 1e3, log_safe(delta, 1e-12), log_safe(g.max_residual, 1e-16)});
-    if (delta <= kWithin && (std::isnan(largest_ok) || Ts[i] > largest_ok)) largest_ok = Ts[i];
+    rows.push_back({ts * 1e3, log_safe(delta, 1e-12), log_safe(g.max_residual, 1e-16)});
+    if (delta <= kWithin && (std::isnan(largest_ok) || ts > largest_ok)) largest_ok = ts;
   }
-  {
-    bool ok = deltas.size() >= 2 && !deltas.empty() && deltas.front() <= kWithin;
-    std::string measured;
-    double crossing = NAN;
-    if (deltas.size() >= 2) {
-      const LogLogFit fit = fit_loglog(xs, deltas);
-      ok = ok && fit.slope > 0.0;
-      // Ts* with delta = 1 %: interpolated on log–log axes between the bracketing points.
-      for (std::size_t i = 0; i + 1 < xs.size(); ++i)
-        if (deltas[i] <= kWithin && deltas[i + 1] > kWithin) {
-          const double a = std::log(deltas[i]), b = std::log(deltas[i + 1]);
-          crossing = std::exp(std::log(xs[i]) + (std::log(kWithin) - a) / (b - a) *
-                                                    (std::log(xs[i + 1]) - std::log(xs[i])));
-        }
-      measured = "largest swept Ts with |c/c_cont - 1| <= 1 %: " +
-                 (std::isnan(largest_ok) ? std::string("none") : fmt(largest_ok * 1e3) + " ms") +
-                 (std::isnan(crossing) ? std::string() : " (crossing Ts* = " +
-                                                             fmt(crossing * 1e3) + " ms)") +
-                 "; log-log slope " + fmt(fit.slope) + " +- " + fmt(fit.slope_se) +
-                 "; c_cont = " + fmt(cont.scale);
-      out.answers.number("delta_slope", fit.slope, 3);
-    } else {
-      measured = "fewer than two sampled runs reached T";
-    }
-    if (!sweep_stop.empty()) measured += "; " + sweep_stop;
-    s.claims.push_back(boolean_claim(
-        {"(107) holds within 1 % in the sampled mode for small enough Ts (how small Ts must be)",
-         "(107); paper/NOTES.md (force loop)", "time-modes"},
-        ok, measured,
-        ok ? "delta <= 1 % at the smallest Ts and delta decreases as Ts -> 0"
-           : "delta above 1 % at the smallest Ts or not decreasing with Ts"));
-    out.answers.text("verdict.Ts_107", verdict_text(s.claims.back().verdict));
-    out.answers.number("Ts_within_1pct_ms", std::isnan(largest_ok) ? -1.0 : largest_ok * 1e3, 3);
-  }
+  claim_sweep(xs, deltas, largest_ok, cont.scale, sweep_stop, out);
+  return rows;
+}
 
-  // 3.
-  const RunResult& held = runs[held_index];
+// λ of the held run at the middle of each sample period (the held input acts over it).
+std::vector<double> mid_period_lambda(const Trajectory& ht, double Ts3) {
+  std::vector<double> lam_mid;
+  const Series l = series_of(ht, "lambda1");
+  for (int k = 0;; ++k) {
+    const double tm = (k + 0.5) * Ts3;
+    std::size_t best = l.t.size();
+    for (std::size_t i = 0; i < l.t.size(); ++i)
+      if (std::abs(l.t[i] - tm) < 0.25 * Ts3) best = i;
+    if (best == l.t.size()) break;
+    lam_mid.push_back(l.y[best]);
+  }
+  return lam_mid;
+}
+
+// 3. The held loop's growth per sample against |1 - slope|; returns the figure's rows (k, |Δλ|).
+std::vector<std::vector<double>> judge_held(const Plan& p, const std::vector<RunResult>& runs,
+                                            Output& out) {
+  Section& s = out.section;
+  const RunResult& held = runs[p.held_index];
   const Trajectory& ht = held.traj;
   double slope0 = NAN;
   {
-    const Series sl = series_of(runs[first_sweep].traj, "loop_slope");
+    const Series sl = series_of(runs[p.first_sweep].traj, "loop_slope");
     if (!sl.y.empty()) slope0 = sl.y.front();
   }
-  // λ at the middle of each sample period (the held input acts over it), and its changes.
-  std::vector<double> lam_mid;
+  const std::vector<double> lam_mid = mid_period_lambda(ht, p.Ts3);
   std::vector<std::vector<double>> held_rows;
-  {
-    const Series l = series_of(ht, "lambda1");
-    for (int k = 0;; ++k) {
-      const double tm = (k + 0.5) * Ts3;
-      std::size_t best = l.t.size();
-      for (std::size_t i = 0; i < l.t.size(); ++i)
-        if (std::abs(l.t[i] - tm) < 0.25 * Ts3) best = i;
-      if (best == l.t.size()) break;
-      lam_mid.push_back(l.y[best]);
-    }
-  }
   std::vector<double> growth;
   for (std::size_t k = 2; k < lam_mid.size(); ++k) {
     const double a = lam_mid[k - 1] - lam_mid[k - 2], b = lam_mid[k] - lam_mid[k - 1];
     if (a != 0.0) growth.push_back(std::abs(b / a));
     held_rows.push_back({static_cast<double>(k), log_safe(b, 1e-14)});
   }
-  {
-    const double predicted = std::abs(1.0 - slope0);
-    const bool diverges = (ht.stopped_early || (!growth.empty() && growth.back() > 1.0)) &&
-                          !growth.empty() &&
-                          std::abs(growth.front() / predicted - 1.0) <= kGrowthTol;
-    std::string g_text;
-    for (std::size_t i = 0; i < growth.size(); ++i) g_text += (i ? ", " : "") + fmt(growth[i]);
-    const std::string measured =
-        std::string(ht.stopped_early ? "stops at t = " + fmt(ht.stop_time) + " s"
-                                     : "runs to T = " + fmt(T3) + " s") +
-        " (" + std::to_string(lam_mid.size()) + " sample periods); growth factors per sample " +
-        (g_text.empty() ? std::string("n/a") : g_text) + "; predicted |1 - slope| = " +
-        fmt(std::abs(1.0 - slope0)) + " from the loop slope " + fmt(slope0) + " at t = 0";
-    s.table.push_back({held.spec.variant.label, "hinf2",
-                       fmt(ht.stopped_early ? ht.stop_time : T3), "", "",
-                       ht.stopped_early ? ht.stop_message.substr(0, 120) : "none",
-                       run_command(held.spec)});
-    s.claims.push_back(boolean_claim(
-        {"the causal sampled loop (force measured under the held input) diverges with rigid "
-         "contact, at about |1 - slope| per sample",
-         "paper/NOTES.md (force loop); control/controller.h", "time-modes"},
-        diverges, measured,
-        diverges ? "the run blew up within a few samples, its first growth factor within 10 % of "
-                   "|1 - slope|"
-                 : "the held-force loop stayed bounded, or its first growth factor is more than "
-                   "10 % from |1 - slope|"));
-    out.answers.text("verdict.held_diverges", verdict_text(s.claims.back().verdict));
-    if (!growth.empty()) out.answers.number("held.first_growth", growth.front(), 2);
-    out.answers.number("held.slope0", slope0, 3);
-  }
+  const double predicted = std::abs(1.0 - slope0);
+  const bool diverges = (ht.stopped_early || (!growth.empty() && growth.back() > 1.0)) &&
+                        !growth.empty() &&
+                        std::abs(growth.front() / predicted - 1.0) <= kGrowthTol;
+  std::string g_text;
+  for (std::size_t i = 0; i < growth.size(); ++i) g_text += (i ? ", " : "") + fmt(growth[i]);
+  const std::string measured =
+      std::string(ht.stopped_early ? "stops at t = " + fmt(ht.stop_time) + " s"
+                                   : "runs to T = " + fmt(p.T3) + " s") +
+      " (" + std::to_string(lam_mid.size()) + " sample periods); growth factors per sample " +
+      (g_text.empty() ? std::string("n/a") : g_text) + "; predicted |1 - slope| = " +
+      fmt(std::abs(1.0 - slope0)) + " from the loop slope " + fmt(slope0) + " at t = 0";
+  s.table.push_back({held.spec.variant.label, "hinf2", fmt(ht.stopped_early ? ht.stop_time : p.T3),
+                     "", "", ht.stopped_early ? ht.stop_message.substr(0, 120) : "none",
+                     run_command(held.spec)});
+  s.claims.push_back(boolean_claim(
+      {"the causal sampled loop (force measured under the held input) diverges with rigid "
+       "contact, at about |1 - slope| per sample",
+       "paper/NOTES.md (force loop); control/controller.h", "time-modes"},
+      diverges, measured,
+      diverges ? "the run blew up within a few samples, its first growth factor within 10 % of "
+                 "|1 - slope|"
+               : "the held-force loop stayed bounded, or its first growth factor is more than "
+                 "10 % from |1 - slope|"));
+  out.answers.text("verdict.held_diverges", verdict_text(s.claims.back().verdict));
+  if (!growth.empty()) out.answers.number("held.first_growth", growth.front(), 2);
+  out.answers.number("held.slope0", slope0, 3);
+  return held_rows;
+}
 
-  // ---- figure: δ and max D against Ts (log axes), and the held loop's |Δλ| per sample ----
+// δ and max D against Ts (log axes), and the held loop's |Δλ| per sample.
+Figure time_modes_figure(const Plan& p, const std::vector<std::vector<double>>& rows,
+                         const std::vector<std::vector<double>>& held_rows) {
   Figure f;
   f.name = "time-modes";
   f.caption =
-      "Top: hinf2 on the dead-zone, sampled mode against the continuous run (T = " + fmt(T2) +
+      "Top: hinf2 on the dead-zone, sampled mode against the continuous run (T = " + fmt(p.T2) +
       " s): delta(Ts) = |c(Ts)/c_cont - 1|, the relative change of the common gamma scale c of "
       "(107) (the factor on the gammas at which the integrated inequality is tight on the run; "
       "dimensionless; max_t D(t) of each run is in the table), against the period Ts (ms); the dashed line is the 1 % of the claim. Bottom: the causal sampled loop "
@@ -327,8 +360,26 @@ Output run_time_modes(const Context& ctx) {
              "unset multiplot\n";
   f.width = 900;
   f.height = 760;
-  s.figures.push_back(f);
-  s.scenarios = scenario_refs(specs);
+  return f;
+}
+
+}  // namespace
+
+Output run_time_modes(const Context& ctx) {
+  Plan p = plan_runs(ctx);  // write_variants records where each scenario file went
+  write_variants(p.specs, ctx.report_dir, "time-modes");
+  const std::vector<RunResult> runs = run_all(p.specs, ctx.threads);
+
+  Output out;
+  Section& s = out.section;
+  s.title = "The force loop against the time modes: sampled data, force sensor, and Ts for (107)";
+  s.summary = section_summary(p);
+  s.table = {{"run", "controller", "reached t (s)", "c (107)/(96)", "max D", "stop", "command"}};
+  judge_modes(p, runs, out);
+  const std::vector<std::vector<double>> rows = judge_sweep(p, runs, out);
+  const std::vector<std::vector<double>> held_rows = judge_held(p, runs, out);
+  s.figures.push_back(time_modes_figure(p, rows, held_rows));
+  s.scenarios = scenario_refs(p.specs);
   return out;
 }
 
