@@ -19,6 +19,8 @@ namespace hinfcon::cli::reproduce {
 
 namespace {
 
+using namespace reports;
+
 struct Channel {
   std::string name, spec, unit;  // "torque", "torque1:sine(1,1)", "N m"
 };
@@ -27,21 +29,29 @@ struct Channel {
 // states' integration error).
 constexpr double kGainTol = gain::kInequalityTol;
 
-std::string file_id(double x) {
-  std::string s = reports::fmt(x);
-  for (char& c : s)
-    if (c == '.') c = 'p';
-  return s;
-}
+const std::vector<Channel> kChannels = {{"torque", "torque1:sine(1,1)", "N m"},
+                                        {"force", "force1:sine(1,1)", "N"},
+                                        {"velocity", "velocity1:sine(0.01,1)", "rad/s"}};
 
-}  // namespace
+// One disturbed run: the law, the channel, the swept γ, and its run and reference run.
+struct Point {
+  std::string law, channel;
+  int gamma_index;
+  double gamma;
+  std::size_t run, ref;  // indices into Plan::specs
+};
 
-Output run_gain_plots(const Context& ctx) {
-  using namespace reports;
-  const double T = ctx.quick ? 2.0 : 5.0;
-  const std::vector<Channel> channels = {{"torque", "torque1:sine(1,1)", "N m"},
-                                         {"force", "force1:sine(1,1)", "N"},
-                                         {"velocity", "velocity1:sine(0.01,1)", "rad/s"}};
+struct Plan {
+  double T = 0.0;
+  std::vector<RunSpec> specs;
+  std::vector<Point> points;
+};
+
+// For each law and swept γ, the reference run and one run per channel the γ weighs.
+Plan plan_runs(const Context& ctx) {
+  Plan p;
+  p.T = ctx.quick ? 2.0 : 5.0;
+  const double T = p.T;
   const std::vector<std::string> laws = {"hinf1", "hinf2"};
   // The γ swept for each (law, channel): index into gamma_hinf1/gamma_hinf2 and its values.
   // hinf1's γ1 stays above the bound of (91), γ1² > (1 + α)/2 = 1.
@@ -49,14 +59,6 @@ Output run_gain_plots(const Context& ctx) {
                                             : std::vector<double>{0.5, 0.75, 1.0, 1.5, 2.0, 3.0};
   const std::vector<double> g_f1 = ctx.quick ? std::vector<double>{1.2, 1.5, 2.0}
                                              : std::vector<double>{1.2, 1.5, 2.0, 3.0};
-  struct Point {
-    std::string law, channel;
-    int gamma_index;
-    double gamma;
-    std::size_t run, ref;  // indices into specs
-  };
-  std::vector<RunSpec> specs;
-  std::vector<Point> points;
   const Scenario base = load_scenario("planar2-wall");
   for (const std::string& law : laws) {
     const std::string key = law == "hinf1" ? "gamma_hinf1" : "gamma_hinf2";
@@ -77,53 +79,47 @@ Output run_gain_plots(const Context& ctx) {
               set_component(t, "controller", key, static_cast<std::size_t>(gi), gv);
             },
             law + " " + gname + " = " + fmt(gv) + ", T = " + fmt(T) + " s");
-        const std::size_t ref = specs.size();
-        specs.push_back(RunSpec{v, law, "deadzone"});
-        for (const Channel& c : channels) {
+        const std::size_t ref = p.specs.size();
+        p.specs.push_back(RunSpec{v, law, "deadzone"});
+        for (const Channel& c : kChannels) {
           const bool fed = (c.name == "force" && law == "hinf1") ? gi == 0 : gi == d_index;
           if (!fed) continue;
           RunSpec r{v, law, "deadzone"};
           r.disturbance = parse_disturbance_spec(c.spec);
-          points.push_back({law, c.name, gi, gv, specs.size(), ref});
-          specs.push_back(r);
+          p.points.push_back({law, c.name, gi, gv, p.specs.size(), ref});
+          p.specs.push_back(r);
         }
       }
     }
   }
-  write_variants(specs, ctx.report_dir, "gain-plots");
-  const std::vector<RunResult> runs = run_all(specs, ctx.threads);
+  return p;
+}
 
-  Output out;
-  Section& s = out.section;
-  s.title = "Gain plots: empirical incremental L2 gain of each channel against the prescribed gamma";
-  s.summary =
-      "hinf1 and hinf2 on the dead-zone plant, planar2-wall, T = " + fmt(T) + " s. One exogenous "
-      "sine at a time (1 Hz): torque1 1 N m, force1 1 N, velocity1 0.01 rad/s. Its incremental "
-      "gain g = sqrt(max(0, (Y - Pi) - Y_ref)/int|w|^2), Y the output energy of the integrated "
-      "inequality and Y_ref that of the same run without the input (hinfcon gain), is plotted "
-      "against the prescribed gamma of the inequality channel the input enters (torque, "
-      "velocity: the d channel, gamma3 of (96) and gamma2 of (107); force: gamma1 of (96), and "
-      "the d channel of (107) through -J'w), that gamma swept. Verdict rule (per law, the "
-      "paper's channels torque and force): g <= gamma (1 + 1e-7) at every point. The velocity "
-      "channel has no gamma in the paper (rad/s, weighed through its equivalent torque by the d "
-      "channel's gamma, control/exogenous.h) and is judged by the same rule in its own row. The "
-      "common scale c of every disturbed run (<= 1: the integrated inequality holds with the "
-      "exogenous energy counted) is in the table.";
-  s.table = {{"controller", "channel", "prescribed gamma", "incremental gain", "gain/gamma",
-              "c of the run", "command"}};
+// The largest gain/γ of a group of points and where it is attained.
+struct Verdict {
+  double worst = 0.0;
+  std::string where;
+  bool any = false;
+};
+
+// What the points measured: the table rows and answers on the way, the verdicts per group
+// ("hinf1" and "hinf2": torque and force; "velocity"), the curves law/channel → (γ, gain) and
+// the points whose run or reference run stopped.
+struct Judged {
+  std::map<std::string, Verdict> verdicts;
+  std::map<std::string, std::vector<std::vector<double>>> curves;
   std::string stopped;
-  struct Verdict {
-    double worst = 0.0;
-    std::string where;
-    bool any = false;
-  };
-  std::map<std::string, Verdict> judged;  // "hinf1" (torque, force), "velocity"
-  std::map<std::string, std::vector<std::vector<double>>> curves;  // law/channel → (γ, g)
-  for (const Point& p : points) {
+};
+
+Judged judge_points(const Plan& plan, const std::vector<RunResult>& runs, Output& out) {
+  Section& s = out.section;
+  Judged j;
+  for (const Point& p : plan.points) {
     const RunResult& r = runs[p.run];
     const RunResult& ref = runs[p.ref];
     if (r.traj.stopped_early || ref.traj.stopped_early) {
-      stopped += (stopped.empty() ? "" : "; ") + p.law + "/" + p.channel + " gamma " + fmt(p.gamma);
+      j.stopped += (j.stopped.empty() ? "" : "; ") + p.law + "/" + p.channel + " gamma " +
+                   fmt(p.gamma);
       continue;
     }
     const Scenario& sc = r.spec.variant.scenario;
@@ -138,9 +134,9 @@ Output run_gain_plots(const Context& ctx) {
                            " --actuator deadzone --disturbance '" + r.spec.disturbance.spec() +
                            "'"});
     out.answers.number("gain." + p.law + "_" + p.channel + "_" + fmt(p.gamma), inc, 3);
-    curves[p.law + "/" + p.channel].push_back({p.gamma, inc});
+    j.curves[p.law + "/" + p.channel].push_back({p.gamma, inc});
     const std::string group = p.channel == "velocity" ? "velocity" : p.law;
-    Verdict& v = judged[group];
+    Verdict& v = j.verdicts[group];
     if (!v.any || ratio > v.worst) {
       v.worst = ratio;
       v.where = p.law + "/" + p.channel + " at gamma " + fmt(p.gamma) + " (gain " + fmt(inc) + ")";
@@ -148,13 +144,19 @@ Output run_gain_plots(const Context& ctx) {
     v.any = true;
     if (!std::isfinite(inc)) v.worst = INFINITY;
   }
+  return j;
+}
+
+// One claim per group: every incremental gain at most its γ.
+void add_claims(Judged& j, Output& out) {
+  Section& s = out.section;
   for (const std::string& group : {std::string("hinf1"), std::string("hinf2"),
                                    std::string("velocity")}) {
-    const Verdict& v = judged[group];
-    const bool ok = v.any && stopped.empty() && v.worst <= 1.0 + kGainTol;
+    const Verdict& v = j.verdicts[group];
+    const bool ok = v.any && j.stopped.empty() && v.worst <= 1.0 + kGainTol;
     const std::string measured = (v.any ? "largest gain/gamma " + fmt(v.worst) + ", " + v.where
                                         : std::string("no point")) +
-                                 (stopped.empty() ? "" : "; stopped: " + stopped);
+                                 (j.stopped.empty() ? "" : "; stopped: " + j.stopped);
     const ClaimText text =
         group == "velocity"
             ? ClaimText{"velocity-measurement channel (no gamma in the paper): incremental gain <= "
@@ -169,7 +171,9 @@ Output run_gain_plots(const Context& ctx) {
                                         : "an incremental gain exceeds its gamma"));
     out.answers.text("verdict." + group, verdict_text(s.claims.back().verdict));
   }
+}
 
+Figure gain_plots_figure(double T, const std::map<std::string, std::vector<std::vector<double>>>& curves) {
   Figure f;
   f.name = "gain-plots";
   f.caption =
@@ -193,8 +197,38 @@ Output run_gain_plots(const Context& ctx) {
   f.script = script + plot + "\n";
   f.width = 900;
   f.height = 560;
-  s.figures.push_back(f);
-  s.scenarios = scenario_refs(specs);
+  return f;
+}
+
+}  // namespace
+
+Output run_gain_plots(const Context& ctx) {
+  Plan plan = plan_runs(ctx);  // write_variants records where each scenario file went
+  write_variants(plan.specs, ctx.report_dir, "gain-plots");
+  const std::vector<RunResult> runs = run_all(plan.specs, ctx.threads);
+
+  Output out;
+  Section& s = out.section;
+  s.title = "Gain plots: empirical incremental L2 gain of each channel against the prescribed gamma";
+  s.summary =
+      "hinf1 and hinf2 on the dead-zone plant, planar2-wall, T = " + fmt(plan.T) + " s. One "
+      "exogenous sine at a time (1 Hz): torque1 1 N m, force1 1 N, velocity1 0.01 rad/s. Its "
+      "incremental gain g = sqrt(max(0, (Y - Pi) - Y_ref)/int|w|^2), Y the output energy of the "
+      "integrated inequality and Y_ref that of the same run without the input (hinfcon gain), is "
+      "plotted against the prescribed gamma of the inequality channel the input enters (torque, "
+      "velocity: the d channel, gamma3 of (96) and gamma2 of (107); force: gamma1 of (96), and "
+      "the d channel of (107) through -J'w), that gamma swept. Verdict rule (per law, the "
+      "paper's channels torque and force): g <= gamma (1 + 1e-7) at every point. The velocity "
+      "channel has no gamma in the paper (rad/s, weighed through its equivalent torque by the d "
+      "channel's gamma, control/exogenous.h) and is judged by the same rule in its own row. The "
+      "common scale c of every disturbed run (<= 1: the integrated inequality holds with the "
+      "exogenous energy counted) is in the table.";
+  s.table = {{"controller", "channel", "prescribed gamma", "incremental gain", "gain/gamma",
+              "c of the run", "command"}};
+  Judged judged = judge_points(plan, runs, out);
+  add_claims(judged, out);
+  s.figures.push_back(gain_plots_figure(plan.T, judged.curves));
+  s.scenarios = scenario_refs(plan.specs);
   return out;
 }
 

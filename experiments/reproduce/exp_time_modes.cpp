@@ -27,13 +27,6 @@ constexpr double kWithin = 0.01;
 // prediction of control/controller.h; a tolerance chosen here, not from the paper.
 constexpr double kGrowthTol = 0.10;
 
-std::string file_id(double x) {
-  std::string s = reports::fmt(x);
-  for (char& c : s)
-    if (c == '.') c = 'p';
-  return s;
-}
-
 // The runs of the three parts, in one list for run_all.
 struct Plan {
   double T1 = 0.0, T2 = 0.0;                          // parts 1 and 2: horizons

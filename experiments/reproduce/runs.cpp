@@ -13,6 +13,7 @@
 #include "hinfcon/common/error.h"
 #include "hinfcon/common/io.h"
 #include "hinfcon/control/factory.h"
+#include "hinfcon/reports/claims.h"
 #include "hinfcon/scenario/build.h"
 #include "hinfcon/scenario/scenario_file.h"
 
@@ -70,6 +71,13 @@ void set_component(toml::table& t, const std::string& section, const std::string
     throw ConfigError("scenario variant: " + section + "." + key + " has no entry " +
                       std::to_string(index + 1));
   a->replace(a->begin() + static_cast<std::ptrdiff_t>(index), v);
+}
+
+std::string file_id(double x) {
+  std::string s = reports::fmt(x);
+  for (char& c : s)
+    if (c == '.') c = 'p';
+  return s;
 }
 
 std::vector<RunResult> run_all(const std::vector<RunSpec>& specs, int threads) {

@@ -40,6 +40,9 @@ void set_array(toml::table& t, const std::string& section, const std::string& ke
 void set_component(toml::table& t, const std::string& section, const std::string& key,
                    std::size_t index, double v);
 
+// x as it appears in a variant's file name: the decimal point written as 'p' (0.25 → "0p25").
+std::string file_id(double x);
+
 struct RunSpec {
   Variant variant;
   std::string controller, actuator;  // empty controller: a condition check, not a run
