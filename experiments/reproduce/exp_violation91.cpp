@@ -19,6 +19,8 @@ namespace hinfcon::cli::reproduce {
 
 namespace {
 
+using namespace reports;
+
 // min over ‖(σ, μ)‖ = 1 of q(x) as the Section VI design computes it (88), for one γ1: x sweeps
 // σ = cos a · e_i, μ = sin a · e_j over a ∈ [0, π/2] (q is a sum of a form in σ and one in μ, so
 // coordinate directions and their mixtures are enough for a diagonal K_R).
@@ -44,98 +46,82 @@ double min_q_on_sphere(const Scenario& sc, int n, int p, double gamma1) {
   return m;
 }
 
-}  // namespace
+// min over the unit sphere of q against γ1² from 0.25 to 2, and the γ1² where it changes sign
+// (bisection, when [0.25, 2] brackets it).
+struct ThresholdScan {
+  std::vector<std::vector<double>> scan;  // (γ1², min q)
+  bool bracket = false;
+  double measured = NAN;
+};
 
-Output run_violation91(const Context& ctx) {
-  using namespace reports;
-  const double T = ctx.quick ? 10.0 : 20.0;
-  constexpr double kGammaViolating = 0.9;
-  const std::string tt = fmt(T);
-  const Variant nominal = make_variant(
-      "planar2-wall", "planar2-wall-T" + tt, "gamma1 = 1.5 (reference)",
-      [T](toml::table& t) { set_value(t, "numerics", "T", T); });
-  const Variant violating = make_variant(
-      "planar2-wall", "planar2-wall-T" + tt + "-gamma1-0p9", "gamma1 = 0.9",
-      [T](toml::table& t) {
-        set_value(t, "numerics", "T", T);
-        set_component(t, "controller", "gamma_hinf1", 0, kGammaViolating);
-      });
-  std::vector<RunSpec> specs{{nominal, "hinf1", "deadzone"},
-                             {violating, "hinf1", "deadzone", true}};
-  write_variants(specs, ctx.report_dir, "violation91");
-  const std::vector<RunResult> runs = run_all(specs, ctx.threads);
-
-  Output out;
-  Section& s = out.section;
-  const double alpha = nominal.scenario.controller.alpha;
-  const double threshold = (1.0 + alpha) / 2.0;  // (91): γ1² > (1 + α)/2
-  // q's minimum on the unit sphere against γ1², and the γ1² where it changes sign (bisection).
-  const Scenario& sc = nominal.scenario;
+ThresholdScan scan_threshold(const Scenario& sc) {
+  ThresholdScan r;
   const int dof = static_cast<int>(sc.controller.K_R.rows());
   const int np = static_cast<int>(sc.controller.phi1_hat0.size());
-  std::vector<std::vector<double>> scan;
   for (int k = 0; k <= 60; ++k) {
     const double g2 = 0.25 + 1.75 * k / 60.0;  // γ1² from 0.25 to 2
-    scan.push_back({g2, min_q_on_sphere(sc, dof, np, std::sqrt(g2))});
+    r.scan.push_back({g2, min_q_on_sphere(sc, dof, np, std::sqrt(g2))});
   }
   double lo = 0.25, hi = 2.0;  // min q < 0 at lo, > 0 at hi
-  const bool bracket = min_q_on_sphere(sc, dof, np, std::sqrt(lo)) < 0.0 &&
-                       min_q_on_sphere(sc, dof, np, std::sqrt(hi)) > 0.0;
-  if (bracket)
+  r.bracket = min_q_on_sphere(sc, dof, np, std::sqrt(lo)) < 0.0 &&
+              min_q_on_sphere(sc, dof, np, std::sqrt(hi)) > 0.0;
+  if (r.bracket)
     for (int it = 0; it < 60; ++it) {
       const double mid = 0.5 * (lo + hi);
       (min_q_on_sphere(sc, dof, np, std::sqrt(mid)) < 0.0 ? lo : hi) = mid;
     }
-  const double measured_threshold = 0.5 * (lo + hi);
-  s.title = "(91): the Section VI law with gamma1^2 <= (1 + alpha)/2";
-  s.summary =
-      "hinf1 on the dead-zone plant, T = " + tt + " s, with the reference gamma1 = 1.5 and with "
-      "gamma1 = 0.9, so gamma1^2 = 0.81 <= (1 + alpha)/2 = " + fmt(threshold) +
-      " violates (91). By (88) the coefficient of |mu|^2 in q(x) is then negative. Verdict rules: "
-      "(a) the minimum of the implemented q over the unit sphere of x = (sigma, mu) changes sign "
-      "at gamma1^2 = (1 + alpha)/2 (located by bisection); (b) the HJI checker (hinfcon check hji, "
-      "Halton points of its default state box) finds the left-hand side of (85) <= 1e-9 W for "
-      "both values, since (88) and (89) satisfy (87) with equality whatever gamma1; (c) it finds "
-      "q's matrix indefinite with gamma1 = 0.9 only. Along the two runs q(x(t)) and the "
-      "dissipation residual D(t) of (96) are shown for comparison (table and figure): the "
-      "derivation of (96) completes squares and does not use q > 0.";
-  s.table = {{"run", "min q", "fraction of samples with q < 0", "max D", "RMS ||theta~|| (rad)",
-              "command"}};
-  std::vector<double> min_q(2), frac(2);
+  r.measured = 0.5 * (lo + hi);
+  return r;
+}
+
+// q and D along the two runs, one table row each.
+void tabulate_runs(const std::vector<RunResult>& runs, double T, Output& out) {
+  Section& s = out.section;
   for (std::size_t k = 0; k < runs.size(); ++k) {
     const Trajectory& tr = runs[k].traj;
     const Series q = series_of(tr, "q");
-    min_q[k] = *std::min_element(q.y.begin(), q.y.end());
-    frac[k] = static_cast<double>(std::count_if(q.y.begin(), q.y.end(),
-                                                [](double v) { return v < 0.0; })) /
-              static_cast<double>(q.y.size());
-    s.table.push_back({runs[k].spec.variant.label, fmt(min_q[k]), fmt(frac[k]),
+    const double min_q = *std::min_element(q.y.begin(), q.y.end());
+    const double frac = static_cast<double>(std::count_if(q.y.begin(), q.y.end(),
+                                                          [](double v) { return v < 0.0; })) /
+                        static_cast<double>(q.y.size());
+    s.table.push_back({runs[k].spec.variant.label, fmt(min_q), fmt(frac),
                        fmt(maximum(series_of(tr, "dissipation_residual")).value),
                        fmt(rms_from(norm_of(tr, "theta_err"), 0.75 * T)),
                        run_command(runs[k].spec)});
     const std::string key = k == 0 ? "nominal" : "violating";
-    out.answers.number("min_q." + key, min_q[k], 4);
+    out.answers.number("min_q." + key, min_q, 4);
   }
+}
+
+// (a): the sign change of min q at the bound of (91).
+void claim_threshold(const ThresholdScan& scan, double threshold, Output& out) {
+  Section& s = out.section;
   const ClaimText fn{"q(x) of (88) is a positive function exactly when gamma1^2 > (1+alpha)/2",
                      "(88), (91)", "violation91"};
-  const bool at_threshold = bracket && std::abs(measured_threshold - threshold) <= 1e-9;
+  const bool at_threshold = scan.bracket && std::abs(scan.measured - threshold) <= 1e-9;
   s.claims.push_back(boolean_claim(
       fn, at_threshold,
-      bracket ? "min over |x| = 1 of q changes sign at gamma1^2 = " + fmt(measured_threshold) +
-                    " ((91): " + fmt(threshold) + ")"
-              : "no sign change of min q for gamma1^2 in [0.25, 2]",
+      scan.bracket ? "min over |x| = 1 of q changes sign at gamma1^2 = " + fmt(scan.measured) +
+                         " ((91): " + fmt(threshold) + ")"
+                   : "no sign change of min q for gamma1^2 in [0.25, 2]",
       at_threshold ? "sign change at the bound of (91) (bisection to 1e-9)"
                    : "the sign change is not where (91) puts it"));
-  out.answers.number("q_sign_change_gamma1_sq", measured_threshold, 6);
+  out.answers.number("q_sign_change_gamma1_sq", scan.measured, 6);
   out.answers.text("verdict.q_function", verdict_text(s.claims.back().verdict));
-  // The HJI checker (analysis/hji) at Halton points of its default state box, for both laws.
+}
+
+// (b), (c): the HJI checker (analysis/hji) at Halton points of its default state box, for both
+// values of γ1.
+void check_hji(const Context& ctx, const std::vector<RunResult>& runs, Output& out) {
+  Section& s = out.section;
   const long samples = ctx.quick ? 500 : 4000;
   constexpr double kHjiTol = 1e-9;  // W, the checker's default tolerance
   std::vector<hji::SampleSummary> hs;
-  for (const Variant* v : {&nominal, &violating}) {
-    const ScenarioSetup setup = build_setup(v->scenario);
-    const hji::HjiProblem pr = hji::make_problem(v->scenario, setup, "hinf1");
-    hs.push_back(hji::check_samples(pr, hji::default_box(v->scenario, pr), samples));
+  for (const RunResult& r : runs) {
+    const Scenario& sc = r.spec.variant.scenario;
+    const ScenarioSetup setup = build_setup(sc);
+    const hji::HjiProblem pr = hji::make_problem(sc, setup, "hinf1");
+    hs.push_back(hji::check_samples(pr, hji::default_box(sc, pr), samples));
   }
   for (std::size_t k = 0; k < hs.size(); ++k)
     s.table.push_back({runs[k].spec.variant.label + ": max LHS of (85)", fmt(hs[k].hji.value),
@@ -170,7 +156,10 @@ Output run_violation91(const Context& ctx) {
       q_found ? "negative only without (91)" : "not found where (91) says it should be"));
   out.answers.number("q_min_eig.violating", -hs[1].q_neg.value, 4);
   out.answers.text("verdict.hji_q", verdict_text(s.claims.back().verdict));
+}
 
+Figure violation_figure(const std::vector<RunResult>& runs, const ThresholdScan& scan,
+                        double threshold) {
   std::vector<std::vector<double>> cols(4);
   const Series q0 = series_of(runs[0].traj, "q"), q1 = series_of(runs[1].traj, "q");
   const Series d0 = series_of(runs[0].traj, "dissipation_residual"),
@@ -189,7 +178,7 @@ Output run_violation91(const Context& ctx) {
               "gamma1^2; the dashed line is the bound (1 + alpha)/2 of (91). Middle and bottom: "
               "hinf1 on the dead-zone plant with gamma1 = 1.5 ((91) holds) and gamma1 = 0.9 ((91) "
               "violated): q(x(t)) (J/s) and the dissipation residual D(t) of (96) (J).";
-  f.script = data_block("scan", scan) + data_block("d", thinned(t, cols, 1500)) +
+  f.script = data_block("scan", scan.scan) + data_block("d", thinned(t, cols, 1500)) +
              "set multiplot layout 3,1\nset grid\nset key outside right top\n"
              "set xlabel 'γ_1^2'\nset ylabel 'min_{|x|=1} q(x) (J/s)'\nset xzeroaxis lt -1\n"
              "set arrow from " + fmt(threshold) + ", graph 0 to " + fmt(threshold) +
@@ -203,7 +192,52 @@ Output run_violation91(const Context& ctx) {
              "unset multiplot\n";
   f.width = 1000;
   f.height = 950;
-  s.figures.push_back(f);
+  return f;
+}
+
+}  // namespace
+
+Output run_violation91(const Context& ctx) {
+  const double T = ctx.quick ? 10.0 : 20.0;
+  constexpr double kGammaViolating = 0.9;
+  const std::string tt = fmt(T);
+  const Variant nominal = make_variant(
+      "planar2-wall", "planar2-wall-T" + tt, "gamma1 = 1.5 (reference)",
+      [T](toml::table& t) { set_value(t, "numerics", "T", T); });
+  const Variant violating = make_variant(
+      "planar2-wall", "planar2-wall-T" + tt + "-gamma1-0p9", "gamma1 = 0.9",
+      [T](toml::table& t) {
+        set_value(t, "numerics", "T", T);
+        set_component(t, "controller", "gamma_hinf1", 0, kGammaViolating);
+      });
+  std::vector<RunSpec> specs{{nominal, "hinf1", "deadzone"},
+                             {violating, "hinf1", "deadzone", true}};
+  write_variants(specs, ctx.report_dir, "violation91");
+  const std::vector<RunResult> runs = run_all(specs, ctx.threads);
+
+  Output out;
+  Section& s = out.section;
+  const double alpha = nominal.scenario.controller.alpha;
+  const double threshold = (1.0 + alpha) / 2.0;  // (91): γ1² > (1 + α)/2
+  const ThresholdScan scan = scan_threshold(nominal.scenario);
+  s.title = "(91): the Section VI law with gamma1^2 <= (1 + alpha)/2";
+  s.summary =
+      "hinf1 on the dead-zone plant, T = " + tt + " s, with the reference gamma1 = 1.5 and with "
+      "gamma1 = 0.9, so gamma1^2 = 0.81 <= (1 + alpha)/2 = " + fmt(threshold) +
+      " violates (91). By (88) the coefficient of |mu|^2 in q(x) is then negative. Verdict rules: "
+      "(a) the minimum of the implemented q over the unit sphere of x = (sigma, mu) changes sign "
+      "at gamma1^2 = (1 + alpha)/2 (located by bisection); (b) the HJI checker (hinfcon check hji, "
+      "Halton points of its default state box) finds the left-hand side of (85) <= 1e-9 W for "
+      "both values, since (88) and (89) satisfy (87) with equality whatever gamma1; (c) it finds "
+      "q's matrix indefinite with gamma1 = 0.9 only. Along the two runs q(x(t)) and the "
+      "dissipation residual D(t) of (96) are shown for comparison (table and figure): the "
+      "derivation of (96) completes squares and does not use q > 0.";
+  s.table = {{"run", "min q", "fraction of samples with q < 0", "max D", "RMS ||theta~|| (rad)",
+              "command"}};
+  tabulate_runs(runs, T, out);
+  claim_threshold(scan, threshold, out);
+  check_hji(ctx, runs, out);
+  s.figures.push_back(violation_figure(runs, scan, threshold));
   s.scenarios = scenario_refs(specs);
   return out;
 }
