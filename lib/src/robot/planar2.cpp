@@ -6,6 +6,7 @@
 #include <string>
 
 #include "hinfcon/common/error.h"
+#include "hinfcon/robot/maths_visitor.h"
 
 namespace hinfcon {
 
@@ -87,6 +88,8 @@ void Planar2Arm::DoKinematics(const Vec& q, const Vec& qd, TaskKinematics& out) 
   out.Jp_dot(1, 0) = -l1 * s1 * w1 - l2 * s12 * w12;
   out.Jp_dot(1, 1) = -l2 * s12 * w12;
 }
+
+void Planar2Arm::DoAccept(RobotMathsVisitor& visitor) const { visitor.visit(maths_, parameters()); }
 
 Eigen::Vector2d Planar2Arm::inverse_kinematics(const Eigen::Vector2d& p, int elbow) const {
   const double l1 = params_.l1, l2 = params_.l2;

@@ -1,6 +1,7 @@
 #include "hinfcon/robot/robot_model.h"
 
 #include "hinfcon/common/error.h"
+#include "hinfcon/robot/maths_visitor.h"
 
 namespace hinfcon {
 
@@ -66,5 +67,7 @@ void RobotModel::kinematics(const Vec& q, const Vec& qd, TaskKinematics& out) co
   out.p.setZero();
   DoKinematics(q, qd, out);
 }
+
+void RobotModel::DoAccept(RobotMathsVisitor& visitor) const { visitor.unsupported(*this); }
 
 }  // namespace hinfcon

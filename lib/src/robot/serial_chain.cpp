@@ -5,6 +5,7 @@
 #include <cstdio>
 
 #include "hinfcon/common/error.h"
+#include "hinfcon/robot/maths_visitor.h"
 
 namespace hinfcon {
 
@@ -276,6 +277,10 @@ Eigen::Isometry3d SerialChain::link_pose(const Vec& q, int link) const {
   T.linear() = P.R;
   T.translation() = P.p;
   return T;
+}
+
+void SerialChain::DoAccept(RobotMathsVisitor& visitor) const {
+  visitor.visit(model_, parameters());
 }
 
 std::shared_ptr<SerialChain> make_serial_chain(const DhTable& table) {

@@ -20,6 +20,7 @@
 
 #include "hinfcon/common/error.h"
 #include "hinfcon/common/types.h"
+#include "hinfcon/constraint/surface_visitor.h"
 #include "hinfcon/robot/robot_model.h"
 
 namespace hinfcon {
@@ -57,11 +58,15 @@ class Constraint {
   void evaluate(const Vec& q, const Vec& qd, ConstraintEval& out) const;
   // Ψ and J only (the Newton projection onto Ψ = 0 needs no J̇).
   void value_and_jacobian(const Vec& q, VecC& psi, MatCN& J) const;
+  // Hands a built-in task-space surface to an analysis (surface_visitor.h); any other
+  // constraint calls visitor.unsupported(*this).
+  void accept(SurfaceVisitor& visitor) const { DoAccept(visitor); }
 
  protected:
   Constraint(int n, int m);
   virtual void DoEvaluate(const Vec& q, const Vec& qd, ConstraintEval& out,
                           bool with_dot) const = 0;
+  virtual void DoAccept(SurfaceVisitor& visitor) const { visitor.unsupported(*this); }
 
  private:
   int n_, m_;
@@ -159,6 +164,12 @@ class TaskSpaceConstraint final : public Constraint {
       if (with_dot) out.J_dot.row(i) = hess_pd * k.Jp.topRows(D) + grad * k.Jp_dot.topRows(D);
     }
     (void)n;
+  }
+  void DoAccept(SurfaceVisitor& visitor) const override {
+    if constexpr (kBuiltinSurface<S> && M == 1)
+      visitor.visit(s_);
+    else
+      visitor.unsupported(*this);
   }
 
  private:

@@ -133,6 +133,7 @@ class Planar2Arm final : public RobotModel {
   void DoRegressor(const Vec& q, const Vec& qd, const Vec& a, const Vec& b,
                    Regressor& Omega1) const override;
   void DoKinematics(const Vec& q, const Vec& qd, TaskKinematics& out) const override;
+  void DoAccept(RobotMathsVisitor& visitor) const override;
 
  private:
   Planar2Params params_;

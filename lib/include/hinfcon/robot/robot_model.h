@@ -10,6 +10,8 @@
 
 namespace hinfcon {
 
+class RobotMathsVisitor;  // maths_visitor.h
+
 // End-effector kinematics in the task space (dimension 2 for planar arms, 3 for spatial ones):
 // position p(θ), Jacobian Jp = ∂p/∂θ and its time derivative J̇p = Σ_k ∂Jp/∂θ_k θ̇_k.
 struct TaskKinematics {
@@ -42,6 +44,9 @@ class RobotModel {
   // of (8) in a: column j is Ω1(θ, 0, e_j, 0)ᵀΦ − Ω1(θ, 0, 0, 0)ᵀΦ.
   void mass_matrix_for(const ParamVec& phi, const Vec& q, Mat& M) const;
   void kinematics(const Vec& q, const Vec& qd, TaskKinematics& out) const;
+  // Hands the robot's templated maths to an analysis (maths_visitor.h); a robot without them
+  // calls visitor.unsupported(*this).
+  void accept(RobotMathsVisitor& visitor) const { DoAccept(visitor); }
 
  protected:
   RobotModel(int dof, int task_dim, ParamVec parameters, std::vector<std::string> names);
@@ -51,6 +56,7 @@ class RobotModel {
   virtual void DoRegressor(const Vec& q, const Vec& qd, const Vec& a, const Vec& b,
                            Regressor& Omega1) const = 0;
   virtual void DoKinematics(const Vec& q, const Vec& qd, TaskKinematics& out) const = 0;
+  virtual void DoAccept(RobotMathsVisitor& visitor) const;
 
  private:
   int dof_;

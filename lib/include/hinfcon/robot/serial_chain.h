@@ -109,6 +109,7 @@ class SerialChain final : public RobotModel {
                    Regressor& Omega1) const override;
   // p, Jp from chain_tool_kinematics; J̇p as the dual part of Jp evaluated at θ + ε θ̇.
   void DoKinematics(const Vec& q, const Vec& qd, TaskKinematics& out) const override;
+  void DoAccept(RobotMathsVisitor& visitor) const override;
 
  private:
   SerialChain(SerialChainDescription description, const ChainModel<double>& model);
