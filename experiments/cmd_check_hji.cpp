@@ -63,7 +63,8 @@ void run_hji(const HjiArgs& a) {
   using namespace hinfcon::hji;
   const Scenario sc = load_scenario(a.scenario);
   const ScenarioSetup setup = build_setup(sc);
-  const HjiProblem pr = make_problem(sc, setup, a.controller);
+  const HjiProblem pr =
+      make_problem(sc, setup, parse_kind<ControllerKind>(a.controller, "--controller"));
   if (a.samples < 0) throw ConfigError("--samples: must be >= 0");
   if (!(a.tol >= 0.0)) throw ConfigError("--tol: must be >= 0");
   HjiReport r;
@@ -77,7 +78,7 @@ void run_hji(const HjiArgs& a) {
   r.scenario_hash = sc.hash();
   r.controller = a.controller;
   r.law = pr.law->name();
-  r.section = pr.model.section;
+  r.section = section_number(pr.model.section);
   r.tol = a.tol;
   r.box = parse_box(a.box, default_box(sc, pr));
   r.slice = parse_slice(a.slice, r.box);

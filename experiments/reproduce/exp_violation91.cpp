@@ -132,7 +132,7 @@ Output run_violation91(const Context& ctx) {
   std::vector<hji::SampleSummary> hs;
   for (const Variant* v : {&nominal, &violating}) {
     const ScenarioSetup setup = build_setup(v->scenario);
-    const hji::HjiProblem pr = hji::make_problem(v->scenario, setup, "hinf1");
+    const hji::HjiProblem pr = hji::make_problem(v->scenario, setup, ControllerKind::kHinf1);
     hs.push_back(hji::check_samples(pr, hji::default_box(v->scenario, pr), samples));
   }
   for (std::size_t k = 0; k < hs.size(); ++k)

@@ -7,8 +7,13 @@
 #include "common/test_utils.h"
 #include "hinfcon/analysis/hji/hji_check.h"
 #include "hinfcon/analysis/hji/report.h"
+#include "hinfcon/constraint/surfaces.h"
 #include "hinfcon/control/adaptive_law.h"
 #include "hinfcon/control/factory.h"
+#include "hinfcon/robot/base_parameters.h"
+#include "hinfcon/robot/builtin_robots.h"
+#include "hinfcon/robot/chain_dynamics.h"
+#include "hinfcon/robot/maths_visitor.h"
 #include "hinfcon/scenario/build.h"
 #include "hinfcon/scenario/scenario_file.h"
 
@@ -64,36 +69,10 @@ hji::Box small_box(const HjiProblem& pr) {
   return b;
 }
 
-// Mutations of the law (tests of the checker: each must be caught).
-struct FlippedSign {  // v = +½R⁻¹σ instead of (105)
-  Hinf2Law base;
-  template <class T>
-  void operator()(const T* s, const T* m, const T* W, LawOut<T>& o) const {
-    base(s, m, W, o);
-    o.v[0] = -o.v[0];
-    o.v[1] = -o.v[1];
-  }
-};
-struct WrongR {  // (103) without Ω1ᵀΩ1/γ1², v consistent with the wrong R
-  Hinf2Law base;
-  template <class T>
-  void operator()(const T* s, const T* m, const T* W, LawOut<T>& o) const {
-    base(s, m, W, o);
-    for (int i = 0; i < 2; ++i)
-      for (int j = 0; j < 2; ++j)
-        o.Rinv[2 * i + j] = o.Rinv[2 * i + j] - omega_gram(W, i, j) / (base.gamma[0] * base.gamma[0]);
-    for (int i = 0; i < 2; ++i) o.v[i] = -0.5 * (o.Rinv[2 * i] * s[0] + o.Rinv[2 * i + 1] * s[1]);
-  }
-};
+constexpr ControllerKind kHinfKinds[] = {ControllerKind::kHinf1, ControllerKind::kHinf2};
 
-Hinf2Law wall_hinf2() {
-  Hinf2Law f;
-  f.alpha = wall().controller.alpha;
-  for (int i = 0; i < 4; ++i) f.KR[i] = wall().controller.K_R(i / 2, i % 2);
-  f.gamma[0] = wall().controller.gamma_hinf2[0];
-  f.gamma[1] = wall().controller.gamma_hinf2[1];
-  return f;
-}
+const Hinf1Section& hinf1_of(const HjiProblem& pr) { return std::get<Hinf1Section>(pr.model.section); }
+const Hinf2Section& hinf2_of(const HjiProblem& pr) { return std::get<Hinf2Section>(pr.model.section); }
 
 }  // namespace
 
@@ -106,10 +85,10 @@ BOOST_AUTO_TEST_CASE(halton_radical_inverse) {
 }
 
 BOOST_AUTO_TEST_CASE(law_matches_the_controller_at_random_states) {
-  for (const std::string name : {"hinf1", "hinf2"}) {
-    const HjiProblem pr = make_problem(wall(), wall_setup(), name);
+  for (const ControllerKind kind : kHinfKinds) {
+    const HjiProblem pr = make_problem(wall(), wall_setup(), kind);
     ControllerRequest req;
-    req.controller = parse_kind<ControllerKind>(name, "controller");
+    req.controller = kind;
     const ClosedLoopSpec loop = make_closed_loop(wall(), wall_setup(), req);
     const AdaptiveLaw* ac = loop.law->adaptive();
     BOOST_REQUIRE(ac);
@@ -147,7 +126,7 @@ BOOST_AUTO_TEST_CASE(law_matches_the_controller_at_random_states) {
 }
 
 BOOST_AUTO_TEST_CASE(v0_gradient_against_central_differences) {
-  const HjiProblem pr = make_problem(wall(), wall_setup(), "hinf2");
+  const HjiProblem pr = make_problem(wall(), wall_setup(), ControllerKind::kHinf2);
   for (int trial = 0; trial < 10; ++trial) {
     double x[6];
     for (double& xi : x) xi = uniform(-1.0, 1.0);
@@ -169,16 +148,17 @@ BOOST_AUTO_TEST_CASE(v0_gradient_against_central_differences) {
 // The HJI from its parts against the closed forms of NOTES: (100) with (102), (103) is 0
 // identically; (85) with (88), (89) is −(1+α)²/(4γ1²)‖σ + μ‖² (the slack of (86) → (87)).
 BOOST_AUTO_TEST_CASE(hji_from_parts_equals_the_closed_forms) {
-  for (const std::string name : {"hinf1", "hinf2"}) {
-    const HjiProblem pr = make_problem(wall(), wall_setup(), name);
+  for (const ControllerKind kind : kHinfKinds) {
+    const std::string name = name_of(kind);
+    const HjiProblem pr = make_problem(wall(), wall_setup(), kind);
     const hji::Box box = default_box(wall(), pr);
     for (int trial = 0; trial < 50; ++trial) {
       Eigen::VectorXd st = random_state(box);
       st[kLambdaErr] = uniform(-3.0, 3.0);
       const HjiTerms<double> h = evaluate(pr, st);
       double expected = 0.0;
-      if (name == "hinf1") {
-        const double a1 = 1.0 + pr.model.alpha, g1 = pr.model.gamma[0];
+      if (kind == ControllerKind::kHinf1) {
+        const double a1 = 1.0 + hinf1_of(pr).alpha, g1 = hinf1_of(pr).gamma[0];
         const double s0 = st[kSigma1] + st[kMu1], s1 = st[kSigma2] + st[kMu2];
         expected = -a1 * a1 / (4.0 * g1 * g1) * (s0 * s0 + s1 * s1);
       }
@@ -190,8 +170,8 @@ BOOST_AUTO_TEST_CASE(hji_from_parts_equals_the_closed_forms) {
 }
 
 BOOST_AUTO_TEST_CASE(reference_designs_pass_on_samples_and_a_run) {
-  for (const std::string name : {"hinf1", "hinf2"}) {
-    const HjiProblem pr = make_problem(wall(), wall_setup(), name);
+  for (const ControllerKind kind : kHinfKinds) {
+    const HjiProblem pr = make_problem(wall(), wall_setup(), kind);
     const SampleSummary s = check_samples(pr, default_box(wall(), pr), 300);
     BOOST_TEST(s.count == 300);
     BOOST_TEST(s.hji.value <= kCheckTol);
@@ -207,8 +187,8 @@ BOOST_AUTO_TEST_CASE(reference_designs_pass_on_samples_and_a_run) {
 }
 
 BOOST_AUTO_TEST_CASE(enclosure_contains_sampled_values) {
-  for (const std::string name : {"hinf1", "hinf2"}) {
-    const HjiProblem pr = make_problem(wall(), wall_setup(), name);
+  for (const ControllerKind kind : kHinfKinds) {
+    const HjiProblem pr = make_problem(wall(), wall_setup(), kind);
     hji::Box b = small_box(pr);
     b.lower[kLambdaErr] = -0.1;
     b.upper[kLambdaErr] = 0.1;
@@ -228,8 +208,9 @@ BOOST_AUTO_TEST_CASE(enclosure_contains_sampled_values) {
 }
 
 BOOST_AUTO_TEST_CASE(certified_small_box_is_proved_for_the_reference_designs) {
-  for (const std::string name : {"hinf1", "hinf2"}) {
-    const HjiProblem pr = make_problem(wall(), wall_setup(), name);
+  for (const ControllerKind kind : kHinfKinds) {
+    const std::string name = name_of(kind);
+    const HjiProblem pr = make_problem(wall(), wall_setup(), kind);
     CertifyOptions o;
     o.max_boxes = 4000;
     o.max_seconds = 600.0;  // the box budget binds; wall time depends on the machine's load
@@ -241,14 +222,14 @@ BOOST_AUTO_TEST_CASE(certified_small_box_is_proved_for_the_reference_designs) {
     BOOST_TEST(c.q_pd_failed == 0);
     // (85) is −(1+α)²/(4γ1²)‖σ + μ‖² < 0 on this box: proved without the margin. (100) is 0
     // identically: its enclosure straddles 0 and only the margin proves it.
-    if (name == "hinf1") BOOST_TEST(c.max_upper < 0.0);
-    if (name == "hinf2") BOOST_TEST(c.max_upper > 0.0);
+    if (kind == ControllerKind::kHinf1) BOOST_TEST(c.max_upper < 0.0);
+    if (kind == ControllerKind::kHinf2) BOOST_TEST(c.max_upper > 0.0);
   }
 }
 
 BOOST_AUTO_TEST_CASE(flipped_sign_in_v_fails_at_a_named_state) {
-  HjiProblem pr = make_problem(wall(), wall_setup(), "hinf2");
-  pr.law = std::make_shared<LawAdapter<FlippedSign>>(FlippedSign{wall_hinf2()}, "flipped v");
+  HjiProblem pr = make_problem(wall(), wall_setup(), ControllerKind::kHinf2);
+  pr.law = make_mutated_law(pr.model.section, LawMutation::kFlippedSign);
   const SampleSummary s = check_samples(pr, default_box(wall(), pr), 50);
   BOOST_TEST(s.closed.value > 1e-3);
   BOOST_TEST(s.optimality.value > 1e-3);
@@ -271,8 +252,8 @@ BOOST_AUTO_TEST_CASE(flipped_sign_in_v_fails_at_a_named_state) {
 }
 
 BOOST_AUTO_TEST_CASE(wrong_R_fails_at_a_named_state) {
-  HjiProblem pr = make_problem(wall(), wall_setup(), "hinf2");
-  pr.law = std::make_shared<LawAdapter<WrongR>>(WrongR{wall_hinf2()}, "R without Omega1");
+  HjiProblem pr = make_problem(wall(), wall_setup(), ControllerKind::kHinf2);
+  pr.law = make_mutated_law(pr.model.section, LawMutation::kWrongR);
   const SampleSummary s = check_samples(pr, default_box(wall(), pr), 50);
   BOOST_TEST(s.hji.value > 1e-3);
   BOOST_TEST(s.closed.value > 1e-3);
@@ -284,7 +265,7 @@ BOOST_AUTO_TEST_CASE(wrong_R_fails_at_a_named_state) {
     const double c = h.Omega1[k] * s0 + h.Omega1[k + kP] * s1;
     w2 += c * c;
   }
-  const double g1 = pr.model.gamma[0];
+  const double g1 = hinf2_of(pr).gamma[0];
   BOOST_TEST(std::fabs(h.hji - 0.25 * w2 / (g1 * g1)) <= kIdentityTol * (1.0 + w2));
   const CertifySummary c = certify(pr, small_box(pr), CertifyOptions{});
   BOOST_TEST(c.counterexample);
@@ -294,7 +275,7 @@ BOOST_AUTO_TEST_CASE(wrong_R_fails_at_a_named_state) {
 BOOST_AUTO_TEST_CASE(gamma1_violating_91_fails_with_q_indefinite) {
   Scenario sc = wall();
   sc.controller.gamma_hinf1[0] = 0.9;  // γ1² = 0.81 < (1 + α)/2 = 1
-  HjiProblem pr = make_problem(sc, wall_setup(), "hinf1");
+  HjiProblem pr = make_problem(sc, wall_setup(), ControllerKind::kHinf1);
   const Condition91 c91 = condition91(pr);
   BOOST_TEST(c91.applies);
   BOOST_TEST(!c91.holds);
@@ -320,17 +301,242 @@ BOOST_AUTO_TEST_CASE(gamma1_violating_91_fails_with_q_indefinite) {
 }
 
 BOOST_AUTO_TEST_CASE(bad_input_is_a_one_line_error) {
-  const HjiProblem pr = make_problem(wall(), wall_setup(), "hinf2");
+  const HjiProblem pr = make_problem(wall(), wall_setup(), ControllerKind::kHinf2);
   const hji::Box b = default_box(wall(), pr);
   BOOST_CHECK_THROW(parse_box("theta9=0:1", b), ConfigError);
   BOOST_CHECK_THROW(parse_box("theta1=1:0", b), ConfigError);
   BOOST_CHECK_THROW(parse_box("theta1", b), ConfigError);
   BOOST_CHECK_THROW(parse_box("sigma1=a:1", b), ConfigError);
   BOOST_CHECK_THROW(parse_slice("sigma1=0:1", b), ConfigError);
-  BOOST_CHECK_THROW(make_problem(wall(), wall_setup(), "adaptive"), ConfigError);
+  for (const ControllerKind kind : {ControllerKind::kAdaptive, ControllerKind::kAdaptiveInverse,
+                                    ControllerKind::kComputedTorque})
+    BOOST_CHECK_EXCEPTION(make_problem(wall(), wall_setup(), kind), ConfigError,
+                          [](const ConfigError& e) {
+                            return std::string(e.what()).find("must be hinf1 or hinf2") !=
+                                   std::string::npos;
+                          });
   const hji::Box c = parse_box("sigma1=-0.1:0.2,t=3", b);
   BOOST_TEST(c.lower[kSigma1] == -0.1);
   BOOST_TEST(c.upper[kSigma1] == 0.2);
   BOOST_TEST(c.lower[kT] == 3.0);
   BOOST_TEST(c.upper[kT] == 3.0);
+}
+
+namespace {
+
+// σ, μ and Ω1 (5×2) of the law's inputs, as one point of R^14.
+constexpr int kLawInputs = 4 + 2 * kP;
+
+template <class T>
+void law_inputs(const double* x, VecN<T>& sigma, VecN<T>& mu, MatPN<T>& W) {
+  sigma.resize(2);
+  mu.resize(2);
+  W.resize(kP, 2);
+  for (int i = 0; i < 2; ++i) {
+    sigma[i] = T(x[i]);
+    mu[i] = T(x[2 + i]);
+    for (int k = 0; k < kP; ++k) W(k, i) = T(x[4 + k + kP * i]);
+  }
+}
+
+// A box of law inputs around a random point, of relative half-width `radius`.
+void random_law_box(double radius, double* lo, double* hi) {
+  for (int j = 0; j < kLawInputs; ++j) {
+    const double c = j < 4 ? uniform(-0.5, 0.5) : uniform(-5.0, 5.0);
+    lo[j] = c - radius * (1.0 + std::fabs(c));
+    hi[j] = c + radius * (1.0 + std::fabs(c));
+  }
+}
+
+bool encloses(const Interval& e, double x) { return e.lower() <= x && x <= e.upper(); }
+
+}  // namespace
+
+// The section's stabiliser template on Interval (through the HJI's wrapper, so all interval code
+// runs in the analysis' rounding-math translation units) encloses its double evaluation at every
+// point of the box (the inclusion property of interval extensions), and is tight on a point box.
+BOOST_AUTO_TEST_CASE(section_law_on_intervals_encloses_the_double_law) {
+  for (const ControllerKind kind : kHinfKinds) {
+    const HjiProblem pr = make_problem(wall(), wall_setup(), kind);
+    for (int trial = 0; trial < 20; ++trial) {
+      double lo[kLawInputs], hi[kLawInputs];
+      random_law_box(trial == 0 ? 0.0 : 0.05, lo, hi);
+      VecN<Interval> si(2), mi(2);
+      MatPN<Interval> Wi(kP, 2);
+      for (int i = 0; i < 2; ++i) {
+        si[i] = Interval(lo[i], hi[i]);
+        mi[i] = Interval(lo[2 + i], hi[2 + i]);
+        for (int k = 0; k < kP; ++k) {
+          const int j = 4 + k + kP * i;
+          Wi(k, i) = Interval(lo[j], hi[j]);
+        }
+      }
+      Stabilizer<Interval> e;
+      pr.law->stabilizer(si, mi, Wi, e);
+      for (int sample = 0; sample < 50; ++sample) {
+        double x[kLawInputs];
+        for (int j = 0; j < kLawInputs; ++j) x[j] = uniform(lo[j], hi[j]);
+        Vec s, m;
+        Regressor W;
+        law_inputs(x, s, m, W);
+        Stabilizer<double> d;
+        pr.law->stabilizer(s, m, W, d);
+        for (int i = 0; i < 2; ++i) {
+          BOOST_TEST(encloses(e.v[i], d.v[i]), name_of(kind) << " v" << i);
+          for (int j = 0; j < 2; ++j) BOOST_TEST(encloses(e.Rinv(i, j), d.Rinv(i, j)));
+        }
+        BOOST_TEST(encloses(e.q, d.q));
+        BOOST_TEST(encloses(e.vRv, d.vRv));
+      }
+      if (trial == 0)  // a point box: only the outward rounding separates the bounds
+        BOOST_TEST(e.q.upper() - e.q.lower() <= 1e-13 * (1.0 + std::fabs(e.q.lower())));
+    }
+  }
+}
+
+// The Dual derivative of v (92)/(105) and of q through the section's template against central
+// differences of its double evaluation, along σ, μ and five entries of Ω1.
+BOOST_AUTO_TEST_CASE(dual_derivative_of_v_matches_central_differences) {
+  const int omega_dir[kDirs - 4] = {4, 4 + 1 + kP, 4 + 2, 4 + 3 + kP, 4 + 4};  // Ω1(k, k mod 2)
+  int input_of_dir[kDirs] = {0, 1, 2, 3};
+  std::copy(omega_dir, omega_dir + kDirs - 4, input_of_dir + 4);
+  for (const ControllerKind kind : kHinfKinds) {
+    const HjiProblem pr = make_problem(wall(), wall_setup(), kind);
+    for (int trial = 0; trial < 10; ++trial) {
+      double x[kLawInputs], unused[kLawInputs];
+      random_law_box(0.0, x, unused);
+      VecN<DualD> s, m;
+      MatPN<DualD> W;
+      law_inputs(x, s, m, W);
+      for (int k = 0; k < kDirs; ++k) {
+        const int j = input_of_dir[k];
+        DualD& seed = j < 2 ? s[j] : j < 4 ? m[j - 2] : W((j - 4) % kP, (j - 4) / kP);
+        seed.v[k] = 1.0;
+      }
+      Stabilizer<DualD> dual;
+      pr.law->stabilizer(s, m, W, dual);
+      const auto at = [&](int j, double h) {
+        double y[kLawInputs];
+        std::copy(x, x + kLawInputs, y);
+        y[j] += h;
+        Vec sd, md;
+        Regressor Wd;
+        law_inputs(y, sd, md, Wd);
+        Stabilizer<double> out;
+        pr.law->stabilizer(sd, md, Wd, out);
+        return out;
+      };
+      for (int k = 0; k < kDirs; ++k) {
+        const Stabilizer<double> p = at(input_of_dir[k], kCentralStep);
+        const Stabilizer<double> n = at(input_of_dir[k], -kCentralStep);
+        for (int i = 0; i < 2; ++i) {
+          const double fd = (p.v[i] - n.v[i]) / (2.0 * kCentralStep);
+          BOOST_TEST(std::fabs(dual.v[i].v[k] - fd) <= kCentralTol * (1.0 + std::fabs(fd)),
+                     name_of(kind) << " dv" << i << "/d" << k);
+        }
+        const double fq = (p.q - n.q) / (2.0 * kCentralStep);
+        BOOST_TEST(std::fabs(dual.q.v[k] - fq) <= kCentralTol * (1.0 + std::fabs(fq)));
+      }
+    }
+  }
+}
+
+namespace {
+
+struct SeenMaths final : RobotMathsVisitor {
+  std::string seen;
+  ParamVec phi;
+  void visit(const Planar2Maths&, const ParamVec& p) override {
+    seen = "planar2";
+    phi = p;
+  }
+  void visit(const ChainModel<double>& c, const ParamVec& p) override {
+    seen = "chain of " + std::to_string(c.n);
+    phi = p;
+  }
+  void unsupported(const RobotModel& r) override { seen = "unsupported " + r.name(); }
+};
+
+struct SeenSurface final : SurfaceVisitor {
+  std::string seen;
+  void visit(const LineSurface&) override { seen = "line"; }
+  void visit(const CircleSurface&) override { seen = "circle"; }
+  void visit(const PlaneSurface&) override { seen = "plane"; }
+  void visit(const SphereSurface&) override { seen = "sphere"; }
+  void unsupported(const Constraint& c) override { seen = "unsupported " + c.name(); }
+};
+
+template <class Visitable, class Visitor>
+std::string seen_by(const Visitable& x, Visitor v) {
+  x.accept(v);
+  return v.seen;
+}
+
+struct JointWall {  // θ1 + θ2 − 1 = 0, not a task-space surface
+  template <class T>
+  void operator()(const T* q, T* psi) const {
+    psi[0] = q[0] + q[1] - lift<T>(1.0);
+  }
+};
+
+struct UserSurface {  // a task-space surface the library does not know
+  template <class T>
+  void operator()(const T* p, T* psi) const {
+    psi[0] = p[0] * p[1];
+  }
+};
+
+bool says(const ConfigError& e, const char* text) {
+  return std::string(e.what()).find(text) != std::string::npos;
+}
+
+}  // namespace
+
+// The visitors reach each robot's and surface's templated maths (maths_visitor.h,
+// surface_visitor.h); anything else is reported as unsupported.
+BOOST_AUTO_TEST_CASE(robots_and_surfaces_hand_their_maths_to_visitors) {
+  const auto& arm = wall_setup().robot;
+  SeenMaths planar;
+  arm->accept(planar);
+  BOOST_TEST(planar.seen == "planar2");
+  BOOST_TEST(test::matrices_near(planar.phi, arm->parameters(), 0.0));
+  const auto puma = make_builtin_robot("puma560");
+  BOOST_TEST(seen_by(*puma, SeenMaths{}) == "chain of 6");
+  BOOST_TEST(seen_by(BaseParameterModel(arm), SeenMaths{}) == "unsupported planar2-base");
+  BOOST_TEST(seen_by(*make_line_constraint(arm, {1.2, 0.0}, {1.0, 0.0}), SeenSurface{}) == "line");
+  BOOST_TEST(seen_by(*make_circle_constraint(arm, {0.0, 0.0}, 1.5), SeenSurface{}) == "circle");
+  BOOST_TEST(seen_by(*make_plane_constraint(puma, {0.0, 0.0, 0.3}, {0.0, 0.0, 1.0}),
+                     SeenSurface{}) == "plane");
+  BOOST_TEST(seen_by(*make_sphere_constraint(puma, {0.0, 0.0, 0.0}, 0.5), SeenSurface{}) ==
+             "sphere");
+  BOOST_TEST(seen_by(JointSpaceConstraint<JointWall, 2, 1>({}, "joint wall", "q1 + q2 = 1"),
+                     SeenSurface{}) == "unsupported joint wall");
+  BOOST_TEST(seen_by(TaskSpaceConstraint<UserSurface, 2, 1>(arm, {}, "saddle", "x y = 0"),
+                     SeenSurface{}) == "unsupported saddle");
+}
+
+// make_problem reaches the arm and the surface through the visitors: a circle is checked like
+// the line, anything else is a ConfigError saying what is supported.
+BOOST_AUTO_TEST_CASE(problem_takes_a_circle_and_rejects_other_robots_and_surfaces) {
+  ScenarioSetup setup = wall_setup();
+  const HjiProblem line = make_problem(wall(), setup, ControllerKind::kHinf2);
+  BOOST_TEST(std::holds_alternative<LineSurface>(line.model.surface));
+  // A large circle tangent to the wall at y = 0; (100) is 0 identically on any surface.
+  setup.constraint = make_circle_constraint(setup.robot, {1.2 + 10.0, 0.0}, 10.0);
+  const HjiProblem circle = make_problem(wall(), setup, ControllerKind::kHinf2);
+  BOOST_TEST(std::holds_alternative<CircleSurface>(circle.model.surface));
+  BOOST_TEST(std::get<CircleSurface>(circle.model.surface).r == 10.0);
+  for (int trial = 0; trial < 10; ++trial) {
+    const HjiTerms<double> h = evaluate(circle, random_state(default_box(wall(), circle)));
+    BOOST_TEST(std::fabs(h.hji) <= kIdentityTol, "hji " << h.hji);
+    BOOST_TEST(std::fabs(h.dVdt) > 1e-6);
+  }
+  setup.constraint =
+      std::make_shared<JointSpaceConstraint<JointWall, 2, 1>>(JointWall{}, "joint wall", "");
+  BOOST_CHECK_EXCEPTION(make_problem(wall(), setup, ControllerKind::kHinf2), ConfigError,
+                        [](const ConfigError& e) { return says(e, "not a built-in line or circle"); });
+  const Scenario planar3 = load_scenario("planar3-wall");
+  BOOST_CHECK_EXCEPTION(make_problem(planar3, build_setup(planar3), ControllerKind::kHinf2),
+                        ConfigError,
+                        [](const ConfigError& e) { return says(e, "supports the planar2 robot only"); });
 }

@@ -17,13 +17,6 @@ namespace hinfcon::hji {
 
 namespace {
 
-void copy_KR(const Eigen::MatrixXd& K, double* out) {
-  check_size("controller.K_R rows", 2, K.rows());
-  check_size("controller.K_R cols", 2, K.cols());
-  for (int i = 0; i < 2; ++i)
-    for (int j = 0; j < 2; ++j) out[2 * i + j] = K(i, j);
-}
-
 Interval ival(double lo, double hi) { return Interval(lo, hi); }
 double mag(const Interval& x) { return std::max(std::fabs(x.lower()), std::fabs(x.upper())); }
 
@@ -132,69 +125,6 @@ std::vector<std::string> coord_units() {
   return c;
 }
 
-std::shared_ptr<const HinfLaw> scenario_law(const Scenario& sc, const std::string& controller) {
-  const ControllerSpec& c = sc.controller;
-  if (controller == "hinf1") {
-    Hinf1Law f;
-    f.alpha = c.alpha;
-    copy_KR(c.K_R, f.KR);
-    check_size("controller.gamma_hinf1", 3, c.gamma_hinf1.size());
-    for (int i = 0; i < 3; ++i) f.gamma[i] = c.gamma_hinf1[i];
-    return std::make_shared<LawAdapter<Hinf1Law>>(f, "hinf1 (92)");
-  }
-  if (controller == "hinf2") {
-    Hinf2Law f;
-    f.alpha = c.alpha;
-    copy_KR(c.K_R, f.KR);
-    check_size("controller.gamma_hinf2", 2, c.gamma_hinf2.size());
-    for (int i = 0; i < 2; ++i) f.gamma[i] = c.gamma_hinf2[i];
-    return std::make_shared<LawAdapter<Hinf2Law>>(f, "hinf2 (105)");
-  }
-  throw ConfigError("check hji: --controller must be hinf1 or hinf2, got '" + controller + "'");
-}
-
-HjiProblem make_problem(const Scenario& sc, const ScenarioSetup& setup,
-                        const std::string& controller) {
-  HjiProblem pr;
-  pr.controller = controller;
-  pr.law = scenario_law(sc, controller);
-  pr.setup = setup;
-  HjiModel& md = pr.model;
-  const auto* arm = dynamic_cast<const Planar2Arm*>(setup.robot.get());
-  if (!arm)
-    throw ConfigError("check hji: needs the planar2 robot (its templated M, C and regressor), got '" +
-                      setup.robot->name() + "'");
-  md.maths = arm->maths();
-  const ParamVec phi = setup.robot->parameters();
-  check_size("check hji: rigid-body parameters of the planar arm", kP, phi.size());
-  for (int k = 0; k < kP; ++k) md.phi[k] = phi[k];
-  md.section = controller == "hinf1" ? 6 : 7;
-  md.alpha = sc.controller.alpha;
-  md.kappa = sc.controller.kappa;
-  md.Lambda = sc.controller.Lambda;
-  const Eigen::VectorXd& g = controller == "hinf1" ? sc.controller.gamma_hinf1
-                                                    : sc.controller.gamma_hinf2;
-  md.gamma.assign(g.data(), g.data() + g.size());
-  if (setup.constraint->num_constraints() != 1 || setup.constraint->dof() != 2)
-    throw ConfigError("check hji: needs the planar arm with one constraint (n = 2, m = 1), got m = " +
-                      std::to_string(setup.constraint->num_constraints()));
-  md.i1 = setup.partition.independent.at(0);
-  md.i2 = setup.partition.dependent.at(0);
-  if (const auto* l = dynamic_cast<const TaskSpaceConstraint<LineSurface, 2, 1>*>(
-          setup.constraint.get())) {
-    md.line = l->surface();
-    md.circle = false;
-  } else if (const auto* c = dynamic_cast<const TaskSpaceConstraint<CircleSurface, 2, 1>*>(
-                 setup.constraint.get())) {
-    md.circ = c->surface();
-    md.circle = true;
-  } else {
-    throw ConfigError("check hji: the scenario's constraint '" + setup.constraint->name() +
-                      "' is not a built-in line or circle (the templated Psi is needed)");
-  }
-  return pr;
-}
-
 Box default_box(const Scenario& sc, const HjiProblem& pr) {
   Box b;
   b.lower.resize(kNumCoords);
@@ -301,14 +231,18 @@ HjiTerms<double> evaluate(const HjiProblem& pr, const Eigen::VectorXd& state, co
   return h;
 }
 
-Eigen::Matrix4d q_matrix(const HjiProblem& pr, const double* W) {
-  auto q_of = [&](const Eigen::Vector4d& x) {
-    const double s[2] = {x[0], x[1]}, m[2] = {x[2], x[3]};
-    LawOut<double> o;
-    pr.law->evaluate(s, m, W, o);
-    return o.q;
+namespace {
+
+// Q of q(x) = xᵀQx (x = [σ; μ]) by polarization of the law's q ((88)/(102)) at Ω1.
+template <class T>
+Eigen::Matrix<T, 4, 4> q_form(const HjiLaw& law, const T* W) {
+  const auto q_of = [&](const Eigen::Vector4d& x) {
+    const T s[2] = {T(x[0]), T(x[1])}, m[2] = {T(x[2]), T(x[3])};
+    Stabilizer<T> st;
+    law_stabilizer(law, s, m, W, st);
+    return st.q;
   };
-  Eigen::Matrix4d Q;
+  Eigen::Matrix<T, 4, 4> Q;
   for (int i = 0; i < 4; ++i) Q(i, i) = q_of(Eigen::Vector4d::Unit(i));
   for (int i = 0; i < 4; ++i)
     for (int j = i + 1; j < 4; ++j)
@@ -317,9 +251,13 @@ Eigen::Matrix4d q_matrix(const HjiProblem& pr, const double* W) {
   return Q;
 }
 
+}  // namespace
+
+Eigen::Matrix4d q_matrix(const HjiProblem& pr, const double* W) { return q_form(*pr.law, W); }
+
 RunSamples check_run(const Scenario& sc, const HjiProblem& pr, double T) {
   ControllerRequest req;
-  req.controller = parse_kind<ControllerKind>(pr.controller, "controller");
+  req.controller = pr.kind();
   req.allow_violation = true;  // the checker reports (91) itself
   SimOptions opt = pr.setup.options;
   opt.T = std::min(T, opt.T);
@@ -474,30 +412,13 @@ BoxEval eval_box(const HjiProblem& pr, const Eigen::VectorXd& lo, const Eigen::V
   e.R_pd = r0.lower() > 0.0 && (r0 * r3 - r1 * r2).lower() > 0.0;
   Interval W[2 * kP];
   for (int k = 0; k < 2 * kP; ++k) W[k] = hb.Omega1[k].a;
-  auto q_of = [&](const double* x) {
-    const Interval s[2] = {Interval(x[0]), Interval(x[1])}, m[2] = {Interval(x[2]), Interval(x[3])};
-    LawOut<Interval> o;
-    pr.law->evaluate(s, m, W, o);
-    return o.q;
-  };
-  Interval Q[4][4];
-  for (int i = 0; i < 4; ++i) {
-    double x[4] = {0, 0, 0, 0};
-    x[i] = 1.0;
-    Q[i][i] = q_of(x);
-  }
-  for (int i = 0; i < 4; ++i)
-    for (int j = i + 1; j < 4; ++j) {
-      double x[4] = {0, 0, 0, 0};
-      x[i] = x[j] = 1.0;
-      Q[i][j] = Q[j][i] = 0.5 * (q_of(x) - Q[i][i] - Q[j][j]);
-    }
+  const Eigen::Matrix<Interval, 4, 4> Q = q_form(*pr.law, static_cast<const Interval*>(W));
   e.q_pd = true;
   for (int i = 0; i < 4; ++i) {
     Interval rad(0.0);
     for (int j = 0; j < 4; ++j)
-      if (j != i) rad = rad + Interval(mag(Q[i][j]));
-    if (!((Q[i][i] - rad).lower() > 0.0)) e.q_pd = false;
+      if (j != i) rad = rad + Interval(mag(Q(i, j)));
+    if (!((Q(i, i) - rad).lower() > 0.0)) e.q_pd = false;
   }
   for (int k = 0; k < 4; ++k) e.natural.Rinv[k] = hb.Rinv[k].a;
   e.natural.hji = hb.hji.a;
@@ -619,11 +540,12 @@ CertifySummary certify(const HjiProblem& pr, const Box& box, const CertifyOption
 
 Condition91 condition91(const HjiProblem& pr) {
   Condition91 c;
-  if (pr.model.section != 6) return c;
+  const auto* s = std::get_if<Hinf1Section>(&pr.model.section);
+  if (!s) return c;
   c.applies = true;
-  c.gamma1_sq = pr.model.gamma[0] * pr.model.gamma[0];
-  c.bound = (1.0 + pr.model.alpha) / 2.0;
-  c.holds = c.gamma1_sq > c.bound;  // (91)
+  c.gamma1_sq = s->gamma[0] * s->gamma[0];
+  c.bound = (1.0 + s->alpha) / 2.0;
+  c.holds = s->condition91();  // (91)
   return c;
 }
 

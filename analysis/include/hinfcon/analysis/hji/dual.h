@@ -3,8 +3,11 @@
 // Dual), so that the storage V0 (40), the constraint's J and J̇ and the whole HJI left-hand side
 // are differentiated exactly on doubles and enclosed with their derivatives on intervals. ceres::Jet
 // is not used here because it needs <cmath> functions of its scalar with double-only overloads.
+// Eigen::NumTraits<Dual> below lets the section laws' templates run on Eigen matrices of Duals.
 #include <array>
 #include <cmath>
+
+#include <Eigen/Core>
 
 namespace hinfcon::hji {
 
@@ -120,3 +123,24 @@ Dual<S, N> sqrt(const Dual<S, N>& x) {
 }
 
 }  // namespace hinfcon::hji
+
+namespace Eigen {
+
+template <class S, int N>
+struct NumTraits<hinfcon::hji::Dual<S, N>> : NumTraits<double> {
+  using Real = hinfcon::hji::Dual<S, N>;
+  using NonInteger = hinfcon::hji::Dual<S, N>;
+  using Nested = hinfcon::hji::Dual<S, N>;
+  using Literal = hinfcon::hji::Dual<S, N>;
+  enum {
+    IsComplex = 0,
+    IsInteger = 0,
+    IsSigned = 1,
+    RequireInitialization = 1,
+    ReadCost = (N + 1) * NumTraits<S>::ReadCost,
+    AddCost = (N + 1) * NumTraits<S>::AddCost,
+    MulCost = (2 * N + 1) * NumTraits<S>::MulCost + N * NumTraits<S>::AddCost
+  };
+};
+
+}  // namespace Eigen

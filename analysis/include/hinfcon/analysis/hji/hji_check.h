@@ -7,7 +7,7 @@
 // A state is a point of the box coordinates (coord_names()): t, θ¹, θ̇¹, σ, μ, λ̃, Φ̂1. θ² and θ̇² are
 // put on the manifold (Ψ = 0, θ̇² = −J2⁻¹J1θ̇¹). x = [σ; μ] is the virtual system's state and
 // is free: (85) is claimed for every x along every admissible motion. Φ̂1 enters τ_d (72) but
-// neither V0 nor (85)/(100); it is kept so a state can be handed to AdaptiveController::compute.
+// neither V0 nor (85)/(100); it is kept so a state can be handed to AdaptiveLaw::evaluate.
 #include <chrono>
 #include <memory>
 #include <string>
@@ -31,20 +31,19 @@ struct Box {
   Eigen::VectorXd centre() const { return 0.5 * (lower + upper); }
 };
 
-// Everything the checker needs from a scenario and a controller name.
+// Everything the checker needs from a scenario and a controller.
 struct HjiProblem {
-  HjiModel model;
-  std::shared_ptr<const HinfLaw> law;
-  std::string controller;  // hinf1 | hinf2
-  ScenarioSetup setup;     // desired motion, constraint, partition, start (the θ² branch)
+  HjiModel model;                     // plant, surface, partition and the section (its gains)
+  std::shared_ptr<const HjiLaw> law;  // make_law(model.section); tests swap in mutated laws
+  ScenarioSetup setup;                // desired motion, constraint, partition, start (θ² branch)
+  ControllerKind kind() const { return kind_of(model.section); }
 };
 
-// Throws ConfigError for a robot other than planar2, a constraint that is not a built-in line or
-// circle, or a controller other than hinf1 | hinf2.
-HjiProblem make_problem(const Scenario& sc, const ScenarioSetup& setup,
-                        const std::string& controller);
-// The law of the scenario's design, as a runtime object (tests build mutated ones).
-std::shared_ptr<const HinfLaw> scenario_law(const Scenario& sc, const std::string& controller);
+// The problem of hinf1 (Section VI) or hinf2 (Section VII) with the scenario's gains. Throws
+// ConfigError for a robot other than the planar two-link arm, a constraint that is not one
+// built-in line or circle, or a controller without an HJI (adaptive, adaptive-inverse,
+// computed-torque). γ1² ≤ (1+α)/2 is allowed: the check reports (91) itself.
+HjiProblem make_problem(const Scenario& sc, const ScenarioSetup& setup, ControllerKind controller);
 
 // The default box: t ∈ [0, T], θ¹ ∈ θ_d¹(0) ± 0.2, θ̇¹ ∈ [−1, 1], σ ∈ [−0.5, 0.5]², μ ∈ [−0.2, 0.2]²,
 // λ̃ = 0, Φ̂1 the projection box.

@@ -4,9 +4,17 @@
 // are compiled with -frounding-math -fno-builtin-sqrt, TOOLCHAIN.md), and cos/sin enclosed by the
 // libm value widened by two ulps each way (glibc's cos and sin are accurate to within one ulp, so
 // this encloses the true value; Boost's range reduction to monotone pieces is kept).
+//
+// Eigen::NumTraits<Interval> below lets the section laws' templates (control/section6_hinf1.h,
+// section7_hinf2.h) run on Eigen matrices of intervals. Instantiate Interval arithmetic only in
+// translation units compiled with those flags (analysis/src/hji/*.cpp): code compiled without
+// them may be folded or reordered across the rounding-mode changes, and the linker keeps one copy
+// of each inline function for the whole program. Other code (the tests) may hold, copy and read
+// intervals and call the HJI code that computes them.
 #include <cmath>
 #include <limits>
 
+#include <Eigen/Core>
 #include <boost/numeric/interval.hpp>
 
 namespace hinfcon::hji {
@@ -36,3 +44,26 @@ using Interval = boost::numeric::interval<
                 boost::numeric::interval_lib::checking_base<double>>>;
 
 }  // namespace hinfcon::hji
+
+namespace Eigen {
+
+// Enough for Eigen's coefficient-wise and lazy-product code paths (no vectorisation, no
+// comparisons: Boost.Interval's comparisons throw when the answer is uncertain).
+template <>
+struct NumTraits<hinfcon::hji::Interval> : NumTraits<double> {
+  using Real = hinfcon::hji::Interval;
+  using NonInteger = hinfcon::hji::Interval;
+  using Nested = hinfcon::hji::Interval;
+  using Literal = hinfcon::hji::Interval;
+  enum {
+    IsComplex = 0,
+    IsInteger = 0,
+    IsSigned = 1,
+    RequireInitialization = 1,
+    ReadCost = 2,
+    AddCost = 8,  // an addition is two roundings and a rounding-mode switch
+    MulCost = 16
+  };
+};
+
+}  // namespace Eigen
