@@ -330,89 +330,85 @@ struct BoxEval {
   HjiTerms<Interval> natural;  // value parts of the Dual evaluation
 };
 
-BoxEval eval_box(const HjiProblem& pr, const Eigen::VectorXd& lo, const Eigen::VectorXd& hi) {
-  BoxEval e;
+// The directions of the mean-value form that are box coordinates, in direction order; the last
+// two directions, θ̇_r¹ and θ̈_r¹, are functions of t, θ¹ and θ̇¹.
+constexpr int kCoordOfDir[kDirs - 2] = {kTheta1, kThetaDot1, kSigma1, kSigma2,
+                                        kMu1,    kMu2,       kLambdaErr};
+
+// θ̇_r¹ (25) and θ̈_r¹ (NOTES (33)) over t ∈ [ta, tb], θ¹ ∈ th1, θ̇¹ ∈ tdot1.
+void reference_rates(const HjiProblem& pr, double ta, double tb, const Interval& th1,
+                     const Interval& tdot1, Interval& qr1, Interval& ar1) {
+  Interval ref[3];
+  reference_enclosure(pr, ta, tb, ref);
+  const double L = pr.model.Lambda;
+  qr1 = ref[1] - L * (th1 - ref[0]);    // (25)
+  ar1 = ref[2] - L * (tdot1 - ref[1]);  // NOTES (33)
+}
+
+// The box as a Dual over the kDirs directions (θ² and dθ²/dθ¹ enclosed), its centre as point
+// intervals, and the deviations B − c of the mean-value form. False when θ² is not enclosed.
+bool box_points(const HjiProblem& pr, const Eigen::VectorXd& lo, const Eigen::VectorXd& hi,
+                HjiPoint<DualI>& xb, HjiPoint<Interval>& xc, Interval dev[kDirs]) {
   const HjiModel& md = pr.model;
   const Eigen::VectorXd c = 0.5 * (lo + hi);
   Vec q, qd;
   state_on_manifold(pr, c, q, qd);
   const Interval th1 = ival(lo[kTheta1], hi[kTheta1]);
-  Interval Y, Yc;
-  if (!enclose_theta2(md, th1, q[md.i2], Y)) return e;
-  if (!enclose_theta2(md, Interval(c[kTheta1]), q[md.i2], Yc)) return e;
-  Interval J1, J2;
+  Interval Y, Yc, J1, J2;
+  if (!enclose_theta2(md, th1, q[md.i2], Y)) return false;
+  if (!enclose_theta2(md, Interval(c[kTheta1]), q[md.i2], Yc)) return false;
   jac_iv(md, th1, Y, J1, J2);
-  const Interval X = -J1 / J2;  // dθ²/dθ¹ over the box
-  Interval ref[3], refc[3];
-  reference_enclosure(pr, lo[kT], hi[kT], ref);
-  reference_enclosure(pr, c[kT], c[kT], refc);
-  const double L = md.Lambda;
-  const Interval tdot1 = ival(lo[kThetaDot1], hi[kThetaDot1]);
-  const Interval R1 = ref[1] - L * (th1 - ref[0]);                       // (25)
-  const Interval R2 = ref[2] - L * (tdot1 - ref[1]);                     // NOTES (33)
-  const Interval R1c = refc[1] - L * (Interval(c[kTheta1]) - refc[0]);
-  const Interval R2c = refc[2] - L * (Interval(c[kThetaDot1]) - refc[1]);
-  // Box (as Dual over the kDirs directions) and centre (as point intervals).
-  const int coord_of_dir[kDirs - 2] = {kTheta1, kThetaDot1, kSigma1, kSigma2, kMu1, kMu2, kLambdaErr};
-  HjiPoint<DualI> xb;
-  xb.theta1 = DualI(th1, 0);
-  xb.theta2 = DualI(Y);
-  xb.theta2.v[0] = X;
-  xb.theta_dot1 = DualI(tdot1, 1);
-  for (int i = 0; i < 2; ++i) {
-    xb.sigma[i] = DualI(ival(lo[kSigma1 + i], hi[kSigma1 + i]), 2 + i);
-    xb.mu[i] = DualI(ival(lo[kMu1 + i], hi[kMu1 + i]), 4 + i);
+  DualI* box[kDirs - 2] = {&xb.theta1, &xb.theta_dot1, &xb.sigma[0],  &xb.sigma[1],
+                           &xb.mu[0],  &xb.mu[1],      &xb.lambda_err};
+  Interval* centre[kDirs - 2] = {&xc.theta1, &xc.theta_dot1, &xc.sigma[0],  &xc.sigma[1],
+                                 &xc.mu[0],  &xc.mu[1],      &xc.lambda_err};
+  for (int k = 0; k < kDirs - 2; ++k) {
+    const int i = kCoordOfDir[k];
+    *box[k] = DualI(ival(lo[i], hi[i]), k);
+    *centre[k] = Interval(c[i]);
+    dev[k] = ival((Interval(lo[i]) - c[i]).lower(), (Interval(hi[i]) - c[i]).upper());
   }
-  xb.lambda_err = DualI(ival(lo[kLambdaErr], hi[kLambdaErr]), 6);
+  xb.theta2 = DualI(Y);
+  xb.theta2.v[0] = -J1 / J2;  // dθ²/dθ¹ over the box
+  xc.theta2 = Yc;
+  Interval R1, R2;
+  reference_rates(pr, lo[kT], hi[kT], xb.theta1.a, xb.theta_dot1.a, R1, R2);
+  reference_rates(pr, c[kT], c[kT], xc.theta1, xc.theta_dot1, xc.qr1, xc.ar1);
   xb.qr1 = DualI(R1, 7);
   xb.ar1 = DualI(R2, 8);
-  HjiTerms<DualI> hb;
-  hji_terms(md, *pr.law, xb, hb);
-  HjiPoint<Interval> xc;
-  xc.theta1 = Interval(c[kTheta1]);
-  xc.theta2 = Yc;
-  xc.theta_dot1 = Interval(c[kThetaDot1]);
-  for (int i = 0; i < 2; ++i) {
-    xc.sigma[i] = Interval(c[kSigma1 + i]);
-    xc.mu[i] = Interval(c[kMu1 + i]);
-  }
-  xc.lambda_err = Interval(c[kLambdaErr]);
-  xc.qr1 = R1c;
-  xc.ar1 = R2c;
-  HjiTerms<Interval> hc;
-  hji_terms(md, *pr.law, xc, hc);
-  // Mean-value form H(B) ⊆ H(c) + ∇H(B)·(B − c), intersected with the natural extension.
-  Interval dev[kDirs];
-  for (int k = 0; k < kDirs - 2; ++k) {
-    const int i = coord_of_dir[k];
-    dev[k] = Interval(lo[i]) - c[i];
-    dev[k] = ival(dev[k].lower(), (Interval(hi[i]) - c[i]).upper());
-  }
-  dev[7] = R1 - R1c;
-  dev[8] = R2 - R2c;
+  dev[7] = R1 - xc.qr1;
+  dev[8] = R2 - xc.ar1;
+  return true;
+}
+
+// Upper bound of (85)/(100) and of (93) over the box: the mean-value form
+// H(B) ⊆ H(c) + ∇H(B)·(B − c) intersected with the natural extension. imp[i] is coordinate i's
+// largest contribution to the width.
+double mean_value_upper(const HjiTerms<DualI>& hb, const HjiTerms<Interval>& hc,
+                        const Interval dev[kDirs], double imp[kNumCoords]) {
   double upper = -std::numeric_limits<double>::infinity();
-  for (const auto* pair : {&hb.hji, &hb.closed}) {
-    const Interval& centre = pair == &hb.hji ? hc.hji : hc.closed;
-    Interval mv = centre;
-    for (int k = 0; k < kDirs; ++k) mv = mv + pair->v[k] * dev[k];
-    upper = std::max(upper, std::min(pair->a.upper(), mv.upper()));
+  const std::pair<const DualI*, const Interval*> parts[] = {{&hb.hji, &hc.hji},
+                                                            {&hb.closed, &hc.closed}};
+  for (const auto& [box, centre] : parts) {
+    Interval mv = *centre;
+    for (int k = 0; k < kDirs; ++k) mv = mv + box->v[k] * dev[k];
+    upper = std::max(upper, std::min(box->a.upper(), mv.upper()));
     for (int k = 0; k < kDirs; ++k) {
-      const double w = mag(pair->v[k]) * boost::numeric::width(dev[k]);
-      const int i = k < kDirs - 2 ? coord_of_dir[k] : kT;
-      e.imp[i] = std::max(e.imp[i], w);
+      const double w = mag(box->v[k]) * boost::numeric::width(dev[k]);
+      const int i = k < kDirs - 2 ? kCoordOfDir[k] : kT;
+      imp[i] = std::max(imp[i], w);
     }
   }
-  if (hi[kT] == lo[kT]) e.imp[kT] = 0.0;
-  e.upper = upper;
-  e.scale = mag(hb.dVdt.a) + mag(hb.LfV.a) + mag(hb.dist.a) + mag(hb.ctrl_R.a) +
-            mag(hb.ctrl_v.a) + mag(hb.q.a);
-  e.ok = std::isfinite(upper);
-  // Side conditions over the box: R⁻¹ ≻ 0 by Sylvester, q ≻ 0 by Gershgorin on its Q.
+  return upper;
+}
+
+// Side conditions over the box: R⁻¹ ≻ 0 by Sylvester, q ≻ 0 by Gershgorin on its Q.
+void side_conditions(const HjiLaw& law, const HjiTerms<DualI>& hb, BoxEval& e) {
   const Interval r0 = hb.Rinv[0].a, r1 = hb.Rinv[1].a, r2 = hb.Rinv[2].a, r3 = hb.Rinv[3].a;
   e.R_pd = r0.lower() > 0.0 && (r0 * r3 - r1 * r2).lower() > 0.0;
   Interval W[2 * kP];
   for (int k = 0; k < 2 * kP; ++k) W[k] = hb.Omega1[k].a;
-  const Eigen::Matrix<Interval, 4, 4> Q = q_form(*pr.law, static_cast<const Interval*>(W));
+  const Eigen::Matrix<Interval, 4, 4> Q = q_form(law, static_cast<const Interval*>(W));
   e.q_pd = true;
   for (int i = 0; i < 4; ++i) {
     Interval rad(0.0);
@@ -420,6 +416,24 @@ BoxEval eval_box(const HjiProblem& pr, const Eigen::VectorXd& lo, const Eigen::V
       if (j != i) rad = rad + Interval(mag(Q(i, j)));
     if (!((Q(i, i) - rad).lower() > 0.0)) e.q_pd = false;
   }
+}
+
+BoxEval eval_box(const HjiProblem& pr, const Eigen::VectorXd& lo, const Eigen::VectorXd& hi) {
+  BoxEval e;
+  HjiPoint<DualI> xb;
+  HjiPoint<Interval> xc;
+  Interval dev[kDirs];
+  if (!box_points(pr, lo, hi, xb, xc, dev)) return e;
+  HjiTerms<DualI> hb;
+  hji_terms(pr.model, *pr.law, xb, hb);
+  HjiTerms<Interval> hc;
+  hji_terms(pr.model, *pr.law, xc, hc);
+  e.upper = mean_value_upper(hb, hc, dev, e.imp);
+  if (hi[kT] == lo[kT]) e.imp[kT] = 0.0;
+  e.scale = mag(hb.dVdt.a) + mag(hb.LfV.a) + mag(hb.dist.a) + mag(hb.ctrl_R.a) +
+            mag(hb.ctrl_v.a) + mag(hb.q.a);
+  e.ok = std::isfinite(e.upper);
+  side_conditions(*pr.law, hb, e);
   for (int k = 0; k < 4; ++k) e.natural.Rinv[k] = hb.Rinv[k].a;
   e.natural.hji = hb.hji.a;
   e.natural.closed = hb.closed.a;
@@ -432,6 +446,59 @@ struct Node {
   bool operator<(const Node& o) const { return fraction < o.fraction; }
 };
 
+// A point where (85)/(100) or (93) exceeds the margin of CertifyOptions is a counterexample,
+// recorded in out.
+bool counterexample_at(const HjiProblem& pr, const Eigen::VectorXd& state,
+                       const CertifyOptions& o, CertifySummary& out) {
+  const HjiTerms<double> h = evaluate(pr, state);
+  const double point_tol = o.tol + o.rel_tol * point_scale(h);
+  if (!(h.hji > point_tol || h.closed > point_tol)) return false;
+  out.counterexample = true;
+  out.cex_state = state;
+  out.cex_hji = h.hji;
+  out.cex_closed = h.closed;
+  out.termination = "counterexample";
+  return true;
+}
+
+// The corners of the box over the coordinates that enter (85)/(100) (at most 2⁸), the others at
+// the centre: the first candidates for a counterexample.
+bool corner_counterexample(const HjiProblem& pr, const Box& box, const CertifyOptions& o,
+                           CertifySummary& out) {
+  std::vector<int> varying;
+  for (int i = 0; i < kPhi1Hat; ++i)
+    if (box.upper[i] > box.lower[i]) varying.push_back(i);
+  for (long mask = 0; mask < (1L << varying.size()); ++mask) {
+    Eigen::VectorXd corner = box.centre();
+    for (size_t j = 0; j < varying.size(); ++j)
+      corner[varying[j]] = (mask >> j) & 1 ? box.upper[varying[j]] : box.lower[varying[j]];
+    if (counterexample_at(pr, corner, o, out)) return true;
+  }
+  return false;
+}
+
+// The coordinate that contributes most to the enclosure's width (θ¹ if θ² could not be
+// enclosed), else the widest relative to the whole box W; −1 for a point. Φ̂1 never enters
+// (85)/(100) and is never split.
+int split_coordinate(const Node& nd, const BoxEval& e, const Eigen::VectorXd& W) {
+  int best = -1;
+  double best_w = 0.0;
+  for (int i = 0; i < kPhi1Hat; ++i) {
+    if (!(nd.hi[i] > nd.lo[i])) continue;
+    const double w = e.ok ? e.imp[i] : (i == kTheta1 ? 1.0 : 0.0);
+    if (w > best_w || (best < 0 && !e.ok && i == kTheta1)) {
+      best = i;
+      best_w = w;
+    }
+  }
+  if (best >= 0) return best;
+  for (int i = 0; i < kPhi1Hat; ++i)
+    if (nd.hi[i] > nd.lo[i] &&
+        (best < 0 || (nd.hi[i] - nd.lo[i]) / W[i] > (nd.hi[best] - nd.lo[best]) / W[best]))
+      best = i;
+  return best;
+}
+
 }  // namespace
 
 HjiTerms<Interval> enclose(const HjiProblem& pr, const Box& box, bool& ok) {
@@ -441,46 +508,31 @@ HjiTerms<Interval> enclose(const HjiProblem& pr, const Box& box, bool& ok) {
   return e.natural;
 }
 
+// Boxes are taken largest first, enclosed, proved, tested at their centre, or split.
 CertifySummary certify(const HjiProblem& pr, const Box& box, const CertifyOptions& o) {
   const auto start = std::chrono::steady_clock::now();
+  const auto elapsed = [&start]() {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  };
   CertifySummary out;
+  out.termination = "proved";
+  if (corner_counterexample(pr, box, o, out)) {
+    out.seconds = elapsed();
+    return out;
+  }
   const Eigen::VectorXd W = box.upper - box.lower;
   std::priority_queue<Node> queue;
   queue.push(Node{box.lower, box.upper, 1.0});
-  out.termination = "proved";
-  // The corners of the box (over the coordinates that enter (85)/(100), at most 2⁸) are the first
-  // candidates for a counterexample; box centres follow during the subdivision.
-  std::vector<int> varying;
-  for (int i = 0; i < kPhi1Hat; ++i)
-    if (box.upper[i] > box.lower[i]) varying.push_back(i);
-  for (long mask = 0; mask < (1L << varying.size()); ++mask) {
-    Eigen::VectorXd corner = box.centre();
-    for (size_t j = 0; j < varying.size(); ++j)
-      corner[varying[j]] = (mask >> j) & 1 ? box.upper[varying[j]] : box.lower[varying[j]];
-    const HjiTerms<double> h = evaluate(pr, corner);
-    const double point_tol = o.tol + o.rel_tol * point_scale(h);
-    if (h.hji > point_tol || h.closed > point_tol) {
-      out.counterexample = true;
-      out.cex_state = corner;
-      out.cex_hji = h.hji;
-      out.cex_closed = h.closed;
-      out.termination = "counterexample";
-      out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      return out;
-    }
-  }
   while (!queue.empty()) {
     if (out.boxes >= o.max_boxes) {
       out.termination = "box budget";
       break;
     }
-    const double secs =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    if (secs > o.max_seconds) {
+    if (elapsed() > o.max_seconds) {
       out.termination = "time budget";
       break;
     }
-    Node nd = queue.top();
+    const Node nd = queue.top();
     queue.pop();
     ++out.boxes;
     const BoxEval e = eval_box(pr, nd.lo, nd.hi);
@@ -492,35 +544,8 @@ CertifySummary certify(const HjiProblem& pr, const Box& box, const CertifyOption
       if (!e.q_pd) ++out.q_pd_failed;
       continue;
     }
-    const Eigen::VectorXd c = 0.5 * (nd.lo + nd.hi);
-    const HjiTerms<double> h = evaluate(pr, c);
-    const double point_tol = o.tol + o.rel_tol * point_scale(h);
-    if (h.hji > point_tol || h.closed > point_tol) {
-      out.counterexample = true;
-      out.cex_state = c;
-      out.cex_hji = h.hji;
-      out.cex_closed = h.closed;
-      out.termination = "counterexample";
-      break;
-    }
-    // Split the coordinate that contributes most to the enclosure's width (θ¹ if θ² could not be
-    // enclosed); Φ̂1 never enters (85)/(100) and is never split.
-    int best = -1;
-    double best_w = 0.0;
-    for (int i = 0; i < kPhi1Hat; ++i) {
-      if (!(nd.hi[i] > nd.lo[i])) continue;
-      const double w = e.ok ? e.imp[i] : (i == kTheta1 ? 1.0 : 0.0);
-      if (w > best_w || (best < 0 && !e.ok && i == kTheta1)) {
-        best = i;
-        best_w = w;
-      }
-    }
-    if (best < 0) {
-      for (int i = 0; i < kPhi1Hat; ++i)  // fall back to the widest relative width
-        if (nd.hi[i] > nd.lo[i] &&
-            (best < 0 || (nd.hi[i] - nd.lo[i]) / W[i] > (nd.hi[best] - nd.lo[best]) / W[best]))
-          best = i;
-    }
+    if (counterexample_at(pr, 0.5 * (nd.lo + nd.hi), o, out)) break;
+    const int best = split_coordinate(nd, e, W);
     if (best < 0) {
       ++out.unresolved_boxes;
       continue;
@@ -534,7 +559,7 @@ CertifySummary certify(const HjiProblem& pr, const Box& box, const CertifyOption
     queue.push(b);
   }
   if (out.termination == "proved" && out.unresolved_boxes > 0) out.termination = "unresolved";
-  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  out.seconds = elapsed();
   return out;
 }
 
