@@ -2,6 +2,8 @@
 # One folder per concept under src/ and include/hinfcon/analysis/; a new source is added here.
 set(HINFCON_HJI_SOURCES
   src/hji/hji_check.cpp
+  src/hji/law.cpp
+  src/hji/problem.cpp
   src/hji/report.cpp)
 add_library(hinfcon_analysis
   src/conditions/expression_constraint.cpp

@@ -118,7 +118,7 @@ void check_hji(const Context& ctx, const std::vector<RunResult>& runs, Output& o
   for (const RunResult& r : runs) {
     const Scenario& sc = r.spec.variant.scenario;
     const ScenarioSetup setup = build_setup(sc);
-    const hji::HjiProblem pr = hji::make_problem(sc, setup, "hinf1");
+    const hji::HjiProblem pr = hji::make_problem(sc, setup, ControllerKind::kHinf1);
     hs.push_back(hji::check_samples(pr, hji::default_box(sc, pr), samples));
   }
   for (std::size_t k = 0; k < hs.size(); ++k)
