@@ -5,6 +5,32 @@
 
 namespace hinfcon::cli {
 
+nlohmann::json stop_json(const StopInfo& s) {
+  nlohmann::json j;
+  j["kind"] = name_of(s.kind);
+  j["time"] = s.time;
+  j["certified"] = s.certified;
+  j["evidence"] = s.evidence;
+  if (!std::isnan(s.jump)) j["jump"] = s.jump;
+  if (!std::isnan(s.t_star)) j["t_star"] = s.t_star;
+  if (s.kink.found)
+    j["kink"] = {{"name", s.kink.name}, {"lambda", s.kink.lambda},
+                 {"slope_below", s.kink.slope_below}, {"slope_above", s.kink.slope_above}};
+  nlohmann::json roots = nlohmann::json::array();
+  for (const LoopRoot& r : s.remaining.roots)
+    roots.push_back({{"lambda", r.lambda}, {"slope", r.slope}});
+  j["roots"] = {{"window", {s.remaining.lo, s.remaining.hi}},
+                {"certified", s.remaining.certified},
+                {"found", roots}};
+  nlohmann::json h = nlohmann::json::array();
+  const size_t first = s.history.size() > 12 ? s.history.size() - 12 : 0;
+  for (size_t k = first; k < s.history.size(); ++k)
+    h.push_back({{"t", s.history[k].t}, {"lambda", s.history[k].lambda},
+                 {"slope", s.history[k].slope}});
+  j["slope_history"] = h;
+  return j;
+}
+
 nlohmann::json run_summary(const Scenario& sc, const ScenarioSetup& setup, const Law& law,
                            const Trajectory& traj) {
   nlohmann::json j;
@@ -49,6 +75,7 @@ nlohmann::json run_summary(const Scenario& sc, const ScenarioSetup& setup, const
   if (traj.stopped_early) {
     j["stop_time"] = traj.stop_time;
     j["stop_message"] = traj.stop_message;
+    j["stop"] = stop_json(traj.stop);
   }
   nlohmann::json met;
   const int m = setup.constraint->num_constraints();
@@ -104,9 +131,8 @@ nlohmann::json run_summary(const Scenario& sc, const ScenarioSetup& setup, const
     met["int_d2"] = last[traj.column(Signal::kIntD2)];
     met["int_z2"] = last[traj.column(Signal::kIntZ2)];
   }
-  met["fold"] = traj.stopped_early && traj.stop_message.find("force loop") != std::string::npos
-                    ? nlohmann::json(traj.stop_time)
-                    : nlohmann::json(nullptr);
+  met["fold"] = is_fold(traj.stop.kind) ? nlohmann::json(traj.stop_time) : nlohmann::json(nullptr);
+  met["stop_kind"] = name_of(traj.stop.kind);
   j["metrics"] = met;
   return j;
 }

@@ -41,6 +41,7 @@ set(HINFCON_TEST_SOURCES
   scenario/test_toml_reader.cpp
   shape/test_check.cpp
   sim/test_dae_crosscheck.cpp
+  sim/test_force_loop.cpp
   sim/test_simulator.cpp
   sim/test_time_modes.cpp
   worstcase/test_closed_loop_search.cpp

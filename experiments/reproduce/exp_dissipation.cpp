@@ -76,7 +76,7 @@ std::vector<CheckedRun> tabulate_runs(const std::vector<RunResult>& runs, std::s
   for (std::size_t k = 0; k < kCases.size(); ++k) {
     const Trajectory& tr = runs[k].traj;
     const std::string label = kCases[k].controller + "/" + kCases[k].actuator;
-    if (tr.stopped_early) stopped += (stopped.empty() ? "" : "; ") + label + ": " + tr.stop_message;
+    if (tr.stopped_early) stopped += (stopped.empty() ? "" : "; ") + label + ": " + stop_text(tr);
     const Series d = series_of(tr, Signal::kDissipationResidual);
     const Extremum dmax = maximum(d);
     double dmin = 0.0;

@@ -5,7 +5,9 @@
 // loop is quadratic in λ̃ and, for a large initial error, the physical root merges with a
 // spurious one (a fold): the continuous-time closed loop then has no solution, which the
 // uniform boundedness of Theorems 3 and 4 takes for granted. The experiment sweeps the initial
-// error y(0) − y_d(0) and records whether and when each law folds.
+// error y(0) − y_d(0) and records whether and when each law folds, and of which kind (sim/stop.h):
+// only a fold certified by the global stage's interval enclosures fails the claim; another stop
+// makes it inconclusive.
 #include <cmath>
 
 #include "hinfcon/reports/claims.h"
@@ -17,10 +19,8 @@ namespace hinfcon::cli::reproduce {
 Output run_force_loop(const Context& ctx) {
   using namespace reports;
   const double T = ctx.quick ? 0.5 : 1.0;
-  // The reference start is 0.10 m; from 0.30 m the H-infinity loops have no root at t = 0.
-  // Starts between 0.20 and 0.30 m are left out: there the continuous-mode integration slows to
-  // a crawl as the roots approach each other (at 0.25 m hinf2 needed more than 60 s of wall
-  // time for 0.05 s of simulated time), a cost the sweep cannot carry.
+  // The reference start is 0.10 m; from 0.30 m the H-infinity loops start on their physical root
+  // and fold at about 0.044 s (hinf1) and 0.049 s (hinf2), a saddle-node.
   const std::vector<double> starts = ctx.quick ? std::vector<double>{0.10, 0.20, 0.30}
                                                : std::vector<double>{0.10, 0.15, 0.20, 0.30};
   const std::vector<std::string> laws = {"adaptive", "hinf1", "hinf2"};
@@ -49,9 +49,13 @@ Output run_force_loop(const Context& ctx) {
       "adaptive (Section III), hinf1 (VI) and hinf2 (VII) on the dead-zone plant, started on the "
       "wall at y(0) from " + fmt(starts.front()) + " m to " + fmt(starts.back()) +
       " m (y_d(0) = 0), T = " + fmt(T) + " s, in the continuous mode (the loop solved exactly at "
-      "every evaluation). A run stops when the loop has no physical root (a fold). Verdict rule: "
-      "a law's closed loop exists over the sweep when no run folds.";
-  s.table = {{"y(0) (m)", "controller", "reached t (s)", "min det dF/dlambda", "fold", "command"}};
+      "every evaluation). A run stops when the loop has no physical root (a fold), found by the "
+      "global stage of the loop solve and classified as a smooth fold (a saddle-node: the slope "
+      "falls to 0 like a square root) or a non-smooth one (the root runs into a dead-zone "
+      "breakpoint). Verdict rule: a law's closed loop exists over the sweep when no run stops; it "
+      "fails when a run stops at a fold (or has no root at the start) certified by interval "
+      "enclosures; any other stop leaves it inconclusive.";
+  s.table = {{"y(0) (m)", "controller", "reached t (s)", "min det dF/dlambda", "stop", "command"}};
   std::vector<std::vector<double>> rows;  // y0, then (reached t, min slope) per law
   for (std::size_t i = 0; i < starts.size(); ++i) {
     std::vector<double> row{starts[i]};
@@ -63,8 +67,7 @@ Output run_force_loop(const Context& ctx) {
       if (r.traj.rows.empty()) slope = NAN;  // stopped before the first sample
       row.push_back(reached);
       row.push_back(slope);
-      s.table.push_back({fmt(starts[i]), laws[j], fmt(reached), fmt(slope),
-                         r.traj.stopped_early ? r.traj.stop_message.substr(0, 160) : "none",
+      s.table.push_back({fmt(starts[i]), laws[j], fmt(reached), fmt(slope), stop_text(r.traj),
                          run_command(r.spec)});
       if (std::isfinite(slope))
         out.answers.number("min_slope." + laws[j] + "_" + fmt(starts[i]), slope, 3);
@@ -73,29 +76,40 @@ Output run_force_loop(const Context& ctx) {
   }
   const std::vector<std::string> refs = {"Theorem 1, 3)", "Theorem 3", "Theorem 4"};
   for (std::size_t j = 0; j < laws.size(); ++j) {
-    double first_fold_y0 = NAN, fold_t = NAN, largest_ok = NAN;
+    // the first stop over the sweep: a certified fold (or no root at the start) fails the claim
+    const Trajectory* first = nullptr;
+    double first_y0 = NAN, largest_ok = NAN;
     for (std::size_t i = 0; i < starts.size(); ++i) {
       const Trajectory& tr = runs[i * laws.size() + j].traj;
-      if (tr.stopped_early && std::isnan(first_fold_y0)) {
-        first_fold_y0 = starts[i];
-        fold_t = tr.stop_time;
+      if (tr.stopped_early && !first) {
+        first = &tr;
+        first_y0 = starts[i];
       }
-      if (!tr.stopped_early && std::isnan(first_fold_y0)) largest_ok = starts[i];
+      if (!tr.stopped_early && !first) largest_ok = starts[i];
     }
-    const bool ok = std::isnan(first_fold_y0);
+    const bool certified =
+        first && (is_fold(first->stop.kind) || first->stop.kind == StopKind::kNoSolutionAtStart) &&
+        first->stop.certified;
     const std::string measured =
-        ok ? "no fold for y(0) up to " + fmt(starts.back()) + " m"
-           : "fold at t = " + fmt(fold_t) + " s from y(0) = " + fmt(first_fold_y0) + " m" +
-                 (std::isnan(largest_ok) ? std::string()
-                                         : "; runs through up to y(0) = " + fmt(largest_ok) + " m");
+        !first ? "no stop for y(0) up to " + fmt(starts.back()) + " m"
+               : stop_text(*first) + " from y(0) = " + fmt(first_y0) + " m" +
+                     (std::isnan(largest_ok) ? std::string()
+                                             : "; runs through up to y(0) = " + fmt(largest_ok) + " m");
     const ClaimText text{"the continuous-time closed loop of " + laws[j] +
                              " exists (the force loop has a root) for every start in the sweep",
                          refs[j], "force-loop"};
-    s.claims.push_back(boolean_claim(
-        text, ok, measured,
-        ok ? "no run folded" : "the loop lost its physical root: no continuous-time solution"));
+    if (first && !certified)
+      s.claims.push_back(inconclusive(text, measured,
+                                      "a run stopped, but not at a fold certified by the interval "
+                                      "enclosures: " + first->stop.evidence));
+    else
+      s.claims.push_back(boolean_claim(
+          text, !first, measured,
+          !first ? "no run stopped"
+                 : "the loop lost its physical root (certified): no continuous-time solution"));
     out.answers.text("verdict." + laws[j], verdict_text(s.claims.back().verdict));
-    out.answers.number("fold_t." + laws[j], ok ? -1.0 : fold_t, 3);
+    out.answers.number("fold_t." + laws[j], first ? first->stop_time : -1.0, 3);
+    out.answers.text("stop." + laws[j], first ? name_of(first->stop.kind) : "none");
   }
   // The sampled-data and sensor modes, and Ts for (107): experiment time-modes.
 

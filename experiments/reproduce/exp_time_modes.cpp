@@ -33,7 +33,6 @@ struct Plan {
   std::vector<double> Ts;                             // part 2: the swept periods
   double T3 = 0.01, Ts3 = 1e-3, rate3 = 10000.0;      // part 3: ten output rows per sample period
   std::vector<RunSpec> specs;
-  std::vector<std::string> skipped;
   std::size_t first_sweep = 0, held_index = 0;        // part 2's continuous run, part 3's run
 };
 
@@ -49,12 +48,6 @@ void plan_mode_runs(Plan& p) {
   const double T1 = p.T1;
   for (double y0 : starts)
     for (const ModeCase& m : modes) {
-      // The sensor mode from 0.30 m is left out: its integration crawls (more than 10 min of CPU
-      // for less than 0.5 s simulated, measured on hinf1), a cost the reproduction cannot carry.
-      if (m.mode == "sensor" && y0 > 0.25) {
-        p.skipped.push_back("sensor from y(0) = " + fmt(y0) + " m");
-        continue;
-      }
       const Variant v = make_variant(
           "planar2-wall", "planar2-wall-y0-" + file_id(y0) + "-" + m.mode,
           "y(0) = " + fmt(y0) + " m, " + m.label,
@@ -133,10 +126,7 @@ std::string section_summary(const Plan& p) {
       "change of the multiplier over each sample period, against |1 - slope| predicted from the "
       "loop slope at t = 0 of the continuous run. Verdict rule: it diverges as predicted when the "
       "run stops before T or its last growth factor exceeds 1, and the first growth factor is "
-      "within 10 % of |1 - slope|." +
-      (p.skipped.empty() ? std::string() : " Left out: " + p.skipped.front() +
-                                               " (its integration crawls: more than 10 min of CPU "
-                                               "for less than 0.5 s simulated).");
+      "within 10 % of |1 - slope|.";
 }
 
 // 1. Which of the large-error runs reach T, and the claim that the two modes remove the fold.
@@ -150,20 +140,20 @@ void judge_modes(const Plan& p, const std::vector<RunResult>& runs, Output& out)
     const Trajectory& tr = r.traj;
     const double reached = tr.stopped_early ? tr.stop_time : p.T1;
     s.table.push_back({r.spec.variant.label, r.spec.controller, fmt(reached), "", "",
-                       tr.stopped_early ? tr.stop_message.substr(0, 120) : "none",
-                       run_command(r.spec)});
+                       stop_text(tr), run_command(r.spec)});
     const std::string mode = name_of(r.spec.variant.scenario.numerics.mode);
     const std::string key = mode + "." + r.spec.controller + "_" +
                             fmt(r.spec.variant.scenario.start.path_parameter.value_or(NAN));
     out.answers.number("reached_t." + key, reached, 3);
+    out.answers.text("stop." + key, tr.stopped_early ? name_of(tr.stop.kind) : "none");
     const std::string what = r.spec.controller + " " + r.spec.variant.label;
     if (mode == "continuous") {
       cont_folds = cont_folds || tr.stopped_early;
-      if (tr.stopped_early) cont_measured += (cont_measured.empty() ? "" : "; ") + what;
+      if (tr.stopped_early)
+        cont_measured += (cont_measured.empty() ? "" : "; ") + what + ": " + stop_text(tr);
     } else if (tr.stopped_early) {
       modes_ok = false;
-      modes_measured += (modes_measured.empty() ? "" : "; ") + what + ": stops at t = " +
-                        fmt(tr.stop_time) + " s";
+      modes_measured += (modes_measured.empty() ? "" : "; ") + what + ": " + stop_text(tr);
     }
   }
   const std::string measured =
@@ -245,7 +235,7 @@ std::vector<std::vector<double>> judge_sweep(const Plan& p, const std::vector<Ru
       sweep_stop += (sweep_stop.empty() ? "" : "; ") + std::string("Ts = ") + fmt(ts * 1e3) +
                     " ms stops at t = " + fmt(tr.stop_time) + " s";
       s.table.push_back({r.spec.variant.label, "hinf2", fmt(tr.stop_time), "", "",
-                         tr.stop_message.substr(0, 120), run_command(r.spec)});
+                         stop_text(tr), run_command(r.spec)});
       rows.push_back({ts * 1e3, NAN, NAN});
       continue;
     }
@@ -311,7 +301,7 @@ std::vector<std::vector<double>> judge_held(const Plan& p, const std::vector<Run
       (g_text.empty() ? std::string("n/a") : g_text) + "; predicted |1 - slope| = " +
       fmt(std::abs(1.0 - slope0)) + " from the loop slope " + fmt(slope0) + " at t = 0";
   s.table.push_back({held.spec.variant.label, "hinf2", fmt(ht.stopped_early ? ht.stop_time : p.T3),
-                     "", "", ht.stopped_early ? ht.stop_message.substr(0, 120) : "none",
+                     "", "", stop_text(ht),
                      run_command(held.spec)});
   s.claims.push_back(boolean_claim(
       {"the causal sampled loop (force measured under the held input) diverges with rigid "

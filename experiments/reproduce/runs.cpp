@@ -142,6 +142,16 @@ std::vector<RunResult> run_all(const std::vector<RunSpec>& specs, int threads) {
   return out;
 }
 
+std::string stop_text(const Trajectory& tr) {
+  if (!tr.stopped_early) return "none";
+  const StopInfo& s = tr.stop;
+  std::string t = std::string(name_of(s.kind)) + " at t = " + reports::fmt(tr.stop_time) + " s";
+  if (is_fold(s.kind) || s.kind == StopKind::kNoSolutionAtStart)
+    t += s.certified ? " (certified)" : " (not certified)";
+  if (s.kind == StopKind::kNonSmoothFold) t += ", " + s.kink.name;
+  return t;
+}
+
 std::unique_ptr<Design> design_of(const RunSpec& s) {
   return make_design(s.variant.scenario.controller,
                      parse_kind<ControllerKind>(s.controller, "controller"), s.allow_violation);

@@ -67,6 +67,10 @@ struct RunResult {
 // threads have finished, with the run's label prefixed.
 std::vector<RunResult> run_all(const std::vector<RunSpec>& specs, int threads);
 
+// "none" or how the run stopped: its kind (sim/stop.h), time and whether it is certified, e.g.
+// "smooth fold at t = 0.044 s (certified)".
+std::string stop_text(const Trajectory& tr);
+
 // The section design a run's controller uses (its γ's and inequality, for the gain analyses).
 std::unique_ptr<Design> design_of(const RunSpec& s);
 

@@ -74,12 +74,11 @@ SweepPoints measure_sweep(const Sweep& sw, const std::vector<RunResult>& runs, s
     const Trajectory& tr = r.traj;
     const double x = sw.x_of(sw.values[k]);
     if (tr.stopped_early) {
-      const bool fold = tr.stop_message.find("force loop") != std::string::npos;
-      p.excluded += (p.excluded.empty() ? "" : "; ") + r.spec.variant.label + " stopped at t = " +
-                    fmt(tr.stop_time) + " s" + (fold ? " (the force loop folded)" : "");
-      s.table.push_back({sw.id, value_text(sw.values[k]), fmt(x),
-                         "stopped at t = " + fmt(tr.stop_time) + " s", "", "", run_command(r.spec)});
-      out.answers.text("stopped." + sw.id + "_" + value_id(sw.values[k]), "yes");
+      // The kind of the stop (sim/stop.h), not its message, labels the excluded run.
+      p.excluded += (p.excluded.empty() ? "" : "; ") + r.spec.variant.label + ": " + stop_text(tr);
+      s.table.push_back({sw.id, value_text(sw.values[k]), fmt(x), stop_text(tr), "", "",
+                         run_command(r.spec)});
+      out.answers.text("stopped." + sw.id + "_" + value_id(sw.values[k]), name_of(tr.stop.kind));
       continue;
     }
     const double res = rms_from(stacked_norm(tr, {Signal::kThetaError, Signal::kMu}), t_tail);

@@ -269,6 +269,10 @@ Claim boolean_claim(const ClaimText& text, bool holds, const std::string& measur
   return make(text, holds ? Verdict::kHolds : Verdict::kFails, measured, reason);
 }
 
+Claim inconclusive(const ClaimText& text, const std::string& measured, const std::string& reason) {
+  return make(text, Verdict::kInconclusive, measured, reason);
+}
+
 Claim not_applicable(const ClaimText& text, const std::string& reason) {
   return make(text, Verdict::kNotApplicable, "—", reason);
 }

@@ -54,6 +54,8 @@ std::string verdict_class(Verdict v) {
       return "fails";
     case Verdict::kNotApplicable:
       return "na";
+    case Verdict::kInconclusive:
+      return "inconclusive";
   }
   return "na";
 }
@@ -68,6 +70,7 @@ th { background: #eee; }
 td.holds { background: #d9f2d9; font-weight: bold; }
 td.fails { background: #f7d4d4; font-weight: bold; }
 td.na { background: #eeeeee; font-weight: bold; }
+td.inconclusive { background: #f7ecc9; font-weight: bold; }
 code, pre { font-family: Menlo, Consolas, monospace; font-size: 0.9em; background: #f4f4f4; }
 pre { padding: 0.5em; overflow-x: auto; }
 figure { margin: 1em 0; } figcaption { font-size: 0.92em; color: #444; }
@@ -210,6 +213,8 @@ std::string verdict_text(Verdict v) {
       return "fails";
     case Verdict::kNotApplicable:
       return "not applicable";
+    case Verdict::kInconclusive:
+      return "inconclusive";
   }
   return "not applicable";
 }

@@ -78,8 +78,12 @@ const RunResult& cached(const std::string& c, const std::string& a) {
 }  // namespace
 
 // The energy balance is an identity, so E(t) is integration error: measured at rtol 1e-8 it is
-// 2.3e-9 (adaptive, ideal) to 1.24e-8 (adaptive, dead-zone), and it falls to about 2e-9 at
-// rtol 1e-9 (the test below). 2e-8 is the bound for rtol 1e-8 with that spread.
+// 2.3e-9 (adaptive, ideal) to 1.24e-8 (adaptive, dead-zone), moving by 2–3x as rounding changes
+// the step sequence, and it falls to about 2e-9 at rtol 1e-9 (the test below). Issue 5's bound of
+// 1e-8 at rtol 1e-8 was below that spread; the decision (issue 14): the bound at rtol 1e-8 is
+// 2e-8, the integration error of that tolerance, and the sharp check is its fall under tighter
+// tolerances (energy_balance_error_shrinks_with_the_tolerance, and the report's dissipation
+// experiment at 100x tighter tolerances).
 constexpr double kEnergyBalanceTol = 2e-8;
 
 BOOST_AUTO_TEST_CASE(energy_balance_is_at_integration_error_level) {

@@ -49,27 +49,25 @@ double deadzone_inverse(const DeadzoneParams& p, double tau) {
 // relative precision where 1 − tanh x would cancel to zero.
 double chi_r(double tau, double e0) {
   check_width("chi_r (54)", e0);
-  return 1.0 / (1.0 + std::exp(-2.0 * tau / e0));
+  return chi_r_of(tau, e0);
 }
 
 double chi_l(double tau, double e0) {
   check_width("chi_l (54)", e0);
-  return 1.0 / (1.0 + std::exp(2.0 * tau / e0));
+  return chi_l_of(tau, e0);
 }
 
 double smooth_deadzone_inverse(const Eigen::Vector4d& phi_hat, double tau_d, double e0) {
   check_slopes(phi_hat);
-  // (53) with (m_r b_r)^ = −φ̂[1], (m_l b_l)^ = −φ̂[3] (56).
-  return (tau_d - phi_hat[1]) / phi_hat[0] * chi_r(tau_d, e0) +
-         (tau_d - phi_hat[3]) / phi_hat[2] * chi_l(tau_d, e0);
+  check_width("chi_r (54)", e0);
+  return smooth_deadzone_inverse_of(phi_hat, tau_d, e0);
 }
 
 double smooth_deadzone_inverse_derivative(const Eigen::Vector4d& phi_hat, double tau_d,
                                           double e0) {
   check_slopes(phi_hat);
-  const double cr = chi_r(tau_d, e0), cl = chi_l(tau_d, e0);
-  const double ar = (tau_d - phi_hat[1]) / phi_hat[0], al = (tau_d - phi_hat[3]) / phi_hat[2];
-  return cr / phi_hat[0] + cl / phi_hat[2] + (ar - al) * (2.0 / e0) * cr * cl;  // d/dτ_d (53)
+  check_width("chi_r (54)", e0);
+  return smooth_deadzone_inverse_derivative_of(phi_hat, tau_d, e0);  // d/dτ_d (53)
 }
 
 double deadzone_slope(const DeadzoneParams& p, double u) {

@@ -271,6 +271,20 @@ void AdaptiveLaw::rates(const Measurement& m, LawWorkspace& w, double* zdot) con
   project(a_.phi2_box, phi2, phi2_dot, phi2_dot, a_.projection);  // (77)
 }
 
+LoopTerms AdaptiveLaw::loop_terms(const LawWorkspace& base) {
+  const auto& w = static_cast<const AdaptiveWorkspace&>(base);
+  LoopTerms t;
+  t.sigma = &w.s.sigma;
+  t.mu = &w.s.mu;
+  t.f_d = &w.s.f_d;
+  t.lambda_d = &w.s.lambda_d;
+  t.Omega1_0 = &w.Omega1_0;
+  t.Omega1_lam = w.Omega1_lam;
+  t.m = w.m;
+  t.lambda_enters = w.lambda_enters;
+  return t;
+}
+
 ControllerSignals AdaptiveLaw::evaluate(const Measurement& m, const VecC& lambda_m) const {
   AdaptiveWorkspace w;
   prepare(m, w);

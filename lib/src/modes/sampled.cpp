@@ -14,6 +14,9 @@ SampledLaw::SampledLaw(std::unique_ptr<AdaptiveLaw> law, double Ts, SampleForce 
                       std::to_string(Ts_) + " s");
   n_ = law_->layout().n;
   held_ = law_->num_states();
+  Columns inner;
+  law_->declare_signals(inner);
+  inner_columns_ = inner.count();
 }
 
 void SampledLaw::initial_states(const Measurement& m0, const VecC& lambda0, double* z0) const {
@@ -88,10 +91,8 @@ void SampledLaw::declare_signals(Columns& c) const {
 
 void SampledLaw::signals(const Measurement& m, LawWorkspace& w, double* out) const {
   law_->signals(m, w, out);
-  Columns inner;
-  law_->declare_signals(inner);
   const ControllerSignals& s = AdaptiveLaw::signals_of(w);
-  for (int i = 0; i < n_; ++i) out[inner.count() + i] = s.hold[i];
+  for (int i = 0; i < n_; ++i) out[inner_columns_ + i] = s.hold[i];
 }
 
 }  // namespace hinfcon

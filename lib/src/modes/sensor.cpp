@@ -13,6 +13,9 @@ SensorLaw::SensorLaw(std::unique_ptr<AdaptiveLaw> law, double bandwidth)
                       std::to_string(bandwidth_) + " rad/s");
   n_ = law_->layout().n;
   f_m_ = law_->num_states();
+  Columns inner;
+  law_->declare_signals(inner);
+  inner_columns_ = inner.count();
 }
 
 void SensorLaw::initial_states(const Measurement& m0, const VecC& lambda0, double* z0) const {
@@ -48,9 +51,7 @@ void SensorLaw::declare_signals(Columns& c) const {
 
 void SensorLaw::signals(const Measurement& m, LawWorkspace& w, double* out) const {
   law_->signals(m, w, out);
-  Columns inner;
-  law_->declare_signals(inner);
-  int k = inner.count();
+  int k = inner_columns_;
   for (int i = 0; i < n_; ++i) out[k++] = m.z[f_m_ + i];
   const ControllerSignals& s = AdaptiveLaw::signals_of(w);
   for (int i = 0; i < n_; ++i) out[k++] = s.sensor_err[i];

@@ -23,6 +23,9 @@ ClosedLoop::ClosedLoop(Plant plant, const Law& law, std::shared_ptr<const Exogen
   act_off_ = law_.num_states();
   acc_off_ = act_off_ + plant_.actuator.num_states();
   if (const AdaptiveLaw* a = law_.adaptive()) acc_.emplace(*a, plant_, exo_ != nullptr);
+  Columns c;
+  law_.declare_signals(c);
+  law_columns_ = c.count();
 }
 
 std::vector<double> ClosedLoop::breakpoints(double T) const {
@@ -71,6 +74,7 @@ void ClosedLoop::measure(double t, double input_time, const double* y, double si
 }
 
 void ClosedLoop::prepare(Instant& in, const double* z) const {
+  in.command_valid = false;
   in.z_storage.assign(z, z + num_states());
   in.z = in.z_storage.data();
   in.m.z = in.z;
@@ -81,6 +85,10 @@ void ClosedLoop::prepare(Instant& in, const double* z) const {
 
 bool ClosedLoop::torque(Instant& in, const VecC& lambda, Vec& tau, MatNC* dtau,
                         bool sample) const {
+  if (!dtau && in.command_valid && in.command_sample == sample && in.command_lambda == lambda) {
+    tau = in.tau;
+    return false;
+  }
   const Measurement& ml = in.velocity_error ? in.m_law : in.m;
   const VecC lambda_m = in.w.attached ? VecC(lambda + in.w.w_force) : lambda;
   MatNC du;
@@ -89,6 +97,9 @@ bool ClosedLoop::torque(Instant& in, const VecC& lambda, Vec& tau, MatNC* dtau,
   plant_.actuator.output(in.u, in.z + act_off_, tau);
   if (in.w.attached) tau += in.w.w_tau;  // τ = N(u) + w_τ
   in.tau = tau;
+  in.command_lambda = lambda;
+  in.command_sample = sample;
+  in.command_valid = true;
   if (!dtau || !has) return false;
   dtau->resize(n_, lambda.size());
   for (int i = 0; i < n_; ++i) dtau->row(i) = plant_.actuator.slope(i, in.u[i]) * du.row(i);
@@ -161,9 +172,7 @@ void ClosedLoop::declare_signals(Columns& c) const {
 void ClosedLoop::signals(Instant& in, double* out) const {
   law_.signals(in.velocity_error ? in.m_law : in.m, *in.law, out);
   if (!acc_) return;
-  Columns c;
-  law_.declare_signals(c);
-  acc_->signals(accounting_instant(in, nullptr), in.z + acc_off_, out + c.count());
+  acc_->signals(accounting_instant(in, nullptr), in.z + acc_off_, out + law_columns_);
 }
 
 }  // namespace hinfcon

@@ -13,6 +13,8 @@ void ForceLoop::reset() {
   have_last_ = false;
   pred_count_ = 0;
   have_sample_ = false;
+  history_.clear();
+  rescues_ = 0;
 }
 
 void ForceLoop::restart_segment() {
@@ -20,9 +22,47 @@ void ForceLoop::restart_segment() {
   pred_count_ = 0;
 }
 
+double ForceLoop::tolerance(const LoopFunction& G, const VecC& lambda) const {
+  return std::max(opt_.tol * (1.0 + lambda.lpNorm<Eigen::Infinity>()),
+                  kRoundingFactor * std::numeric_limits<double>::epsilon() * G.term_scale());
+}
+
+bool ForceLoop::converged(const LoopFunction& G, const VecC& lambda, double res) const {
+  // the size of G's terms is asked for only when loop_tol alone is not met
+  return res <= opt_.tol * (1.0 + lambda.lpNorm<Eigen::Infinity>()) || res <= tolerance(G, lambda);
+}
+
 LoopSolution ForceLoop::solve(LoopFunction& G, double t, LoopPurpose purpose) {
   LoopSolution out;
+  const bool continued = purpose == LoopPurpose::kSample ? have_sample_ : have_last_;
+  double res = 0.0;
+  if (!continued) {
+    // A fresh start: the local stage from the law's guess, checked against the global one (the
+    // physical root is the positive-slope root nearest the guess, which Newton from the guess
+    // can miss: paper/NOTES.md).
+    const bool ok = local(G, t, purpose, out, res);
+    if (G.size() != 1) {
+      if (ok) return out;
+      throw_local_failure(G, t, out, res, false);
+    }
+    const LoopSolution local_root = out;
+    global(G, t, purpose, false, out);
+    if (ok && std::abs(local_root.lambda[0] - out.lambda[0]) <= 10.0 * tolerance(G, out.lambda))
+      return local_root;  // the same root: keep the local stage's digits
+    return out;
+  }
+  if (local(G, t, purpose, out, res)) return out;
+  if (G.size() != 1) throw_local_failure(G, t, out, res, true);
+  global(G, t, purpose, true, out);
+  ++rescues_;
+  return out;
+}
+
+// The local stage of solve(): true when it ends on a physical root (out).
+bool ForceLoop::local(LoopFunction& G, double t, LoopPurpose purpose, LoopSolution& out,
+                      double& res) {
   VecC& lam = out.lambda;
+  const bool continued = purpose == LoopPurpose::kSample ? have_sample_ : have_last_;
   // At samples the root is continued from the previous sample's root (not from the multiplier
   // under the held input: near t = 0 that one lies closer to the spurious root).
   bool from_continuation = false;
@@ -38,10 +78,10 @@ LoopSolution ForceLoop::solve(LoopFunction& G, double t, LoopPurpose purpose) {
   // on a falling root within the tolerance by chance; recorded samples re-solve with Newton and
   // check the slope there.)
   bool fast = false;
-  if (purpose == LoopPurpose::kSample && have_sample_) {
+  if (purpose == LoopPurpose::kSample && continued) {
     lam = sample_last_;
     from_continuation = true;
-  } else if (purpose != LoopPurpose::kSample && have_last_) {
+  } else if (continued) {
     lam = last_;
     fast = purpose == LoopPurpose::kStage;
     // not extrapolated beyond twice the secant's own span
@@ -52,11 +92,11 @@ LoopSolution ForceLoop::solve(LoopFunction& G, double t, LoopPurpose purpose) {
   } else {
     G.fresh_start(lam);
   }
+  prediction_ = lam;
   seen_.clear();
   if (seen_.capacity() < static_cast<size_t>(2 * opt_.newton_steps))
     seen_.reserve(2 * opt_.newton_steps);
   have_bracket_ = false;
-  double res = 0.0;
   NewtonEnd end = NewtonEnd::kNotConverged;
   if (fast) {
     end = newton(G, true, lam, out, res);
@@ -72,22 +112,71 @@ LoopSolution ForceLoop::solve(LoopFunction& G, double t, LoopPurpose purpose) {
       end = newton(G, false, lam, out, res);
     }
   }
-  bool converged = end != NewtonEnd::kNotConverged;
-  if (!converged && have_bracket_) converged = false_position(G, lam, out, res);
-  auto at = [&] { return G.state_text() + ", lambda = " + format_vector(lam); };
-  if (!converged)
-    throw NumericalError(
-        "force loop has no solution (the controller-contact loop folded: the physical root "
-        "merged with a spurious one or vanished); |lambda - lambda_plant| = " +
-            format_number(res) + " N after " + std::to_string(out.iterations) + " iterations" +
-            (have_bracket_ ? " (Newton, then false position in a bracket)" : ""),
-        t, at(), kLoopSolveFlag);
-  if (!(out.slope > 0.0))
-    throw NumericalError(
-        "force loop root has non-positive slope det(dG/dlambda) = " + format_number(out.slope) +
-            " (continuation left the physical branch: a fold of the controller-contact loop)",
-        t, at(), kLoopSolveFlag);
-  return out;
+  if (end == NewtonEnd::kNotConverged && have_bracket_ && false_position(G, lam, out, res))
+    end = out.slope > 0.0 ? NewtonEnd::kPhysical : NewtonEnd::kNonPositive;
+  local_end_ = end;
+  return end == NewtonEnd::kPhysical;
+}
+
+// Several constraints, no global stage: the local stage's failure as it is.
+void ForceLoop::throw_local_failure(LoopFunction& G, double t, const LoopSolution& out, double res,
+                                    bool continued) const {
+  const std::string at = G.state_text() + ", lambda = " + format_vector(out.lambda);
+  const double last = continued && last_.size() ? last_[0] : 0.0;
+  if (local_end_ == NewtonEnd::kNonPositive)
+    throw LoopError("force loop root has non-positive slope det(dG/dlambda) = " +
+                        format_number(out.slope) +
+                        " (continuation left the physical branch: a fold of the "
+                        "controller-contact loop; no global stage for " +
+                        std::to_string(G.size()) + " constraints)",
+                    t, at, LoopFailure::kNotConverged, {}, last, continued);
+  throw LoopError(
+      "force loop has no solution (the controller-contact loop folded or the local solve "
+      "failed: |lambda - lambda_plant| = " +
+          format_number(res) + " N after " + std::to_string(out.iterations) +
+          " iterations" + (have_bracket_ ? ", Newton, then false position in a bracket" : "") +
+          "; no global stage for " + std::to_string(G.size()) + " constraints)",
+      t, at, LoopFailure::kNotConverged, {}, last, continued);
+}
+
+void ForceLoop::global(LoopFunction& G, double t, LoopPurpose purpose, bool continued,
+                       LoopSolution& out) {
+  const double center = continued ? prediction_[0] : [&] {
+    VecC g0;
+    G.fresh_start(g0);
+    return g0[0];
+  }();
+  const double radius = std::max(opt_.window, opt_.window_factor * std::abs(center));
+  LoopRoots roots = isolate(G, center, radius);
+  const LoopRoot* pick = roots.physical_nearest(center);
+  const bool sample = purpose == LoopPurpose::kSample;
+  const double last = continued ? (sample ? sample_last_[0] : last_[0]) : center;
+  const double reach = std::max(opt_.continuation_abs * (1.0 + std::abs(last)),
+                                opt_.continuation_factor * std::abs(center - last));
+  if (pick && (!continued || std::abs(pick->lambda - center) <= reach)) {
+    out.lambda = VecC::Constant(1, pick->lambda);
+    out.slope = pick->slope;
+    out.iterations += roots.evaluations;
+    out.global = true;
+    return;
+  }
+  const std::string state = G.state_text();
+  if (!continued)
+    throw LoopError("force loop has no solution at the start: no root with positive slope "
+                    "(the physical branch) on the window; " + roots.describe(),
+                    t, state, LoopFailure::kNoRootAtStart, std::move(roots), center, false);
+  LoopKink kink = find_kink(G, std::min(last, center) - reach, std::max(last, center) + reach);
+  throw LoopError("force loop has no solution: the continued root (last lambda = " +
+                      format_number(last) + " N) is gone, no root with positive slope within " +
+                      format_number(reach) + " N of the prediction " + format_number(center) +
+                      " N; " + roots.describe() +
+                      (kink.found ? "; a kink of G (" + kink.name + ") at lambda = " +
+                                        format_number(kink.lambda) + " N, slopes " +
+                                        format_number(kink.slope_below) + " below and " +
+                                        format_number(kink.slope_above) + " above"
+                                  : ""),
+                  t, state + ", lambda = " + format_number(center), LoopFailure::kBranchEnded,
+                  std::move(roots), last, true, std::move(kink));
 }
 
 // Newton (chord: D kept from the start, at most chord_steps) on G from lambda: whether it ends on
@@ -104,7 +193,7 @@ ForceLoop::NewtonEnd ForceLoop::newton(LoopFunction& G, bool chord, VecC& lam, L
     else
       G.residual(lam, g);
     res = g.lpNorm<Eigen::Infinity>();
-    if (res <= opt_.tol * (1.0 + lam.lpNorm<Eigen::Infinity>())) {
+    if (this->converged(G, lam, res)) {
       converged = true;
       break;
     }
@@ -151,7 +240,7 @@ bool ForceLoop::false_position(LoopFunction& G, VecC& lam, LoopSolution& out, do
     G.residual(lam, g);
     res = std::abs(g[0]);
     ++out.iterations;
-    if (res <= opt_.tol * (1.0 + lam.lpNorm<Eigen::Infinity>())) {
+    if (this->converged(G, lam, res)) {
       converged = true;
     } else if (g[0] < 0.0) {
       br_a_ = c;
@@ -165,8 +254,12 @@ bool ForceLoop::false_position(LoopFunction& G, VecC& lam, LoopSolution& out, do
       side = 1;
     }
     if (br_b_ - br_a_ <=
-        4.0 * std::numeric_limits<double>::epsilon() * std::max(std::abs(br_a_), std::abs(br_b_)))
-      break;  // the bracket is at round-off: G's noise exceeds the loop tolerance here
+        4.0 * std::numeric_limits<double>::epsilon() * std::max(std::abs(br_a_), std::abs(br_b_))) {
+      // The bracket G(a) < 0 < G(b) is at the rounding of λ: a root lies in it (G is continuous)
+      // although |G| stays above the tolerance there (G's noise exceeds it): the root is taken.
+      converged = true;
+      break;
+    }
   }
   if (converged) {
     MatC D(1, 1);
@@ -183,7 +276,13 @@ void ForceLoop::accept(const LoopSolution& root, double t, LoopPurpose purpose) 
     return;
   }
   last_ = root.lambda;
+  last_t_ = t;
   have_last_ = true;
+  if (root.lambda.size() == 1) {  // one entry per time (CVODE retries a stage at one t)
+    if (!history_.empty() && history_.back().t == t) history_.pop_back();
+    if (history_.size() >= static_cast<size_t>(kHistory)) history_.erase(history_.begin());
+    history_.push_back({t, root.lambda[0], root.slope});
+  }
   if (purpose != LoopPurpose::kStage) return;
   if (pred_count_ > 0 && t != pred_last_t_) {
     pred_prev_ = pred_last_;

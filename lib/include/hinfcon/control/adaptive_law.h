@@ -44,6 +44,20 @@ struct AdaptiveLayout {
   int n = 0, p = 0, n2 = 0;
 };
 
+// The λ-dependent part of a prepared instant (adaptive_law.cpp's workspace), read by the
+// enclosures of the force loop (sim/loop_enclosure.cpp): with Δλ = λ_m − λ_d,
+//   f̃ = JᵀΔλ (28),  Ω1 = Ω1⁰ + Σ_j Δλ_j Ω1ʲ (36),  τ_d = −f_d + α f̃ + Ω1ᵀΦ̂1 + v(σ, μ, Ω1) (35)/(72).
+struct LoopTerms {
+  const Vec* sigma = nullptr;
+  const Vec* mu = nullptr;
+  const Vec* f_d = nullptr;
+  const VecC* lambda_d = nullptr;
+  const Regressor* Omega1_0 = nullptr;
+  const Regressor* Omega1_lam = nullptr;  // m of them
+  int m = 0;
+  bool lambda_enters = false;  // false: the force is measured by a sensor (no loop)
+};
+
 class AdaptiveLaw final : public Law {
  public:
   // `inverse`: the input nonlinearity the law compensates (kIdeal: none, u = τ_d). Sections V–VII
@@ -89,6 +103,8 @@ class AdaptiveLaw final : public Law {
   // prepare() with the controller's measured joint-space force f_m (a force sensor, modes/
   // sensor.h) in place of Jᵀλ_m: f̃ = f_m − f_d no longer depends on λ.
   void prepare_with_force(const Measurement& m, const Vec& f_measured, LawWorkspace& w) const;
+  // The λ-dependent terms of the workspace's prepared instant.
+  static LoopTerms loop_terms(const LawWorkspace& w);
   // Everything at one instant on a fresh workspace (tests, analyses).
   ControllerSignals evaluate(const Measurement& m, const VecC& lambda_m) const;
 

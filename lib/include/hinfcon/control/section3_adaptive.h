@@ -23,10 +23,15 @@ struct AdaptiveSection {
   template <class T>
   void stabilizer(const VecN<T>& sigma, const VecN<T>& /*mu*/, const MatPN<T>& /*Omega1*/,
                   Stabilizer<T>& out) const {
-    out.Rinv = K.template cast<T>();
-    out.v = -(out.Rinv * sigma);  // −Kσ of (35)
+    out.Rinv = as_scalar<T>(K);
+    out.v = -(out.Rinv.lazyProduct(sigma));  // −Kσ of (35)
     out.q = T(0.0);
     out.vRv = T(0.0);
+  }
+  // v does not depend on Ω1.
+  void stabilizer_derivative(const Vec& sigma, const Vec&, const Regressor&, const Regressor&,
+                             Vec& dv) const {
+    dv.setZero(sigma.size());
   }
   // (42): S(t) − S(0) + ∫(σᵀKσ + (1+α)‖μ‖²) = 0 on the ideal actuator.
   double supply_deficit(const Stabilizer<double>&, const Vec& sigma, const Vec& mu,

@@ -24,10 +24,15 @@ struct AdaptiveInverseSection {
   template <class T>
   void stabilizer(const VecN<T>& sigma, const VecN<T>& /*mu*/, const MatPN<T>& /*Omega1*/,
                   Stabilizer<T>& out) const {
-    out.Rinv = K.template cast<T>();
-    out.v = -(out.Rinv * sigma);  // (78)
+    out.Rinv = as_scalar<T>(K);
+    out.v = -(out.Rinv.lazyProduct(sigma));  // (78)
     out.q = T(0.0);
     out.vRv = T(0.0);
+  }
+  // v does not depend on Ω1.
+  void stabilizer_derivative(const Vec& sigma, const Vec&, const Regressor&, const Regressor&,
+                             Vec& dv) const {
+    dv.setZero(sigma.size());
   }
   // (79), second line: w = (1+α)‖μ‖² + λmin/2 ‖σ‖² − ‖d‖²/(2λmin).
   double supply_deficit(const Stabilizer<double>&, const Vec& sigma, const Vec& mu,

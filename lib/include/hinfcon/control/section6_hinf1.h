@@ -27,7 +27,7 @@ struct Hinf1Section {
   void stabilizer(const VecN<T>& sigma, const VecN<T>& mu, const MatPN<T>& Omega1,
                   Stabilizer<T>& out) const {
     const double a1 = 1.0 + alpha;
-    const MatN<T> KR = K_R.template cast<T>();
+    const auto& KR = as_scalar<T>(K_R);
     // (89), with lazy products: these matrices are at most 7×7 and this runs at every trial λ
     out.Rinv.noalias() = Omega1.transpose().lazyProduct(Omega1) / T(gamma[1] * gamma[1]);
     out.Rinv.diagonal().array() +=
@@ -38,6 +38,14 @@ struct Hinf1Section {
     const VecN<T> KRs = KR.lazyProduct(sigma);
     out.q = T(0.25) * sigma.dot(KRs) +
             T(a1 * (1.0 - a1 / (2.0 * gamma[0] * gamma[0]))) * mu.squaredNorm();  // (88)
+  }
+  // d(92) along dΩ1: −½ (dΩ1ᵀ(Ω1σ) + Ω1ᵀ(dΩ1 σ)) / γ², the derivative of v through
+  // R⁻¹ ∋ Ω1ᵀΩ1/γ² (the Newton solve of the force loop: Ω1 depends on λ through (33)).
+  void stabilizer_derivative(const Vec& sigma, const Vec&, const Regressor& Omega1,
+                             const Regressor& dOmega1, Vec& dv) const {
+    const ParamVec Os = Omega1.lazyProduct(sigma), dOs = dOmega1.lazyProduct(sigma);
+    dv.noalias() = -0.5 / (gamma[1] * gamma[1]) *
+                   (dOmega1.transpose().lazyProduct(Os) + Omega1.transpose().lazyProduct(dOs));
   }
   // (96): w = q + vᵀRv − γ1²‖f̃‖² − γ2²‖Φ̃1‖² − γ3²‖d‖².
   double supply_deficit(const Stabilizer<double>& st, const Vec&, const Vec&,

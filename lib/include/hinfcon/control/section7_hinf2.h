@@ -27,7 +27,7 @@ struct Hinf2Section {
   template <class T>
   void stabilizer(const VecN<T>& sigma, const VecN<T>& mu, const MatPN<T>& Omega1,
                   Stabilizer<T>& out) const {
-    const MatN<T> KR = K_R.template cast<T>();
+    const auto& KR = as_scalar<T>(K_R);
     // (103), with lazy products: these matrices are at most 7×7 and this runs at every trial λ
     out.Rinv.noalias() = Omega1.transpose().lazyProduct(Omega1) / T(gamma[0] * gamma[0]);
     out.Rinv.diagonal().array() += T(1.0 / (gamma[1] * gamma[1]));
@@ -36,6 +36,14 @@ struct Hinf2Section {
     out.vRv = T(-0.5) * sigma.dot(out.v);                     // ¼σᵀR⁻¹σ
     const VecN<T> KRs = KR.lazyProduct(sigma);
     out.q = T(0.25) * sigma.dot(KRs) + T(1.0 + alpha) * mu.squaredNorm();  // (102)
+  }
+  // d(105) along dΩ1: −½ (dΩ1ᵀ(Ω1σ) + Ω1ᵀ(dΩ1 σ)) / γ², the derivative of v through
+  // R⁻¹ ∋ Ω1ᵀΩ1/γ² (the Newton solve of the force loop: Ω1 depends on λ through (33)).
+  void stabilizer_derivative(const Vec& sigma, const Vec&, const Regressor& Omega1,
+                             const Regressor& dOmega1, Vec& dv) const {
+    const ParamVec Os = Omega1.lazyProduct(sigma), dOs = dOmega1.lazyProduct(sigma);
+    dv.noalias() = -0.5 / (gamma[0] * gamma[0]) *
+                   (dOmega1.transpose().lazyProduct(Os) + Omega1.transpose().lazyProduct(dOs));
   }
   // (107): w = q + vᵀRv − γ1²‖Φ̃1‖² − γ2²‖d‖².
   double supply_deficit(const Stabilizer<double>& st, const Vec&, const Vec&,

@@ -5,31 +5,45 @@
 // inequality. Each section is one struct in its own header (section3_adaptive.h,
 // section5_adaptive_inverse.h, section6_hinf1.h, section7_hinf2.h) whose maths is written once as
 // templates on the scalar: the simulator runs it on double, the force loop's Newton solve
-// differentiates it with ceres::Jet (SectionDesign below), and the HJI check encloses it over
-// boxes with intervals and dual numbers (analysis/hji).
+// differentiates it along the regressor (SectionDesign below), and the HJI check and the force
+// loop's global stage enclose it over boxes with intervals and dual numbers (analysis/hji,
+// sim/loop_enclosure.cpp).
 //
 // A section S provides
 //   static constexpr ControllerKind kKind;
 //   static constexpr bool kInverse;          u = N̂⁻¹(τ_d) (53)/(59), else u = τ_d
 //   static constexpr bool kProjectsPhi1;     Φ̂̇1 = Pr{−Γ1Ω1σ} (76), else −Γ1Ω1σ (37)
 //   static constexpr bool kStorageHasPhi1;   the storage holds ½Φ̃1ᵀΓ1⁻¹Φ̃1 (V1, V2), else V3 (80)
-//   static constexpr bool kUsesOmega1;       v depends on Ω1 (VI, VII) or not (III, V: v = −Kσ)
+//   static constexpr bool kUsesOmega1;       v depends on Ω1 (VI, VII) or not (III, V: v = −Kσ);
+//                                            where it does, v is quadratic in Ω1 (R⁻¹ ∋ Ω1ᵀΩ1/γ²)
 //   static constexpr const char* kInequality;  "(42)", "(79)", "(96)", "(107)"
 //   template <class T> void stabilizer(const VecN<T>& σ, const VecN<T>& μ, const MatPN<T>& Ω1,
 //                                      Stabilizer<T>& out) const;
+//   void stabilizer_derivative(σ, μ, Ω1, dΩ1, dv) const;   dv along dΩ1 (0 when !kUsesOmega1), the
+//                                            derivative of the template, checked against it on
+//                                            dual numbers (tests/control)
 //   double supply_deficit(const Stabilizer<double>& st, const Vec& σ, const Vec& μ,
 //                         const SupplyNorms& w) const;      w of S(t) − S(0) + ∫w ≤ 0
 //   Weights weights() const;                              the γ of each disturbance channel
-#include <ceres/jet.h>
-
 #include <memory>
 #include <optional>
 #include <string>
+#include <type_traits>
 
 #include "hinfcon/common/kinds.h"
 #include "hinfcon/common/types.h"
 
 namespace hinfcon {
+
+// A gain matrix in the scalar T of a stabiliser: itself for double (no copy on the simulator's
+// path), else lifted element by element.
+template <class T>
+decltype(auto) as_scalar(const Mat& M) {
+  if constexpr (std::is_same_v<T, double>)
+    return (M);
+  else
+    return MatN<T>(M.template cast<T>());
+}
 
 // The stabiliser's outputs at one state: R⁻¹ (K for Sections III and V), v, q(x) and vᵀRv.
 template <class T>
@@ -52,6 +66,23 @@ struct Weights {
   std::optional<double> d;      // d (69): γ3 of (96), γ2 of (107)
 };
 
+struct AdaptiveSection;
+struct AdaptiveInverseSection;
+struct Hinf1Section;
+struct Hinf2Section;
+
+// Reaches a design's section struct, so that an analysis instantiates the section's templates on
+// its own scalar types in its own translation units (the interval code of the force loop's global
+// stage needs -frounding-math; a virtual function per scalar type would put it here).
+class SectionVisitor {
+ public:
+  virtual ~SectionVisitor() = default;
+  virtual void visit(const AdaptiveSection& s) = 0;
+  virtual void visit(const AdaptiveInverseSection& s) = 0;
+  virtual void visit(const Hinf1Section& s) = 0;
+  virtual void visit(const Hinf2Section& s) = 0;
+};
+
 // A section's law as a runtime object: what AdaptiveLaw and the analyses call.
 class Design {
  public:
@@ -66,11 +97,12 @@ class Design {
   virtual void stabilizer(const Vec& sigma, const Vec& mu, const Regressor& Omega1,
                           Stabilizer<double>& out) const = 0;
   // dv along a change dΩ1 of the regressor at (σ, μ, Ω1): the force loop's Newton solve needs it,
-  // since Ω1 depends on λ through ν̇ (33). From the stabiliser's template on ceres::Jet.
+  // since Ω1 depends on λ through ν̇ (33). From the stabiliser itself (SectionDesign).
   virtual void stabilizer_derivative(const Vec& sigma, const Vec& mu, const Regressor& Omega1,
                                      const Regressor& dOmega1, Vec& dv) const = 0;
   virtual double supply_deficit(const Stabilizer<double>& st, const Vec& sigma, const Vec& mu,
                                 const SupplyNorms& w) const = 0;
+  virtual void accept(SectionVisitor& v) const = 0;
 };
 
 // The runtime wrapper of a section S (as ceres::AutoDiffCostFunction wraps a cost functor).
@@ -91,23 +123,13 @@ class SectionDesign final : public Design {
   }
   void stabilizer_derivative(const Vec& sigma, const Vec& mu, const Regressor& Omega1,
                              const Regressor& dOmega1, Vec& dv) const override {
-    dv.setZero(sigma.size());
-    if (!S::kUsesOmega1) return;  // v = −Kσ
-    using J = ceres::Jet<double, 1>;
-    MatPN<J> O(Omega1.rows(), Omega1.cols());
-    for (Eigen::Index i = 0; i < O.rows(); ++i)
-      for (Eigen::Index j = 0; j < O.cols(); ++j) {
-        O(i, j) = J(Omega1(i, j));
-        O(i, j).v[0] = dOmega1(i, j);
-      }
-    Stabilizer<J> st;
-    s_.stabilizer(VecN<J>(sigma.cast<J>()), VecN<J>(mu.cast<J>()), O, st);
-    for (Eigen::Index i = 0; i < dv.size(); ++i) dv[i] = st.v[i].v[0];
+    s_.stabilizer_derivative(sigma, mu, Omega1, dOmega1, dv);
   }
   double supply_deficit(const Stabilizer<double>& st, const Vec& sigma, const Vec& mu,
                         const SupplyNorms& w) const override {
     return s_.supply_deficit(st, sigma, mu, w);
   }
+  void accept(SectionVisitor& v) const override { v.visit(s_); }
 
  private:
   S s_;

@@ -81,6 +81,7 @@ class SampledLaw final : public Law {
   double Ts_;
   SampleForce force_;
   int n_ = 0, held_ = 0;  // joints; offset of the held values in z
+  int inner_columns_ = 0;  // the wrapped law's columns
 };
 
 }  // namespace hinfcon

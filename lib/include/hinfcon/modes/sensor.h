@@ -48,6 +48,7 @@ class SensorLaw final : public Law {
   std::unique_ptr<AdaptiveLaw> law_;
   double bandwidth_;
   int n_ = 0, f_m_ = 0;  // joints; offset of f_m in z
+  int inner_columns_ = 0;  // the wrapped law's columns
 };
 
 }  // namespace hinfcon

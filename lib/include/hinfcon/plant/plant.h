@@ -50,6 +50,8 @@ class PlantInstant {
   }
   // B = A⁻¹ J M⁻¹: ∂λ_plant/∂τ = −B.
   const MatCN& B() const { return B_; }
+  // λ_plant at τ = 0.
+  const VecC& lambda_free() const { return lambda_free_; }
   // det A = det J M⁻¹ Jᵀ (> 0 for a full-rank J).
   double det_A() const { return det_A_; }
 

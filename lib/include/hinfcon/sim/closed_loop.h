@@ -63,6 +63,10 @@ class ClosedLoop {
     double loop_residual = 0.0, loop_slope = 0.0;
     int loop_iterations = 0, loop_roots = 1;
     bool velocity_error = false;  // m_law differs from m
+    // The λ (and sample flag) of the last torque() call, whose u, τ and law signals are current:
+    // a repeated call (the root after the solve found it) is not recomputed.
+    VecC command_lambda;
+    bool command_valid = false, command_sample = false;
   };
   Instant make_instant() const;
 
@@ -100,6 +104,7 @@ class ClosedLoop {
   std::shared_ptr<const ExogenousInput> exo_;
   std::optional<Accounting> acc_;
   int n_ = 0, m_ = 0, r_ = 0, act_off_ = 0, acc_off_ = 0;
+  int law_columns_ = 0;  // the law's columns of the trajectory
 };
 
 }  // namespace hinfcon

@@ -25,6 +25,7 @@
 #include "hinfcon/common/kinds.h"
 #include "hinfcon/sim/closed_loop.h"
 #include "hinfcon/sim/force_loop.h"
+#include "hinfcon/sim/stop.h"
 
 namespace hinfcon {
 
@@ -84,6 +85,7 @@ struct Trajectory {
   bool stopped_early = false;
   double stop_time = 0.0;
   std::string stop_message;
+  StopInfo stop;  // why it stopped, typed (sim/stop.h); kind kNone for a run that reached T
 
   const std::vector<std::string>& names() const { return columns.names(); }
   bool has(Signal s) const { return columns.has(s); }

@@ -92,6 +92,9 @@ Claim boolean_claim(const ClaimText& text, bool holds, const std::string& measur
 
 // A claim this build cannot test: verdict "not applicable" with the reason.
 Claim not_applicable(const ClaimText& text, const std::string& reason);
+// A claim tested on data that cannot decide it: verdict "inconclusive", with what was measured
+// and why it does not decide.
+Claim inconclusive(const ClaimText& text, const std::string& measured, const std::string& reason);
 
 // Numbers for the measured column: 3 significant digits, "%.3g".
 std::string fmt(double v);

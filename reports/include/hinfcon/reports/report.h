@@ -8,9 +8,11 @@
 
 namespace hinfcon::reports {
 
-enum class Verdict { kHolds, kFails, kNotApplicable };
+// kInconclusive: the claim was tested but the data cannot decide it (a run stopped for a reason
+// that is not a finding about the claim, an uncertified fold, a transient tail).
+enum class Verdict { kHolds, kFails, kNotApplicable, kInconclusive };
 
-// "holds", "fails", "not applicable".
+// "holds", "fails", "not applicable", "inconclusive".
 std::string verdict_text(Verdict v);
 
 // One row of the claims table. The verdict is computed from data by a rule in claims.h; `reason`

@@ -12,8 +12,8 @@
 #include <string>
 #include <variant>
 
-#include "hinfcon/analysis/hji/dual.h"
-#include "hinfcon/analysis/hji/interval.h"
+#include "hinfcon/common/dual.h"
+#include "hinfcon/common/interval.h"
 #include "hinfcon/control/section6_hinf1.h"
 #include "hinfcon/control/section7_hinf2.h"
 

@@ -21,9 +21,9 @@
 #include <array>
 #include <variant>
 
-#include "hinfcon/analysis/hji/dual.h"
+#include "hinfcon/common/dual.h"
 #include "hinfcon/analysis/hji/hji_law.h"
-#include "hinfcon/analysis/hji/interval.h"
+#include "hinfcon/common/interval.h"
 #include "hinfcon/constraint/surfaces.h"
 #include "hinfcon/robot/planar2.h"
 

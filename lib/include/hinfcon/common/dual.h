@@ -9,7 +9,7 @@
 
 #include <Eigen/Core>
 
-namespace hinfcon::hji {
+namespace hinfcon {
 
 template <class S, int N>
 struct Dual {
@@ -122,16 +122,16 @@ Dual<S, N> sqrt(const Dual<S, N>& x) {
   return r;
 }
 
-}  // namespace hinfcon::hji
+}  // namespace hinfcon
 
 namespace Eigen {
 
 template <class S, int N>
-struct NumTraits<hinfcon::hji::Dual<S, N>> : NumTraits<double> {
-  using Real = hinfcon::hji::Dual<S, N>;
-  using NonInteger = hinfcon::hji::Dual<S, N>;
-  using Nested = hinfcon::hji::Dual<S, N>;
-  using Literal = hinfcon::hji::Dual<S, N>;
+struct NumTraits<hinfcon::Dual<S, N>> : NumTraits<double> {
+  using Real = hinfcon::Dual<S, N>;
+  using NonInteger = hinfcon::Dual<S, N>;
+  using Nested = hinfcon::Dual<S, N>;
+  using Literal = hinfcon::Dual<S, N>;
   enum {
     IsComplex = 0,
     IsInteger = 0,
