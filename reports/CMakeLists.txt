@@ -2,6 +2,7 @@
 add_library(hinfcon_reports
   src/answers.cpp
   src/claims.cpp
+  src/residual.cpp
   src/report.cpp)
 add_library(hinfcon::reports ALIAS hinfcon_reports)
 target_include_directories(hinfcon_reports PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -61,41 +61,47 @@ Output conditions(const Context& ctx, const std::string& name, const Variant& v,
       "of the scenario (" + std::to_string(rep.c3.vertices.size()) + " vertices). The desired "
       "path theta_d(t), t in [0, " + fmt(p.T) + "] s, is sampled at " +
       std::to_string(p.samples) + " times. Verdict rules: 1) ||(L'L)^-1 L'|| <= 1 wherever J2 is "
-      "invertible; 2) sigma_min(J2) > " + fmt(o.singular_tol) + " along the desired path; 3) "
-      "lambda_min((1+alpha)I + kappa M^) > 0 at every box vertex along the desired path. The full check is in scenarios/" + name +
-      "/conditions.json and conditions.txt.";
+      "invertible (an implementation check: it holds by construction for this L); 2) "
+      "sigma_min(J2) > " + fmt(o.singular_tol) + " along the desired path; 3) lambda_min((1+alpha)I "
+      "+ kappa M^) > 0 at every box vertex along the desired path (2) and 3) are assumptions of "
+      "Theorem 1 checked on this scenario's design: a failure is a design finding). The full "
+      "check is in scenarios/" + name + "/conditions.json and conditions.txt.";
   write_file_atomic(ctx.report_dir + "/scenarios/" + name + "/conditions.json",
                     conditions_json(rep, from));
   write_file_atomic(ctx.report_dir + "/scenarios/" + name + "/conditions.txt",
                     conditions_summary(rep, from));
-  const ClaimText c1{"condition 1): (L'L)^-1 L' bounded on " + what, "Theorem 1, 1), (43)", name};
-  s.claims.push_back(boolean_claim(c1, rep.c1.holds,
-                                   "max ||(L'L)^-1 L'|| = " + fmt(rep.c1.max_norm) + " over " +
-                                       std::to_string(rep.c1.evaluated) + " points",
-                                   rep.c1.reason.empty() ? (rep.c1.holds ? "<= 1" : "> 1")
-                                                         : rep.c1.reason));
-  const bool c2 = p.on_constraint && p.min_margin > o.singular_tol;
-  s.claims.push_back(boolean_claim(
+  // Condition 1) holds by construction for this L (paper/NOTES.md): an implementation check of
+  // the formulas. Conditions 2) and 3) on the scenario's design are hypotheses of Theorem 1
+  // checked on the scenario (assumptions): a failure is a design finding, not a failure of the
+  // paper. Condition 3) along the closed-loop runs, with the estimates Φ̂1(t) the laws produce,
+  // is judged in the theorem experiments (runs.h, condition3_claim).
+  s.claims.push_back(bound_claim(
+      {"condition 1): (L'L)^-1 L' bounded on " + what, "Theorem 1, 1), (43)", name,
+       ClaimKind::kImplementation},
+      "max ||(L'L)^-1 L'|| over " + std::to_string(rep.c1.evaluated) + " points",
+      rep.c1.evaluated > 0 ? rep.c1.max_norm : NAN, Bound::kAtMost, 1.0 + 1e-12, "",
+      "L = [I; X] with X = -J2^-1 J1 (15), so L'L = I + X'X >= I and ||(L'L)^-1 L'|| = "
+      "1/sigma_min(L) <= 1 wherever J2 is invertible (1e-12: rounding)"));
+  s.claims.push_back(bound_claim(
       {"condition 2): J2 invertible (L bounded) along the desired path on " + what,
-       "Theorem 1, 2), (13)", name},
-      c2,
-      "min sigma_min(J2) = " + fmt(p.min_margin) + " at t = " + fmt(p.t_min_margin) +
-          " s on the path; whole manifold: " +
+       "Theorem 1, 2), (13)", name, ClaimKind::kAssumption},
+      "min sigma_min(J2) on the path (at t = " + fmt(p.t_min_margin) + " s; whole manifold: " +
           (rep.c2.holds ? "no singular point"
-                        : std::to_string(rep.c2.singular_points.size()) + " singular points"),
-      c2 ? "margin > tolerance on the path" : "J2 singular (or off the constraint) on the path"));
-  const bool c3 = p.min_lambda > 0.0;
-  s.claims.push_back(boolean_claim(
-      {"condition 3): (1+alpha)I + kappa M^ non-singular for every Phi1^ in the box along the "
-       "desired path on " + what,
-       "Theorem 1, 3)", name},
-      c3,
-      "min lambda_min = " + fmt(p.min_lambda) + " at t = " + fmt(p.t_min_lambda) +
+                        : std::to_string(rep.c2.singular_points.size()) + " singular points") +
+          ")",
+      p.on_constraint ? p.min_margin : NAN, Bound::kAbove, o.singular_tol, "",
+      "the singularity tolerance of the check"));
+  s.claims.push_back(bound_claim(
+      {"condition 3): (1+alpha)I + kappa M^ non-singular for every Phi1^ in the projection box "
+       "along the desired path on " + what,
+       "Theorem 1, 3)", name, ClaimKind::kAssumption},
+      "min lambda_min over the box vertices on the path (at t = " + fmt(p.t_min_lambda) +
           " s; whole manifold: " + fmt(rep.c3.min_lambda) + ", " +
           std::to_string(rep.c3.failing_vertices) + " of " +
-          std::to_string(rep.c3.vertices.size()) + " vertices fail somewhere",
-      c3 ? "positive at every vertex on the path"
-         : "a box vertex makes the matrix singular on the path"));
+          std::to_string(rep.c3.vertices.size()) + " vertices fail somewhere)",
+      p.min_lambda, Bound::kAbove, 0.0, "",
+      "the box is the scenario's design; Theorem 1's law (37) has no projection, and the "
+      "estimates the runs produce are judged along the runs"));
   for (const Claim& c : s.claims)
     out.answers.text("verdict.condition" + std::to_string(&c - &s.claims.front() + 1),
                      verdict_text(c.verdict));

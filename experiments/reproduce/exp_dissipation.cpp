@@ -119,15 +119,19 @@ void add_claims(const std::vector<RunResult>& runs, const std::vector<CheckedRun
     for (std::size_t k = 0; k < kCases.size(); ++k)
       if (kCases[k].in_claim && kCases[k].inequality == ineqs[i])
         group.push_back({kCases[k].controller + "/" + kCases[k].actuator, &runs[k].traj});
-    const ClaimText text{claims_text[i], refs[i], "dissipation"};
+    // D <= 0 follows from the energy identity by completing squares (paper/NOTES.md): an
+    // implementation check of the accounting, not evidence about the paper.
+    const ClaimText text{claims_text[i], refs[i], "dissipation", ClaimKind::kImplementation};
     s.claims.push_back(stopped.empty() ? dissipation_claim(text, group)
-                                       : boolean_claim(text, false, "runs stopped", stopped));
+                                       : inconclusive(text, "runs stopped: " + stopped,
+                                                      "no complete run to check D on"));
     out.answers.text("verdict." + ineqs[i].substr(1, ineqs[i].size() - 2),
                      verdict_text(s.claims.back().verdict));
   }
   const ClaimText energy{"energy balance E(t) = S(t) - S(0) - integral of S'_pred at integration-"
                          "error level",
-                         "closed loop of (69), (72); (40), (41), (73), (80)", "dissipation"};
+                         "closed loop of (69), (72); (40), (41), (73), (80)", "dissipation",
+                         ClaimKind::kImplementation};
   std::size_t loose = 0;
   while (!(kCases[loose].controller == "hinf2" && kCases[loose].actuator == "deadzone")) ++loose;
   const RunResult& tight_run = runs.back();

@@ -76,37 +76,21 @@ Output run_force_loop(const Context& ctx) {
   }
   const std::vector<std::string> refs = {"Theorem 1, 3)", "Theorem 3", "Theorem 4"};
   for (std::size_t j = 0; j < laws.size(); ++j) {
-    // the first stop over the sweep: a certified fold (or no root at the start) fails the claim
-    const Trajectory* first = nullptr;
-    double first_y0 = NAN, largest_ok = NAN;
-    for (std::size_t i = 0; i < starts.size(); ++i) {
-      const Trajectory& tr = runs[i * laws.size() + j].traj;
-      if (tr.stopped_early && !first) {
-        first = &tr;
-        first_y0 = starts[i];
-      }
-      if (!tr.stopped_early && !first) largest_ok = starts[i];
-    }
-    const bool certified =
-        first && (is_fold(first->stop.kind) || first->stop.kind == StopKind::kNoSolutionAtStart) &&
-        first->stop.certified;
-    const std::string measured =
-        !first ? "no stop for y(0) up to " + fmt(starts.back()) + " m"
-               : stop_text(*first) + " from y(0) = " + fmt(first_y0) + " m" +
-                     (std::isnan(largest_ok) ? std::string()
-                                             : "; runs through up to y(0) = " + fmt(largest_ok) + " m");
+    // the runs of law j in the order of the starts: a certified fold (or no root at the start)
+    // fails the claim (existence_claim)
+    std::vector<CheckedRun> group;
+    for (std::size_t i = 0; i < starts.size(); ++i)
+      group.push_back({"y(0) = " + fmt(starts[i]) + " m", &runs[i * laws.size() + j].traj});
     const ClaimText text{"the continuous-time closed loop of " + laws[j] +
                              " exists (the force loop has a root) for every start in the sweep",
                          refs[j], "force-loop"};
-    if (first && !certified)
-      s.claims.push_back(inconclusive(text, measured,
-                                      "a run stopped, but not at a fold certified by the interval "
-                                      "enclosures: " + first->stop.evidence));
-    else
-      s.claims.push_back(boolean_claim(
-          text, !first, measured,
-          !first ? "no run stopped"
-                 : "the loop lost its physical root (certified): no continuous-time solution"));
+    s.claims.push_back(existence_claim(text, group));
+    const Trajectory* first = nullptr;
+    for (const CheckedRun& r : group)
+      if (r.traj->stopped_early) {
+        first = r.traj;
+        break;
+      }
     out.answers.text("verdict." + laws[j], verdict_text(s.claims.back().verdict));
     out.answers.number("fold_t." + laws[j], first ? first->stop_time : -1.0, 3);
     out.answers.text("stop." + laws[j], first ? name_of(first->stop.kind) : "none");

@@ -134,7 +134,11 @@ Judged judge_points(const Plan& plan, const std::vector<RunResult>& runs, Output
                            "'"});
     out.answers.number("gain." + p.law + "_" + p.channel + "_" + fmt(p.gamma), inc, 3);
     j.curves[p.law + "/" + p.channel].push_back({p.gamma, inc});
-    const std::string group = p.channel == "velocity" ? "velocity" : p.law;
+    // the paper prescribes γ for hinf1's f̃ and d channels and hinf2's d channel; hinf2's force
+    // channel (through −Jᵀw, control/exogenous.h) and the velocity channel have none
+    const std::string group = p.channel == "velocity"                       ? "velocity"
+                              : (p.channel == "force" && p.law == "hinf2") ? "hinf2-force"
+                                                                           : p.law;
     Verdict& v = j.verdicts[group];
     if (!v.any || ratio > v.worst) {
       v.worst = ratio;
@@ -146,29 +150,45 @@ Judged judge_points(const Plan& plan, const std::vector<RunResult>& runs, Output
   return j;
 }
 
-// One claim per group: every incremental gain at most its γ.
+// One claim per group of the paper's channels: no measured lower bound of the gain above its γ.
+// A sine measures one input, so its incremental gain is a lower bound on the channel's L² gain:
+// it can refute "gain <= gamma", never prove it (the worst-case experiment searches). Channels
+// without a γ in the paper are "not applicable", with their largest ratio in the measured text.
 void add_claims(Judged& j, Output& out) {
   Section& s = out.section;
-  for (const std::string& group : {std::string("hinf1"), std::string("hinf2"),
-                                   std::string("velocity")}) {
+  const std::string stopped = j.stopped.empty() ? "" : "; stopped (left out): " + j.stopped;
+  for (const std::string& group : {std::string("hinf1"), std::string("hinf2")}) {
     const Verdict& v = j.verdicts[group];
-    const bool ok = v.any && j.stopped.empty() && v.worst <= 1.0 + kGainTol;
-    const std::string measured = (v.any ? "largest gain/gamma " + fmt(v.worst) + ", " + v.where
-                                        : std::string("no point")) +
-                                 (j.stopped.empty() ? "" : "; stopped: " + j.stopped);
-    const ClaimText text =
-        group == "velocity"
-            ? ClaimText{"velocity-measurement channel (no gamma in the paper): incremental gain <= "
-                        "the d channel's gamma (hinf1, hinf2)",
-                        "control/exogenous.h (decision; Remarks after (96), (107))", "gain-plots"}
-            : ClaimText{"empirical L2 gain of the torque and force channels <= the prescribed "
-                        "gamma (" + group + ")",
-                        group == "hinf1" ? "Remark after (96)" : "Remark after (107)",
-                        "gain-plots"};
-    s.claims.push_back(boolean_claim(text, ok, measured,
-                                     ok ? "every incremental gain is at most its gamma"
-                                        : "an incremental gain exceeds its gamma"));
+    const ClaimText text{"no measured lower bound (1 Hz sine) of the L2 gain of the " +
+                             std::string(group == "hinf1" ? "torque and force channels"
+                                                          : "torque channel") +
+                             " exceeds the prescribed gamma (" + group + ")",
+                         group == "hinf1" ? "Remark after (96)" : "Remark after (107)",
+                         "gain-plots"};
+    s.claims.push_back(bound_claim(
+        text, "largest incremental gain/gamma (" + (v.any ? v.where : std::string("no point")) + ")" + stopped,
+        v.any ? v.worst : NAN, Bound::kAtMost, 1.0 + kGainTol, "",
+        "a sine's gain is a lower bound on the L2 gain: below gamma it is consistent with the "
+        "Remark, above it refutes it (1e-7: the accounting's integration error)"));
     out.answers.text("verdict." + group, verdict_text(s.claims.back().verdict));
+  }
+  const struct {
+    const char* group;
+    const char* claim;
+    const char* why;
+  } unprescribed[] = {
+      {"hinf2-force", "L2 gain of the force-measurement channel (hinf2)",
+       "(107) has no force channel: the paper prescribes no gamma for it (hinfcon counts it in "
+       "the d channel through -J'w)"},
+      {"velocity", "L2 gain of the velocity-measurement channel (hinf1, hinf2)",
+       "the paper has no velocity channel and no gamma for it (its units, rad/s, are not those of "
+       "the d channel, N m)"}};
+  for (const auto& u : unprescribed) {
+    const Verdict& v = j.verdicts[u.group];
+    Claim c = not_applicable({u.claim, "control/exogenous.h", "gain-plots"}, u.why);
+    if (v.any) c.measured = "largest gain/(d channel's gamma) " + fmt(v.worst) + ", " + v.where;
+    s.claims.push_back(c);
+    out.answers.text("verdict." + std::string(u.group), verdict_text(c.verdict));
   }
 }
 
@@ -216,10 +236,12 @@ Output run_gain_plots(const Context& ctx) {
       "integrated inequality and Y_ref that of the same run without the input (hinfcon gain), is "
       "plotted against the prescribed gamma of the inequality channel the input enters (torque, "
       "velocity: the d channel, gamma3 of (96) and gamma2 of (107); force: gamma1 of (96), and "
-      "the d channel of (107) through -J'w), that gamma swept. Verdict rule (per law, the "
-      "paper's channels torque and force): g <= gamma (1 + 1e-7) at every point. The velocity "
-      "channel has no gamma in the paper (rad/s, weighed through its equivalent torque by the d "
-      "channel's gamma, control/exogenous.h) and is judged by the same rule in its own row. The "
+      "the d channel of (107) through -J'w), that gamma swept. A sine measures one input: its "
+      "gain is a lower bound on the channel's L2 gain, so it can refute the Remark's gain <= "
+      "gamma but not prove it (the worst-case experiment searches). Verdict rule (the channels "
+      "the paper prescribes a gamma for: hinf1 torque and force, hinf2 torque): no measured "
+      "g above gamma (1 + 1e-7). hinf2's force channel and the velocity channel have no gamma "
+      "in the paper: not applicable (their gains are drawn against the d channel's gamma). The "
       "common scale c of every disturbed run (<= 1: the integrated inequality holds with the "
       "exogenous energy counted) is in the table.";
   s.table = {{"controller", "channel", "prescribed gamma", "incremental gain", "gain/gamma",

@@ -102,8 +102,9 @@ Output run_theorem1(const Context& ctx) {
     ClaimText t = with(text);
     if (series == &le) t.reference = "Theorem 1, (29), (45)";
     if (tr.stopped_early)
-      s.claims.push_back(boolean_claim(t, false, "run stopped at t = " + fmt(tr.stop_time) + " s",
-                                       tr.stop_message));
+      s.claims.push_back(inconclusive(t, "run stopped: " + stop_text(tr),
+                                      "(45) is about an existing solution; the run has none to "
+                                      "the horizon (its existence is judged in force-loop)"));
     else
       s.claims.push_back(decay_claim(t, *series, kFrom, kWindow));
   }

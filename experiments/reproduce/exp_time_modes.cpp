@@ -114,8 +114,9 @@ std::string section_summary(const Plan& p) {
       "0.30 m (T = " + fmt(p.T1) + " s) in the continuous mode (the loop solved at every "
       "evaluation), the sampled mode (Ts = 1 ms, zero-order hold, the loop solved at each sample: "
       "sample_force = solved) and the sensor mode (first-order force sensor, omega_s = 2 pi 100 "
-      "rad/s, the loop broken). Verdict rule: a mode removes the fold when every one of its runs "
-      "reaches T. Then hinf2 from the reference start over T = " + fmt(p.T2) + " s, sampled with Ts "
+      "rad/s, the loop broken). Verdict rules (implementation checks: the paper has no time "
+      "modes): the sampled mode inherits each continuous fold within one sample period, and the "
+      "sensor mode has no fold of the force loop. Then hinf2 from the reference start over T = " + fmt(p.T2) + " s, sampled with Ts "
       "from " + fmt(p.Ts.front() * 1e3) + " to " + fmt(p.Ts.back() * 1e3) + " ms against the "
       "continuous run: delta(Ts) = |c(Ts)/c_cont - 1|, c the common gamma scale of (107) "
       "(sqrt((Y - Pi)/sum gamma_i^2 W_i), hinfcon gain). Verdict rule: (107) holds within 1 % for "
@@ -129,12 +130,12 @@ std::string section_summary(const Plan& p) {
       "within 10 % of |1 - slope|.";
 }
 
-// 1. Which of the large-error runs reach T, and the claim that the two modes remove the fold.
+// 1. Which of the large-error runs reach T. Two implementation checks (paper/NOTES.md, force
+// loop; the paper has no time modes): the solved sampled mode solves the continuous loop at every
+// sample, so it inherits each continuous fold within one sample period; the sensor mode breaks
+// the loop, so it has no fold of it (what its closed loop does instead is reported).
 void judge_modes(const Plan& p, const std::vector<RunResult>& runs, Output& out) {
   Section& s = out.section;
-  bool modes_ok = true;
-  std::string modes_measured, cont_measured;
-  bool cont_folds = false;
   for (std::size_t k = 0; k < p.first_sweep; ++k) {
     const RunResult& r = runs[k];
     const Trajectory& tr = r.traj;
@@ -146,28 +147,50 @@ void judge_modes(const Plan& p, const std::vector<RunResult>& runs, Output& out)
                             fmt(r.spec.variant.scenario.start.path_parameter.value_or(NAN));
     out.answers.number("reached_t." + key, reached, 3);
     out.answers.text("stop." + key, tr.stopped_early ? name_of(tr.stop.kind) : "none");
-    const std::string what = r.spec.controller + " " + r.spec.variant.label;
-    if (mode == "continuous") {
-      cont_folds = cont_folds || tr.stopped_early;
-      if (tr.stopped_early)
-        cont_measured += (cont_measured.empty() ? "" : "; ") + what + ": " + stop_text(tr);
-    } else if (tr.stopped_early) {
-      modes_ok = false;
-      modes_measured += (modes_measured.empty() ? "" : "; ") + what + ": " + stop_text(tr);
-    }
   }
-  const std::string measured =
-      (modes_ok ? std::string("every sampled and sensor run reaches T = ") + fmt(p.T1) + " s"
-                : "stopped: " + modes_measured) +
-      (cont_folds ? "; continuous folds: " + cont_measured : "; no continuous run folds");
-  s.claims.push_back(boolean_claim(
-      {"the sampled-data (Ts = 1 ms, loop solved at the samples) and force-sensor modes have no "
-       "fold from the starts where the continuous loop folds",
-       "Theorems 3, 4; paper/NOTES.md (force loop)", "time-modes"},
-      modes_ok, measured,
-      modes_ok ? "every run of the two modes reached T"
-               : "a sampled or sensor run stopped: the mode does not remove the fold there"));
-  out.answers.text("verdict.modes_no_fold", verdict_text(s.claims.back().verdict));
+  // plan_mode_runs: for each start, the modes continuous, sampled, sensor, each with both laws
+  constexpr std::size_t kLaws = 2, kModes = 3;
+  const double Ts = 1e-3;
+  int pairs = 0, not_inherited = 0, sensor_folds = 0;
+  std::string inherit_text, sensor_text;
+  for (std::size_t k = 0; k < p.first_sweep; k += kLaws * kModes)
+    for (std::size_t j = 0; j < kLaws; ++j) {
+      const RunResult& c = runs[k + j];
+      const RunResult& sm = runs[k + kLaws + j];
+      const RunResult& se = runs[k + 2 * kLaws + j];
+      const std::string what = c.spec.controller + " y(0) = " +
+                               fmt(c.spec.variant.scenario.start.path_parameter.value_or(NAN)) + " m";
+      if (c.traj.stopped_early && is_fold(c.traj.stop.kind)) {
+        ++pairs;
+        const bool same = sm.traj.stopped_early && is_fold(sm.traj.stop.kind) &&
+                          std::abs(sm.traj.stop_time - c.traj.stop_time) <= Ts;
+        if (!same) ++not_inherited;
+        inherit_text += (inherit_text.empty() ? "" : "; ") + what + ": continuous " +
+                        stop_text(c.traj) + ", sampled " + stop_text(sm.traj);
+      }
+      if (se.traj.stopped_early) {
+        if (is_fold(se.traj.stop.kind)) ++sensor_folds;
+        sensor_text += (sensor_text.empty() ? "" : "; ") + what + ": " + stop_text(se.traj);
+      }
+    }
+  s.claims.push_back(bound_claim(
+      {"the solved sampled mode (Ts = 1 ms) inherits the continuous fold: it stops at a fold "
+       "within one sample period of the continuous one",
+       "paper/NOTES.md (force loop); modes/sampled.h", "time-modes", ClaimKind::kImplementation},
+      "starts where the continuous loop folds and the sampled mode does not (of " +
+          std::to_string(pairs) + "; " + (inherit_text.empty() ? "none folds" : inherit_text) + ")",
+      pairs > 0 ? not_inherited : NAN, Bound::kAtMost, 0.0, "",
+      "the sampled mode solves the same loop at every sample"));
+  out.answers.text("verdict.sampled_inherits", verdict_text(s.claims.back().verdict));
+  s.claims.push_back(bound_claim(
+      {"the force-sensor mode breaks the algebraic loop: no fold of the force loop",
+       "paper/NOTES.md (force loop); modes/sensor.h", "time-modes", ClaimKind::kImplementation},
+      "sensor runs that stop at a fold (of " + std::to_string(p.first_sweep / kModes) + "; " +
+          (sensor_text.empty() ? "every sensor run reaches T" : "stops: " + sensor_text) + ")",
+      sensor_folds, Bound::kAtMost, 0.0, "",
+      "with a first-order sensor the force is a state; a run may still diverge, which is then "
+      "what the closed loop does from that start, not a fold"));
+  out.answers.text("verdict.sensor_no_fold", verdict_text(s.claims.back().verdict));
 }
 
 // Ts* with delta = 1 %: interpolated on log–log axes between the bracketing points.
@@ -186,11 +209,13 @@ double crossing_period(const std::vector<double>& xs, const std::vector<double>&
 void claim_sweep(const std::vector<double>& xs, const std::vector<double>& deltas,
                  double largest_ok, double c_cont, const std::string& sweep_stop, Output& out) {
   Section& s = out.section;
-  bool ok = deltas.size() >= 2 && !deltas.empty() && deltas.front() <= kWithin;
+  // the figure: δ at the smallest Ts, or 1 (100 %) when δ does not fall as Ts → 0; NaN (no
+  // evidence) with fewer than two runs
+  double figure = NAN;
   std::string measured;
   if (deltas.size() >= 2) {
     const LogLogFit fit = fit_loglog(xs, deltas);
-    ok = ok && fit.slope > 0.0;
+    figure = fit.slope > 0.0 ? deltas.front() : 1.0;
     const double crossing = crossing_period(xs, deltas);
     measured = "largest swept Ts with |c/c_cont - 1| <= 1 %: " +
                (std::isnan(largest_ok) ? std::string("none") : fmt(largest_ok * 1e3) + " ms") +
@@ -203,12 +228,13 @@ void claim_sweep(const std::vector<double>& xs, const std::vector<double>& delta
     measured = "fewer than two sampled runs reached T";
   }
   if (!sweep_stop.empty()) measured += "; " + sweep_stop;
-  s.claims.push_back(boolean_claim(
+  // Convergence of the sampled mode to the continuous one: a consistency check of the modes.
+  s.claims.push_back(bound_claim(
       {"(107) holds within 1 % in the sampled mode for small enough Ts (how small Ts must be)",
-       "(107); paper/NOTES.md (force loop)", "time-modes"},
-      ok, measured,
-      ok ? "delta <= 1 % at the smallest Ts and delta decreases as Ts -> 0"
-         : "delta above 1 % at the smallest Ts or not decreasing with Ts"));
+       "(107); paper/NOTES.md (force loop)", "time-modes", ClaimKind::kImplementation},
+      "delta = |c/c_cont - 1| at the smallest Ts (" + measured + ")",
+      figure, Bound::kAtMost, kWithin, "",
+      "within 1 %, and delta decreasing as Ts -> 0 (a rise with Ts counts as 100 %)"));
   out.answers.text("verdict.Ts_107", verdict_text(s.claims.back().verdict));
   out.answers.number("Ts_within_1pct_ms", std::isnan(largest_ok) ? -1.0 : largest_ok * 1e3, 3);
 }
@@ -289,9 +315,6 @@ std::vector<std::vector<double>> judge_held(const Plan& p, const std::vector<Run
     held_rows.push_back({static_cast<double>(k), log_safe(b, 1e-14)});
   }
   const double predicted = std::abs(1.0 - slope0);
-  const bool diverges = (ht.stopped_early || (!growth.empty() && growth.back() > 1.0)) &&
-                        !growth.empty() &&
-                        std::abs(growth.front() / predicted - 1.0) <= kGrowthTol;
   std::string g_text;
   for (std::size_t i = 0; i < growth.size(); ++i) g_text += (i ? ", " : "") + fmt(growth[i]);
   const std::string measured =
@@ -303,15 +326,16 @@ std::vector<std::vector<double>> judge_held(const Plan& p, const std::vector<Run
   s.table.push_back({held.spec.variant.label, "hinf2", fmt(ht.stopped_early ? ht.stop_time : p.T3),
                      "", "", stop_text(ht),
                      run_command(held.spec)});
-  s.claims.push_back(boolean_claim(
+  const bool blew_up = ht.stopped_early || (!growth.empty() && growth.back() > 1.0);
+  s.claims.push_back(bound_claim(
       {"the causal sampled loop (force measured under the held input) diverges with rigid "
        "contact, at about |1 - slope| per sample",
-       "paper/NOTES.md (force loop); modes/sampled.h", "time-modes"},
-      diverges, measured,
-      diverges ? "the run blew up within a few samples, its first growth factor within 10 % of "
-                 "|1 - slope|"
-               : "the held-force loop stayed bounded, or its first growth factor is more than "
-                 "10 % from |1 - slope|"));
+       "paper/NOTES.md (force loop); modes/sampled.h", "time-modes", ClaimKind::kImplementation},
+      "|first growth factor / |1 - slope| - 1| (" + measured + ")",
+      growth.empty() ? NAN : (blew_up ? std::abs(growth.front() / predicted - 1.0) : 1.0),
+      Bound::kAtMost, kGrowthTol, "",
+      "the run blows up within a few samples (stays bounded: counted as 100 %) at the predicted "
+      "rate, to 10 %"));
   out.answers.text("verdict.held_diverges", verdict_text(s.claims.back().verdict));
   if (!growth.empty()) out.answers.number("held.first_growth", growth.front(), 2);
   out.answers.number("held.slope0", slope0, 3);

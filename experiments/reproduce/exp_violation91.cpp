@@ -94,16 +94,17 @@ void tabulate_runs(const std::vector<RunResult>& runs, double T, Output& out) {
 // (a): the sign change of min q at the bound of (91).
 void claim_threshold(const ThresholdScan& scan, double threshold, Output& out) {
   Section& s = out.section;
+  // It re-evaluates the implemented q of (88): an implementation check, not evidence about
+  // the paper.
   const ClaimText fn{"q(x) of (88) is a positive function exactly when gamma1^2 > (1+alpha)/2",
-                     "(88), (91)", "violation91"};
-  const bool at_threshold = scan.bracket && std::abs(scan.measured - threshold) <= 1e-9;
-  s.claims.push_back(boolean_claim(
-      fn, at_threshold,
-      scan.bracket ? "min over |x| = 1 of q changes sign at gamma1^2 = " + fmt(scan.measured) +
-                         " ((91): " + fmt(threshold) + ")"
-                   : "no sign change of min q for gamma1^2 in [0.25, 2]",
-      at_threshold ? "sign change at the bound of (91) (bisection to 1e-9)"
-                   : "the sign change is not where (91) puts it"));
+                     "(88), (91)", "violation91", ClaimKind::kImplementation};
+  s.claims.push_back(bound_claim(
+      fn,
+      scan.bracket ? "|gamma1^2 at the sign change of min over |x| = 1 of q - (91)'s " +
+                         fmt(threshold) + "| (found at " + fmt(scan.measured) + ")"
+                   : "sign change of min q for gamma1^2 in [0.25, 2] (none found)",
+      scan.bracket ? std::abs(scan.measured - threshold) : NAN, Bound::kAtMost, 1e-9, "",
+      "the bisection's tolerance"));
   out.answers.number("q_sign_change_gamma1_sq", scan.measured, 6);
   out.answers.text("verdict.q_function", verdict_text(s.claims.back().verdict));
 }
@@ -128,30 +129,34 @@ void check_hji(const Context& ctx, const std::vector<RunResult>& runs, Output& o
                            std::to_string(samples) + " --scenario " +
                            (runs[k].spec.variant.file.empty() ? runs[k].spec.variant.scenario.name
                                                               : runs[k].spec.variant.file)});
-  const bool hji_holds = hs[1].hji.value <= kHjiTol;
-  s.claims.push_back(boolean_claim(
+  // The left side of (85) with (88), (89) is -(1+alpha)^2/(4 gamma1^2)||sigma + mu||^2 for any
+  // gamma1 (paper/NOTES.md): the check can fail only through a bug (implementation check).
+  s.claims.push_back(bound_claim(
       {"with (91) violated the HJI inequality (85) itself still holds (HJI checker, sampled "
        "states)",
-       "(85)-(87), (91)", "violation91"},
-      hji_holds,
-      "max LHS of (85) = " + fmt(hs[1].hji.value) + " W over " + std::to_string(samples) +
-          " states (gamma1 = 0.9); " + fmt(hs[0].hji.value) + " W with gamma1 = 1.5",
-      hji_holds ? "<= 1e-9 W: (88), (89) satisfy (87) with equality whatever gamma1, so only the "
-                  "positivity of q needs (91)"
-                : "> 1e-9 W at a sampled state: the HJI fails"));
+       "(85)-(87), (91)", "violation91", ClaimKind::kImplementation},
+      "max LHS of (85) over " + std::to_string(hs[1].count) + " states (gamma1 = 0.9; " +
+          fmt(hs[0].hji.value) + " W with gamma1 = 1.5)",
+      hs[1].count > 0 ? hs[1].hji.value : NAN, Bound::kAtMost, kHjiTol, "W",
+      "(88), (89) satisfy (87) with equality whatever gamma1, so only the positivity of q needs "
+      "(91)"));
   out.answers.number("hji_max.violating", hs[1].hji.value, 3);
   out.answers.text("verdict.hji", verdict_text(s.claims.back().verdict));
-  const bool q_found = hs[1].q_neg.value > 0.0 && hs[0].q_neg.value <= 0.0;
   std::string direction;
   for (Eigen::Index i = 0; i < hs[1].q_direction.size(); ++i)
     direction += (i ? ", " : "") + fmt(hs[1].q_direction[i]);
-  s.claims.push_back(boolean_claim(
-      {"with (91) violated the HJI checker finds states where q(x) is not positive", "(88), (91)",
-       "violation91"},
-      q_found,
-      "min eigenvalue of q's matrix " + fmt(-hs[1].q_neg.value) + " (gamma1 = 0.9; q < 0 along "
-          "x = [sigma; mu] = [" + direction + "]), " + fmt(-hs[0].q_neg.value) + " (gamma1 = 1.5)",
-      q_found ? "negative only without (91)" : "not found where (91) says it should be"));
+  // Negative with (91) violated and positive with it, as one bound: min(−λ_violating, λ_nominal)
+  // > 0 (it re-evaluates the implemented q: an implementation check).
+  const double lam_bad = -hs[1].q_neg.value, lam_good = -hs[0].q_neg.value;
+  s.claims.push_back(bound_claim(
+      {"with (91) violated the HJI checker finds states where q(x) is not positive (and none "
+       "with (91))",
+       "(88), (91)", "violation91", ClaimKind::kImplementation},
+      "min(-(min eig of q's matrix at gamma1 = 0.9), min eig at gamma1 = 1.5) (min eig " +
+          fmt(lam_bad) + " along x = [sigma; mu] = [" + direction + "], and " + fmt(lam_good) +
+          ")",
+      std::min(-lam_bad, lam_good), Bound::kAbove, 0.0, "",
+      "negative only without (91)"));
   out.answers.number("q_min_eig.violating", -hs[1].q_neg.value, 4);
   out.answers.text("verdict.hji_q", verdict_text(s.claims.back().verdict));
 }

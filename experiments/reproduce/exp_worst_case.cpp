@@ -36,7 +36,9 @@ struct SearchPlan {
 struct Searched {
   SearchSummary result;
   long failed = 0;
+  StopTally stops;
   RunSpec rerun;
+  RunSpec existence;  // the existence finding's disturbance rerun (when stops.found)
   std::string command;
 };
 
@@ -61,9 +63,11 @@ Searched search_law(const SearchPlan& p, const Variant& v, const std::string& la
   o.seed = p.seed;
   o.energy = p.energy;
   o.validate(sys);
-  Searched r{search_worst_case(sys, o), 0, RunSpec{v, law, "deadzone"}, ""};
+  Searched r{search_worst_case(sys, o), 0, {}, RunSpec{v, law, "deadzone"}, RunSpec{v, law, "deadzone"}, ""};
   r.failed = sys.failed_runs();
+  r.stops = sys.stops();
   r.rerun.disturbance = sys.disturbance(r.result.coefficients);
+  if (r.stops.found) r.existence.disturbance = parse_disturbance_spec(r.stops.disturbance);
   r.command = "hinfcon worst-case --scenario planar2-wall --controller " + law +
               " --actuator deadzone --channels torque --T " + fmt(p.T) +
               " --algorithm bobyqa --basis pwc --K " + std::to_string(p.K) + " --energy " +
@@ -72,40 +76,67 @@ Searched search_law(const SearchPlan& p, const Variant& v, const std::string& la
   return r;
 }
 
-// The law's table row (with its worst case rerun), claim and answers.
-void judge_law(const Searched& w, const RunResult& rerun, Output& out) {
+// The slack terms of ρ: the output energy Y − Π against each γ_i² W_i of the rerun.
+std::string slack_text(const gain::ClosedLoopGain& g) {
+  std::string t = "Y - Pi = " + fmt(g.output_energy - g.cross_power) + " J against";
+  for (const auto& c : g.channels)
+    t += " gamma^2 W(" + c.name + ") = " + fmt(c.gamma * c.gamma * c.energy) + " J";
+  return t;
+}
+
+// The law's table row (with its worst case rerun), claims and answers: (96)/(107) under the
+// search, scored on the existing horizon of every run (paper claim), and the existence of the
+// closed loop under every disturbance of the searched energy (paper claim: Theorems 3, 4 claim
+// a uniformly bounded solution), decided on the existence finding's disturbance run again.
+void judge_law(const Searched& w, const RunResult& rerun, const RunResult& existence, Output& out) {
   Section& s = out.section;
   const std::string& law = w.rerun.controller;
   const SearchSummary& r = w.result;
   const Trajectory& tr = rerun.traj;
   double c_rerun = NAN, maxD = NAN;
-  if (!tr.stopped_early) {
-    const gain::ClosedLoopGain g =
-        gain::evaluate_gain(tr, *design_of(w.rerun), w.rerun.disturbance, nullptr);
+  std::string slack = "the rerun has no horizon";
+  if (tr.rows.size() >= 2) {
+    const gain::ClosedLoopGain g = gain::evaluate_gain(tr, *design_of(w.rerun), w.rerun.disturbance,
+                                                       nullptr, gain::Horizon::kExisting);
     c_rerun = g.scale;
-    (void)g.max_residual;  // max over t includes D(0) = 0; D(T) is the integrated inequality
     maxD = series_of(tr, Signal::kDissipationResidual).y.back();
+    slack = slack_text(g) + (tr.stopped_early ? " (on [0, " + fmt(tr.rows.back()[0]) + "] s)" : "");
   }
+  const StopTally& st = w.stops;
   s.table.push_back({law, fmt(r.ratio), fmt(std::sqrt(r.ratio)), std::to_string(r.evaluations),
-                     std::to_string(w.failed), fmt(c_rerun), fmt(maxD), w.rerun.disturbance.spec(),
-                     w.command});
-  const bool ok = r.ratio <= 1.0;
+                     std::to_string(st.folds) + " / " + std::to_string(st.no_solution) + " / " +
+                         std::to_string(st.other),
+                     fmt(c_rerun), fmt(maxD), slack, w.rerun.disturbance.spec(), w.command});
   const std::string ineq = inequality_of(law);
-  const std::string measured =
-      "best rho " + fmt(r.ratio) + " (c = " + fmt(std::sqrt(r.ratio)) + ") over " +
-      std::to_string(r.evaluations) + " simulations" +
-      (w.failed ? ", " + std::to_string(w.failed) +
-                      " of them stopped early (the force loop folded: no continuous-time "
-                      "solution, counted as rho = 0)"
-                : std::string()) +
-      "; worst case rerun: D(T) = " + fmt(maxD) + " J";
-  s.claims.push_back(boolean_claim(
-      {"integrated inequality " + ineq + " (D <= 0 at T) under the worst-case torque "
+  const std::string theorem = law == "hinf1" ? "Theorem 3" : "Theorem 4";
+  s.claims.push_back(bound_claim(
+      {"integrated inequality " + ineq + " on the existing solution under the worst-case torque "
        "disturbance of a budgeted search (" + law + ")",
-       law == "hinf1" ? "Theorem 3, (96)" : "Theorem 4, (107)", "worst-case"},
-      ok, measured,
-      ok ? "no disturbance found with rho > 1" : "the search found a disturbance with rho > 1"));
+       theorem + ", " + ineq, "worst-case"},
+      "best rho over " + std::to_string(r.evaluations) + " simulations (" +
+          std::to_string(st.scored_truncated) + " stopped runs scored on their existing "
+          "horizon; worst case rerun: D(T) = " + fmt(maxD) + " J, " + slack + ")",
+      r.ratio, Bound::kAtMost, 1.0 + gain::kInequalityTol, "",
+      "rho <= 1 is (96)/(107) with the prescribed gammas; the gamma2^2 int|Phi1~|^2 term "
+      "usually dominates the right side (the slack shown)"));
   out.answers.text("verdict." + law, verdict_text(s.claims.back().verdict));
+  const ClaimText exist{"the continuous-time closed loop of " + law + " exists under every "
+                        "torque disturbance of the searched energy (" + law + ")",
+                        theorem + "; paper/NOTES.md (force loop)", "worst-case"};
+  if (st.found)
+    s.claims.push_back(existence_claim(exist, {{"disturbance " + w.existence.disturbance.spec(),
+                                                &existence.traj}}));
+  else if (st.other > 0)
+    s.claims.push_back(inconclusive(exist, std::to_string(st.other) + " of " +
+                                               std::to_string(r.evaluations) +
+                                               " simulations stopped without a certified fold",
+                                    "uncertified stops do not decide existence"));
+  else
+    s.claims.push_back(existence_claim(exist, {{"worst case", &tr}}));
+  s.claims.back().measured += "; stops over the search: " + std::to_string(st.folds) +
+                              " certified folds, " + std::to_string(st.no_solution) +
+                              " without a solution at t = 0, " + std::to_string(st.other) + " other";
+  out.answers.text("verdict.exists_" + law, verdict_text(s.claims.back().verdict));
   out.answers.number("rho." + law, r.ratio, 3);
   out.answers.number("evaluations." + law, static_cast<double>(r.evaluations), 3);
 }
@@ -175,23 +206,27 @@ Output run_worst_case(const Context& ctx) {
       "actuator-torque channel: piecewise-constant w on " + std::to_string(p.K) + " intervals per "
       "joint, energy int|w|^2 = " + fmt(p.energy) + " (N m)^2 s. It maximises rho = (Y - Pi)/sum "
       "gamma_i^2 W_i, the common gamma scale squared of the integrated inequality (the exogenous "
-      "energy counted in the d channel). Verdict rule: the inequality holds under the search when "
-      "the best rho <= 1 (a run that stops early, e.g. because the disturbance makes the force loop "
-      "fold, counts as rho = 0 and is reported: the verdict covers the disturbances under which "
-      "the closed loop exists). The worst "
-      "case found is simulated again on its own: its D(T) and c are in the table and D(t) "
-      "in the figure.";
-  s.table = {{"controller", "best rho", "c = sqrt(rho)", "simulations", "stopped early",
-              "rerun: c", "rerun: D(T)", "worst disturbance", "command"}};
+      "energy counted in the d channel). (96)/(107) are claimed for any finite t on an existing "
+      "solution, so a run the disturbance makes fold at t_f is scored on [0, t_f). Verdict rules: "
+      "the inequality holds under the search when the best rho <= 1; the closed loop exists under "
+      "every searched disturbance unless a run stopped at a certified fold or without a solution "
+      "at t = 0 (that disturbance, the earliest such stop, is run again and shown). The worst "
+      "case found is simulated again on its own: its D(T), c and the slack terms of rho (which "
+      "gamma_i^2 W_i carries the right side) are in the table and D(t) in the figure.";
+  s.table = {{"controller", "best rho", "c = sqrt(rho)", "simulations",
+              "stops: folds / no solution at t = 0 / other", "rerun: c", "rerun: D(T)",
+              "rerun: slack of rho", "worst disturbance", "command"}};
   std::vector<Searched> searched;
-  std::vector<RunSpec> reruns;
+  std::vector<RunSpec> reruns;  // the worst cases, then the existence findings' disturbances
   for (const std::string& law : laws) {
     searched.push_back(search_law(p, v, law, ctx.threads));
     reruns.push_back(searched.back().rerun);
   }
+  for (const Searched& w : searched) reruns.push_back(w.existence);
   write_variants(reruns, ctx.report_dir, "worst-case");
   const std::vector<RunResult> runs = run_all(reruns, ctx.threads);
-  for (std::size_t j = 0; j < laws.size(); ++j) judge_law(searched[j], runs[j], out);
+  for (std::size_t j = 0; j < laws.size(); ++j)
+    judge_law(searched[j], runs[j], runs[laws.size() + j], out);
   s.figures.push_back(worst_case_figure(searched, runs));
   s.scenarios = scenario_refs(reruns);
   return out;

@@ -12,7 +12,8 @@ namespace hinfcon::reports {
 namespace {
 
 Claim make(const ClaimText& t, Verdict v, std::string measured, std::string reason) {
-  return Claim{t.claim, t.reference, t.experiment, std::move(measured), v, std::move(reason)};
+  return Claim{t.claim,          t.reference, t.experiment, std::move(measured),
+               v,                std::move(reason), t.kind};
 }
 
 }  // namespace
@@ -173,19 +174,6 @@ Claim decay_claim(const ClaimText& text, const Series& s, double t_from, double 
   return make(text, ok ? Verdict::kHolds : Verdict::kFails, measured, reason);
 }
 
-Claim scaling_claim(const ClaimText& text, const LogLogFit& fit, double p,
-                    const std::string& x_name) {
-  const double limit = p + 2.0 * fit.slope_se;
-  const std::string measured = "slope " + fmt(fit.slope) + " ± " + fmt(fit.slope_se) +
-                               " vs " + x_name + " (" + std::to_string(fit.points) +
-                               " points; claimed " + fmt(p) + ")";
-  const bool ok = fit.slope <= limit;
-  return make(text, ok ? Verdict::kHolds : Verdict::kFails, measured,
-              "slope " + std::string(ok ? "≤" : ">") + " " + fmt(p) +
-                  " + 2 SE: the residual region " +
-                  (ok ? "scales at least as fast as claimed" : "scales slower than claimed"));
-}
-
 Claim dissipation_claim(const ClaimText& text, const std::vector<CheckedRun>& runs) {
   if (runs.empty()) throw ConfigError("dissipation: no run to check");
   bool ok = true;
@@ -254,14 +242,116 @@ Claim energy_balance_claim(const ClaimText& text, const std::vector<CheckedRun>&
   return make(text, Verdict::kFails, measured, why);
 }
 
-Claim improvement_claim(const ClaimText& text, const std::string& what, double better,
-                        double worse, const std::string& unit) {
-  const double ratio = better / worse;
-  const std::string measured = what + " " + fmt(better) + " vs " + fmt(worse) + " " + unit +
-                               " (ratio " + fmt(ratio) + ")";
-  const bool ok = better < worse;
-  return make(text, ok ? Verdict::kHolds : Verdict::kFails, measured,
-              ok ? "ratio < 1" : "ratio ≥ 1: no improvement");
+Claim bound_claim(const ClaimText& text, const std::string& what, double value, Bound sense,
+                  double bound, const std::string& unit, const std::string& why) {
+  const bool at_most = sense == Bound::kAtMost;
+  const std::string u = unit.empty() ? "" : " " + unit;
+  if (!std::isfinite(value))
+    return make(text, Verdict::kInconclusive, what + " = " + fmt(value) + u,
+                "no finite evidence (" + what + " is " + fmt(value) +
+                    "): the bound can be neither confirmed nor refuted");
+  const bool ok = at_most ? value <= bound : value > bound;
+  const std::string rel = ok ? (at_most ? "<=" : ">") : (at_most ? ">" : "<=");
+  return make(text, ok ? Verdict::kHolds : Verdict::kFails,
+              what + " = " + fmt(value) + u + " " + rel + " " + fmt(bound) + u,
+              std::string(ok ? "within" : "violates") + " the bound " + (at_most ? "<= " : "> ") +
+                  fmt(bound) + u + (why.empty() ? "" : ": " + why));
+}
+
+Claim existence_claim(const ClaimText& text, const std::vector<CheckedRun>& runs) {
+  if (runs.empty()) throw ConfigError("existence: no run to check");
+  const CheckedRun* first = nullptr;
+  std::string last_ok;
+  for (const CheckedRun& r : runs) {
+    if (r.traj->stopped_early) {
+      if (!first) first = &r;
+    } else if (!first) {
+      last_ok = r.label;
+    }
+  }
+  if (!first)
+    return make(text, Verdict::kHolds,
+                "no stop in " + std::to_string(runs.size()) + " run" + (runs.size() == 1 ? "" : "s"),
+                "every run went through its horizon");
+  const StopInfo& st = first->traj->stop;
+  const std::string measured =
+      first->label + ": " + std::string(name_of(st.kind)) + " at t = " + fmt(st.time) + " s" +
+      (st.certified ? " (certified)" : "") +
+      (last_ok.empty() ? std::string() : "; runs through up to " + last_ok);
+  const bool decisive = (is_fold(st.kind) || st.kind == StopKind::kNoSolutionAtStart) && st.certified;
+  if (!decisive)
+    return make(text, Verdict::kInconclusive, measured,
+                "a run stopped, but not at a fold certified by the interval enclosures: " +
+                    (st.evidence.empty() ? st.reason : st.evidence));
+  return make(text, Verdict::kFails, measured,
+              "the loop lost its physical root (certified): no continuous-time solution");
+}
+
+Claim residual_region_claim(const ClaimText& text, const std::vector<TailBalance>& points,
+                            const std::string& description) {
+  if (points.empty())
+    return make(text, Verdict::kInconclusive, "no run reached its horizon" + description,
+                "no tail to check");
+  std::string violated, transient;
+  double worst_share = 0.0;  // lhs / (release + dterm)
+  int stationary = 0;
+  for (const TailBalance& p : points) {
+    const double slack = kQuadratureTol * (p.lhs + std::abs(p.release) + p.dterm);
+    if (!(p.lhs <= p.release + p.dterm + slack))
+      violated += (violated.empty() ? "" : "; ") + p.label + ": " + fmt(p.lhs) + " > " +
+                  fmt(p.release) + " + " + fmt(p.dterm);
+    if (std::abs(p.release) <= kStationaryRatio * p.dterm)
+      ++stationary;
+    else
+      transient += (transient.empty() ? "" : "; ") + p.label + ": released " + fmt(p.release) +
+                   " J vs d term " + fmt(p.dterm) + " J";
+    if (p.release + p.dterm > 0.0) worst_share = std::max(worst_share, p.lhs / (p.release + p.dterm));
+  }
+  const std::string measured = "tail [" + fmt(points.front().t0) + ", " + fmt(points.front().t1) +
+                               "] s: largest int(l) / (release + int(delta)) = " + fmt(worst_share) +
+                               "; stationary " + std::to_string(stationary) + " of " +
+                               std::to_string(points.size()) + description;
+  if (!violated.empty())
+    return make(text, Verdict::kFails, measured,
+                "the integrated inequality is violated beyond the quadrature tolerance: " + violated);
+  if (stationary == static_cast<int>(points.size()))
+    return make(text, Verdict::kHolds, measured,
+                "the integrated inequality holds on every tail, and every tail is stationary "
+                "(|release| <= " + fmt(kStationaryRatio) + " d term): the mean-square residual "
+                "lies in the region the d term bounds");
+  return make(text, Verdict::kInconclusive, measured,
+              "still transient: the inequality holds, but the storage released on the tail is "
+              "not small against the d term (" + transient + "), so the tail is not yet the "
+              "residual region");
+}
+
+Claim compensation_claim(const ClaimText& text, const std::string& what,
+                         const std::vector<double>& ratios) {
+  if (ratios.empty()) throw ConfigError("compensation: no case to compare");
+  const double n = static_cast<double>(ratios.size());
+  double mean = 0.0, lo = ratios.front(), hi = ratios.front();
+  for (double r : ratios) {
+    mean += r / n;
+    lo = std::min(lo, r);
+    hi = std::max(hi, r);
+  }
+  double var = 0.0;
+  for (double r : ratios) var += (r - mean) * (r - mean) / std::max(1.0, n - 1.0);
+  const double se = std::sqrt(var / n);
+  const std::string measured = what + " with/without the inverse over " +
+                               std::to_string(ratios.size()) + " case" +
+                               (ratios.size() == 1 ? "" : "s") + ": mean ratio " + fmt(mean) +
+                               " (range " + fmt(lo) + " to " + fmt(hi) + ", SE " + fmt(se) + ")";
+  if (!std::isfinite(mean))
+    return make(text, Verdict::kInconclusive, measured, "a ratio is not finite");
+  if (mean >= 1.0) return make(text, Verdict::kFails, measured, "mean ratio >= 1: no improvement");
+  if (ratios.size() < 2)
+    return make(text, Verdict::kInconclusive, measured, "one case: no spread to judge a margin by");
+  if (hi < 1.0 && mean + 2.0 * se < 1.0)
+    return make(text, Verdict::kHolds, measured,
+                "every ratio < 1 and mean + 2 SE < 1: an improvement beyond the cases' spread");
+  return make(text, Verdict::kInconclusive, measured,
+              "mean < 1 but some case does not improve or the margin is within 2 SE");
 }
 
 Claim boolean_claim(const ClaimText& text, bool holds, const std::string& measured,

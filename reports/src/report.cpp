@@ -46,6 +46,12 @@ std::string md_cell(const std::string& s) {
   return o;
 }
 
+const char* const kKindsLegend =
+    "Kinds: a paper claim is what a theorem or equation of the paper states, tested on runs; an "
+    "assumption is a hypothesis of a theorem checked on a scenario's design (a failure is a "
+    "design finding, not a failure of the paper); an implementation check holds by construction "
+    "(an identity, completed squares) and can fail only through a bug in hinfcon.";
+
 std::string verdict_class(Verdict v) {
   switch (v) {
     case Verdict::kHolds:
@@ -121,12 +127,14 @@ std::string markdown(const Report& r) {
   os << "# " << r.title << "\n\n";
   for (const std::string& l : r.preamble) os << l << "  \n";
   os << "\n## Claims\n\n";
-  os << "| claim | paper | experiment | measured | verdict |\n|---|---|---|---|---|\n";
+  os << counts_text(count_claims(r)) << "\n\n" << kKindsLegend << "\n\n";
+  os << "| claim | kind | paper | experiment | measured | verdict |\n|---|---|---|---|---|---|\n";
   for (const Section& s : r.sections)
     for (const Claim& c : s.claims)
-      os << "| " << md_cell(c.claim) << " | " << md_cell(c.reference) << " | [" << c.experiment
-         << "](#" << c.experiment << ") | " << md_cell(c.measured) << " | **"
-         << verdict_text(c.verdict) << "**: " << md_cell(c.reason) << " |\n";
+      os << "| " << md_cell(c.claim) << " | " << kind_text(c.kind) << " | "
+         << md_cell(c.reference) << " | [" << c.experiment << "](#" << c.experiment << ") | "
+         << md_cell(c.measured) << " | **" << verdict_label(c.verdict, c.kind)
+         << "**: " << md_cell(c.reason) << " |\n";
   for (const Section& s : r.sections) {
     os << "\n<a id=\"" << s.name << "\"></a>\n\n## " << s.title << " (`" << s.name << "`)\n\n";
     os << s.summary << "\n\n";
@@ -162,15 +170,18 @@ std::string html(const Report& r, const std::string& dir) {
      << html_escaped(r.title) << "</title>\n<style>" << kStyle << "</style>\n</head>\n<body>\n";
   os << "<h1>" << html_escaped(r.title) << "</h1>\n<p class=\"small\">";
   for (const std::string& l : r.preamble) os << html_escaped(l) << "<br>\n";
-  os << "</p>\n<h2 id=\"claims\">Claims</h2>\n<table>\n<tr><th>claim</th><th>paper</th>"
+  os << "</p>\n<h2 id=\"claims\">Claims</h2>\n<p>" << html_escaped(counts_text(count_claims(r)))
+     << "</p>\n<p class=\"small\">" << html_escaped(kKindsLegend) << "</p>\n"
+     << "<table>\n<tr><th>claim</th><th>kind</th><th>paper</th>"
         "<th>experiment</th><th>measured</th><th>verdict</th></tr>\n";
   for (const Section& s : r.sections)
     for (const Claim& c : s.claims)
-      os << "<tr><td>" << html_escaped(c.claim) << "</td><td>" << html_escaped(c.reference)
+      os << "<tr><td>" << html_escaped(c.claim) << "</td><td>" << kind_text(c.kind)
+         << "</td><td>" << html_escaped(c.reference)
          << "</td><td><a href=\"#" << html_escaped(c.experiment) << "\">"
          << html_escaped(c.experiment) << "</a></td><td>" << html_escaped(c.measured)
          << "</td><td class=\"" << verdict_class(c.verdict) << "\">"
-         << html_escaped(verdict_text(c.verdict)) << "<br><span class=\"small\">"
+         << html_escaped(verdict_label(c.verdict, c.kind)) << "<br><span class=\"small\">"
          << html_escaped(c.reason) << "</span></td></tr>\n";
   os << "</table>\n";
   int k = 0;
@@ -217,6 +228,73 @@ std::string verdict_text(Verdict v) {
       return "inconclusive";
   }
   return "not applicable";
+}
+
+std::string kind_text(ClaimKind k) {
+  switch (k) {
+    case ClaimKind::kPaper:
+      return "paper claim";
+    case ClaimKind::kAssumption:
+      return "assumption";
+    case ClaimKind::kImplementation:
+      return "implementation check";
+  }
+  return "paper claim";
+}
+
+std::string verdict_label(Verdict v, ClaimKind k) {
+  if (v == Verdict::kFails && k == ClaimKind::kAssumption) return "fails (design finding)";
+  return verdict_text(v);
+}
+
+int ClaimCounts::total(ClaimKind k) const {
+  int n = 0;
+  for (int v = 0; v < 4; ++v) n += count[static_cast<int>(k)][v];
+  return n;
+}
+
+int ClaimCounts::total() const {
+  return total(ClaimKind::kPaper) + total(ClaimKind::kAssumption) +
+         total(ClaimKind::kImplementation);
+}
+
+ClaimCounts count_claims(const Report& r) {
+  ClaimCounts c;
+  for (const Section& s : r.sections)
+    for (const Claim& cl : s.claims) ++c.count[static_cast<int>(cl.kind)][static_cast<int>(cl.verdict)];
+  return c;
+}
+
+std::string counts_text(const ClaimCounts& c) {
+  std::string out;
+  const struct {
+    ClaimKind kind;
+    const char* plural;
+  } kinds[] = {{ClaimKind::kPaper, "paper claims"},
+               {ClaimKind::kAssumption, "assumptions"},
+               {ClaimKind::kImplementation, "implementation checks"}};
+  const struct {
+    Verdict v;
+    const char* one;
+    const char* many;
+  } verdicts[] = {{Verdict::kHolds, "holds", "hold"},
+                  {Verdict::kFails, "fails", "fail"},
+                  {Verdict::kInconclusive, "inconclusive", "inconclusive"},
+                  {Verdict::kNotApplicable, "not applicable", "not applicable"}};
+  for (const auto& k : kinds) {
+    const int n = c.total(k.kind);
+    if (n == 0) continue;
+    std::string parts;
+    for (const auto& v : verdicts) {
+      const int m = c.of(k.kind, v.v);
+      if (m == 0) continue;
+      parts += (parts.empty() ? "" : ", ") + std::to_string(m) + " " + (m == 1 ? v.one : v.many);
+      if (v.v == Verdict::kFails && k.kind == ClaimKind::kAssumption) parts += ": design findings";
+    }
+    out += (out.empty() ? "" : "; ") + std::string(k.plural) + ": " + std::to_string(n) + " (" +
+           parts + ")";
+  }
+  return out.empty() ? "no claims" : out;
 }
 
 std::string html_escaped(const std::string& s) {

@@ -20,6 +20,8 @@
 #include "hinfcon/reports/answers.h"
 #include "hinfcon/reports/claims.h"
 #include "hinfcon/reports/report.h"
+#include "hinfcon/reports/residual.h"
+#include "hinfcon/sim/stop.h"
 
 using namespace hinfcon;
 using namespace hinfcon::reports;
@@ -116,31 +118,174 @@ BOOST_AUTO_TEST_CASE(decay_claim_separates_decay_from_a_persistent_error) {
   BOOST_TEST(e.t.front() == 11.0, boost::test_tools::tolerance(1e-12));
 }
 
-BOOST_AUTO_TEST_CASE(loglog_fit_and_scaling_claim) {
+BOOST_AUTO_TEST_CASE(loglog_fit_recovers_a_power_law) {
   const std::vector<double> x{5, 10, 20, 40, 80};
-  std::vector<double> inverse, sqrt_inverse;
-  for (double v : x) {
-    inverse.push_back(3.0 / v);
-    sqrt_inverse.push_back(3.0 / std::sqrt(v));
-  }
+  std::vector<double> inverse;
+  for (double v : x) inverse.push_back(3.0 / v);
   const LogLogFit f = fit_loglog(x, inverse);
   BOOST_TEST(f.slope == -1.0, boost::test_tools::tolerance(1e-12));
   BOOST_TEST(f.intercept == std::log10(3.0), boost::test_tools::tolerance(1e-12));
   BOOST_TEST(f.slope_se < 1e-12);
-  BOOST_TEST(verdict_text(scaling_claim(kText, f, -1.0, "K").verdict) == "holds");
-  // A residual that shrinks only like K^-1/2 does not satisfy r <= c K^-1.
-  BOOST_TEST(verdict_text(scaling_claim(kText, fit_loglog(x, sqrt_inverse), -1.0, "K").verdict) ==
-             "fails");
   BOOST_CHECK_THROW(fit_loglog({1.0}, {1.0}), ConfigError);
   BOOST_CHECK_THROW(fit_loglog({1.0, 2.0}, {1.0, -1.0}), ConfigError);
 }
 
-BOOST_AUTO_TEST_CASE(improvement_claim_compares) {
-  BOOST_TEST(verdict_text(improvement_claim(kText, "rms", 0.1, 0.2, "rad").verdict) == "holds");
-  BOOST_TEST(verdict_text(improvement_claim(kText, "rms", 0.3, 0.2, "rad").verdict) == "fails");
+// ---- every rule returns each verdict it can return (issue 16: a rule that cannot fail is a
+// defect) ----
+
+BOOST_AUTO_TEST_CASE(bound_claim_returns_holds_fails_and_inconclusive) {
+  BOOST_TEST(verdict_text(bound_claim(kText, "x", 0.5, Bound::kAtMost, 1.0, "W", "").verdict) ==
+             "holds");
+  BOOST_TEST(verdict_text(bound_claim(kText, "x", 1.5, Bound::kAtMost, 1.0, "W", "").verdict) ==
+             "fails");
+  BOOST_TEST(verdict_text(bound_claim(kText, "x", 1.5, Bound::kAbove, 1.0, "", "").verdict) ==
+             "holds");
+  BOOST_TEST(verdict_text(bound_claim(kText, "x", 1.0, Bound::kAbove, 1.0, "", "").verdict) ==
+             "fails");
+  // never holds on non-finite evidence: -inf (an empty maximum), NaN (nothing measured)
+  for (double bad : {-INFINITY, INFINITY, NAN})
+    for (Bound b : {Bound::kAtMost, Bound::kAbove})
+      BOOST_TEST(verdict_text(bound_claim(kText, "x", bad, b, 1.0, "", "").verdict) ==
+                 "inconclusive");
+  const Claim c = bound_claim(kText, "max LHS", 2.0, Bound::kAtMost, 1.0, "W", "why");
+  BOOST_TEST(c.measured == "max LHS = 2 W > 1 W");
 }
 
-// ---- answer files ----
+namespace {
+
+Trajectory stopped_run(StopKind kind, bool certified, double t) {
+  Trajectory tr;
+  tr.columns.add(Signal::kTime);
+  tr.rows.push_back({0.0});
+  tr.stopped_early = true;
+  tr.stop_time = t;
+  tr.stop.kind = kind;
+  tr.stop.time = t;
+  tr.stop.certified = certified;
+  tr.stop.evidence = "test evidence";
+  return tr;
+}
+
+}  // namespace
+
+BOOST_AUTO_TEST_CASE(existence_claim_fails_only_on_a_certified_fold) {
+  Trajectory through;
+  through.columns.add(Signal::kTime);
+  through.rows.push_back({0.0});
+  const Trajectory fold = stopped_run(StopKind::kSmoothFold, true, 0.044);
+  const Trajectory start = stopped_run(StopKind::kNoSolutionAtStart, true, 0.0);
+  const Trajectory guess = stopped_run(StopKind::kFold, false, 0.01);
+  const Trajectory diverged = stopped_run(StopKind::kDivergence, false, 0.05);
+  BOOST_TEST(verdict_text(existence_claim(kText, {{"a", &through}, {"b", &through}}).verdict) ==
+             "holds");
+  const Claim f = existence_claim(kText, {{"y0 = 0.2", &through}, {"y0 = 0.3", &fold}});
+  BOOST_TEST(verdict_text(f.verdict) == "fails");
+  BOOST_TEST(f.measured.find("y0 = 0.3: smooth fold at t = 0.044 s (certified)") == 0u,
+             f.measured);
+  BOOST_TEST(f.measured.find("runs through up to y0 = 0.2") != std::string::npos);
+  BOOST_TEST(verdict_text(existence_claim(kText, {{"s", &start}}).verdict) == "fails");
+  BOOST_TEST(verdict_text(existence_claim(kText, {{"g", &guess}, {"f", &fold}}).verdict) ==
+             "inconclusive");  // the first stop decides, and it is not certified
+  BOOST_TEST(verdict_text(existence_claim(kText, {{"d", &diverged}}).verdict) == "inconclusive");
+}
+
+BOOST_AUTO_TEST_CASE(residual_region_claim_decides_on_stationary_tails_only) {
+  // lhs <= release + dterm on every point, releases small against the d term: holds
+  const TailBalance a{"K = 10", 7.5, 10.0, 0.010, 0.012, 0.001};
+  const TailBalance b{"K = 20", 7.5, 10.0, 0.004, 0.006, -0.001};
+  BOOST_TEST(verdict_text(residual_region_claim(kText, {a, b}, "").verdict) == "holds");
+  // a point whose tail still releases storage: inconclusive, still transient
+  const TailBalance transient{"K = 80", 7.5, 10.0, 0.040, 0.0001, 0.045};
+  const Claim t = residual_region_claim(kText, {a, transient}, "");
+  BOOST_TEST(verdict_text(t.verdict) == "inconclusive");
+  BOOST_TEST(t.reason.find("still transient") != std::string::npos);
+  BOOST_TEST(t.reason.find("K = 80") != std::string::npos);
+  // the integrated inequality violated beyond the 1 % quadrature tolerance: fails, even if
+  // another point is transient
+  const TailBalance violated{"K = 40", 7.5, 10.0, 0.020, 0.010, 0.001};
+  BOOST_TEST(verdict_text(residual_region_claim(kText, {violated, transient}, "").verdict) ==
+             "fails");
+  // within the tolerance: lhs 0.5 % above the right side
+  const TailBalance edge{"K = 5", 7.5, 10.0, 1.005 * 0.011, 0.010, 0.001};
+  BOOST_TEST(verdict_text(residual_region_claim(kText, {edge}, "").verdict) == "holds");
+  BOOST_TEST(verdict_text(residual_region_claim(kText, {}, "").verdict) == "inconclusive");
+}
+
+// tail_balance against closed forms: constant σ, μ (the trapezoidal rule is exact), a storage
+// and ∫‖d‖² linear in t.
+BOOST_AUTO_TEST_CASE(tail_balance_integrates_the_residual_inequalities) {
+  Trajectory tr;
+  for (Signal s : {Signal::kTime, Signal::kStorage, Signal::kIntD2}) tr.columns.add(s);
+  tr.columns.add(Signal::kSigma, 2);
+  tr.columns.add(Signal::kMu, 2);
+  tr.columns.add(Signal::kV, 2);
+  tr.columns.add(Signal::kPhi1Error, 1);
+  const double a = 0.3, b = -0.4, m = 0.1, k = 7.0;  // σ = (a, b), μ = (m, 0), v = −k σ
+  for (int i = 0; i <= 100; ++i) {
+    const double t = 0.1 * i;
+    // t, S = 2 − 0.01 t, ∫‖d‖² = 0.5 t, σ, μ, v, Φ̃1 = 1 − 0.05 t
+    tr.rows.push_back({t, 2.0 - 0.01 * t, 0.5 * t, a, b, m, 0.0, -k * a, -k * b, 1.0 - 0.05 * t});
+  }
+  const double s2 = a * a + b * b, alpha = 1.0, dt = 10.0 - 7.5;
+  ResidualForm v;
+  v.alpha = alpha;
+  v.lambda_K = 20.0;
+  const TailBalance bv = tail_balance(tr, v, 7.5, "V");
+  BOOST_TEST(bv.t0 == 7.5, boost::test_tools::tolerance(1e-12));
+  // (79): ℓ = (1+α)‖μ‖² + (λ/2)‖σ‖², δ = ‖d‖²/(2λ)
+  BOOST_TEST(bv.lhs == ((1 + alpha) * m * m + 10.0 * s2) * dt, boost::test_tools::tolerance(1e-12));
+  BOOST_TEST(bv.dterm == 0.5 * dt / 40.0, boost::test_tools::tolerance(1e-12));
+  BOOST_TEST(bv.release == 0.01 * dt, boost::test_tools::tolerance(1e-9));
+  ResidualForm h;
+  h.law = ResidualForm::Law::kHinf;
+  h.alpha = alpha;
+  h.gamma_d = 0.5;
+  h.Gamma1_inverse = Eigen::MatrixXd::Constant(1, 1, 0.5);  // Γ1 = 2
+  const TailBalance bh = tail_balance(tr, h, 7.5, "H");
+  // (94): ℓ = −σᵀv − ‖σ‖²/(4γ²) + (1+α)‖μ‖², δ = γ²‖d‖²; S = V3 + ½Φ̃1ᵀΓ1⁻¹Φ̃1
+  BOOST_TEST(bh.lhs == (k * s2 - s2 / (4 * 0.25) + (1 + alpha) * m * m) * dt,
+             boost::test_tools::tolerance(1e-12));
+  BOOST_TEST(bh.dterm == 0.25 * 0.5 * dt, boost::test_tools::tolerance(1e-12));
+  const double e0 = 1.0 - 0.05 * 7.5, e1 = 1.0 - 0.05 * 10.0;
+  BOOST_TEST(bh.release == 0.01 * dt + 0.25 * (e0 * e0 - e1 * e1),
+             boost::test_tools::tolerance(1e-9));
+  BOOST_CHECK_THROW(tail_balance(tr, v, 9.95, "one sample"), ConfigError);
+}
+
+BOOST_AUTO_TEST_CASE(compensation_claim_needs_a_margin_over_the_spread) {
+  BOOST_TEST(verdict_text(compensation_claim(kText, "rms", {0.5, 0.6, 0.55}).verdict) == "holds");
+  BOOST_TEST(verdict_text(compensation_claim(kText, "rms", {1.1, 1.3, 0.9}).verdict) == "fails");
+  // mean < 1 but one case worse, or a margin within 2 SE: inconclusive
+  BOOST_TEST(verdict_text(compensation_claim(kText, "rms", {0.5, 0.6, 1.05}).verdict) ==
+             "inconclusive");
+  BOOST_TEST(verdict_text(compensation_claim(kText, "rms", {0.97, 0.999, 0.90}).verdict) ==
+             "inconclusive");
+  BOOST_TEST(verdict_text(compensation_claim(kText, "rms", {0.5}).verdict) == "inconclusive");
+  BOOST_TEST(verdict_text(compensation_claim(kText, "rms", {1.2}).verdict) == "fails");
+  BOOST_CHECK_THROW(compensation_claim(kText, "rms", {}), ConfigError);
+}
+
+BOOST_AUTO_TEST_CASE(claim_kinds_are_counted_and_failed_assumptions_are_design_findings) {
+  Report r;
+  Section s;
+  ClaimText paper = kText, assumption = kText, impl = kText;
+  assumption.kind = ClaimKind::kAssumption;
+  impl.kind = ClaimKind::kImplementation;
+  s.claims.push_back(bound_claim(paper, "x", 0.5, Bound::kAtMost, 1.0, "", ""));
+  s.claims.push_back(bound_claim(paper, "x", 2.0, Bound::kAtMost, 1.0, "", ""));
+  s.claims.push_back(bound_claim(assumption, "x", 2.0, Bound::kAtMost, 1.0, "", ""));
+  s.claims.push_back(bound_claim(impl, "x", 0.5, Bound::kAtMost, 1.0, "", ""));
+  r.sections.push_back(s);
+  const ClaimCounts c = count_claims(r);
+  BOOST_TEST(c.total() == 4);
+  BOOST_TEST(c.of(ClaimKind::kPaper, Verdict::kFails) == 1);
+  BOOST_TEST(c.of(ClaimKind::kAssumption, Verdict::kFails) == 1);
+  BOOST_TEST(counts_text(c) ==
+             "paper claims: 2 (1 holds, 1 fails); assumptions: 1 (1 fails: design findings); "
+             "implementation checks: 1 (1 holds)");
+  BOOST_TEST(verdict_label(Verdict::kFails, ClaimKind::kAssumption) == "fails (design finding)");
+  BOOST_TEST(verdict_label(Verdict::kFails, ClaimKind::kPaper) == "fails");
+}
 
 BOOST_AUTO_TEST_CASE(answer_files_round_trip_and_compare_to_the_stated_digits) {
   AnswerFile a;

@@ -91,3 +91,45 @@ BOOST_AUTO_TEST_CASE(closed_loop_subject_errors) {
   b.terms = 0;
   BOOST_CHECK_THROW(ClosedLoopResponse(subject("hinf2"), b), ConfigError);
 }
+
+// Issue 16: a run the disturbance makes stop is scored on the solution that exists. An 8 N m
+// torque on joint 2 over the middle third of the horizon: when it switches off at t = 4/3 s the
+// loop has no root (certified). The score on [0, t_last], t_last = 1.3 s the last sample before
+// the stop (the search records at 10 Hz), must be the score of the same disturbance simulated to
+// T = 1.3 s, which ends before
+// the stop (a second formulation), and the stop is tallied as an existence finding.
+BOOST_AUTO_TEST_CASE(a_stopped_run_is_scored_on_its_existing_horizon_and_tallied) {
+  const ClosedLoopResponse sys(subject("hinf2"), basis());
+  Eigen::VectorXd c = Eigen::VectorXd::Zero(6);  // torque 1: 3 intervals, torque 2: 3 intervals
+  c[4] = 8.0 * std::sqrt(2.0 / 3.0);            // φ_k = 1/√Δ on the k-th interval, Δ = 2/3 s
+  const double rho = sys.ratio(c);
+  const StopTally st = sys.stops();
+  BOOST_TEST(sys.failed_runs() == 1);
+  BOOST_TEST(st.found);
+  BOOST_TEST(st.no_solution + st.folds == 1);
+  BOOST_TEST(st.scored_truncated == 1);
+  BOOST_TEST(std::abs(st.time - 4.0 / 3.0) <= 1e-9);
+  BOOST_TEST(st.disturbance == sys.disturbance(c).spec());
+
+  const Scenario sc = load_scenario("planar2-wall");
+  ScenarioSetup setup = build_setup(sc);
+  setup.options.T = 1.3;
+  const DisturbanceSpec d = sys.disturbance(c);
+  const ClosedLoopSpec loop = make_closed_loop(
+      sc, setup,
+      ControllerRequest{ControllerKind::kHinf2, ActuatorKind::kDeadzone, false, make_exogenous(d, setup)});
+  Simulator sim(loop, setup.options);
+  const Trajectory shorter = sim.run(setup.q0, setup.qd0);
+  BOOST_REQUIRE(!shorter.stopped_early);
+  const Design& design = loop.law->adaptive()->design();
+  const gain::ClosedLoopGain g = gain::evaluate_gain(shorter, design, d, nullptr);
+  BOOST_TEST(rho > 0.0);
+  // rtol 1e-8: the two runs' step sequences differ at the end; 1e-6 relative is integration error
+  BOOST_TEST(rho == g.scale * g.scale, boost::test_tools::tolerance(1e-6));
+  // the whole-horizon scoring refuses a stopped run; the existing-horizon one scores it
+  Trajectory stopped = shorter;
+  stopped.stopped_early = true;
+  BOOST_CHECK_THROW(gain::evaluate_gain(stopped, design, d, nullptr), ConfigError);
+  BOOST_TEST(gain::evaluate_gain(stopped, design, d, nullptr, gain::Horizon::kExisting).scale ==
+             g.scale);
+}

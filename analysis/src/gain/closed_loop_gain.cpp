@@ -31,9 +31,12 @@ double output_minus_cross(const Trajectory& t, double* Z, double* dV, double* Pi
   return *Z + *dV - *Pi;
 }
 
-void check_run(const Trajectory& t, const char* what) {
+void check_run(const Trajectory& t, const char* what, Horizon horizon = Horizon::kWhole) {
   if (t.rows.empty()) throw ConfigError(std::string(what) + ": the run has no samples");
-  if (t.stopped_early)
+  if (horizon == Horizon::kExisting && t.rows.size() < 2)
+    throw ConfigError(std::string(what) + ": the run stopped at t = " +
+                      std::to_string(t.stop_time) + " s before its second sample; no horizon");
+  if (t.stopped_early && horizon == Horizon::kWhole)
     throw ConfigError(std::string(what) + ": the run stopped early at t = " +
                       std::to_string(t.stop_time) + " s (" + t.stop_message +
                       "); no gain over the horizon");
@@ -42,8 +45,9 @@ void check_run(const Trajectory& t, const char* what) {
 }  // namespace
 
 ClosedLoopGain evaluate_gain(const Trajectory& traj, const Design& design,
-                             const DisturbanceSpec& disturbance, const Trajectory* reference) {
-  check_run(traj, "gain");
+                             const DisturbanceSpec& disturbance, const Trajectory* reference,
+                             Horizon horizon) {
+  check_run(traj, "gain", horizon);
   ClosedLoopGain g;
   g.controller = design.name();
   g.inequality = design.inequality();
@@ -90,7 +94,8 @@ ClosedLoopGain evaluate_gain(const Trajectory& traj, const Design& design,
       e.feeds = "d (equivalent torque) and the cross-power Pi";
       e.gamma = gamma_d;
     }
-    if (reference && n_on == 1 && e.energy > 0.0) {
+    // (a truncated run has no reference over the same horizon: no incremental gain)
+    if (reference && !traj.stopped_early && n_on == 1 && e.energy > 0.0) {
       check_run(*reference, "gain (reference run)");
       double z, dv, pi;
       const double ref = output_minus_cross(*reference, &z, &dv, &pi);

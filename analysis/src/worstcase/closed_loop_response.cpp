@@ -84,12 +84,40 @@ double ClosedLoopResponse::ratio(const Eigen::VectorXd& c) const {
   const Trajectory traj = sim.run(setup_.q0, setup_.qd0);
   if (traj.stopped_early) {
     ++failed_;
-    const std::lock_guard<std::mutex> lock(failure_mutex_);
-    if (first_failure_.empty()) first_failure_ = traj.stop_message + " [" + spec.spec() + "]";
-    return 0.0;
+    record_stop(traj, spec);
+    if (traj.rows.size() < 2) return 0.0;  // no horizon to score on (header)
   }
-  const gain::ClosedLoopGain g = gain::evaluate_gain(traj, design(), spec, nullptr);
+  const gain::ClosedLoopGain g =
+      gain::evaluate_gain(traj, design(), spec, nullptr, gain::Horizon::kExisting);
   return g.scale * g.scale;
+}
+
+void ClosedLoopResponse::record_stop(const Trajectory& traj, const DisturbanceSpec& spec) const {
+  const std::lock_guard<std::mutex> lock(failure_mutex_);
+  if (first_failure_.empty()) first_failure_ = traj.stop_message + " [" + spec.spec() + "]";
+  const StopInfo& st = traj.stop;
+  const bool certified = st.certified && (is_fold(st.kind) || st.kind == StopKind::kNoSolutionAtStart);
+  if (!certified)
+    ++tally_.other;
+  else if (st.kind == StopKind::kNoSolutionAtStart)
+    ++tally_.no_solution;
+  else
+    ++tally_.folds;
+  if (traj.rows.size() >= 2) ++tally_.scored_truncated;
+  if (!certified) return;
+  const std::string text = spec.spec();
+  if (!tally_.found || traj.stop_time < tally_.time ||
+      (traj.stop_time == tally_.time && text < tally_.disturbance)) {
+    tally_.found = true;
+    tally_.kind = st.kind;
+    tally_.time = traj.stop_time;
+    tally_.disturbance = text;
+  }
+}
+
+StopTally ClosedLoopResponse::stops() const {
+  const std::lock_guard<std::mutex> lock(failure_mutex_);
+  return tally_;
 }
 
 std::string ClosedLoopResponse::first_failure() const {

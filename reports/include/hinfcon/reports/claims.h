@@ -12,6 +12,7 @@ namespace hinfcon::reports {
 // What a rule needs to fill in besides the verdict.
 struct ClaimText {
   std::string claim, reference, experiment;
+  ClaimKind kind = ClaimKind::kPaper;  // what kind of check it is (report.h)
 };
 
 // ---- measures of a trajectory ----
@@ -57,12 +58,6 @@ struct Envelope {
 Envelope window_envelope(const Series& s, double t_from, double window);
 Claim decay_claim(const ClaimText& text, const Series& s, double t_from, double window);
 
-// A residual region that scales like x^p (Theorems 2–4): with the fit of log residual against
-// log x, the claim r ≤ c x^p holds for large x when the measured slope is at most p within two
-// standard errors (slope ≤ p + 2 SE); a flatter decay (or a growth faster than x^p, for p > 0)
-// fails. `x_name` names the swept quantity in the measured text.
-Claim scaling_claim(const ClaimText& text, const LogLogFit& fit, double p, const std::string& x_name);
-
 // A run along which a dissipation inequality ((42), (79), (96), (107)) is checked: D(t) =
 // S(t) − S(0) + ∫w must stay ≤ 0 up to the integration error, which the same run measures as the
 // energy balance E(t) (an identity).
@@ -80,15 +75,71 @@ Claim dissipation_claim(const ClaimText& text, const std::vector<CheckedRun>& ru
 Claim energy_balance_claim(const ClaimText& text, const std::vector<CheckedRun>& runs, double rtol,
                            const CheckedRun& loose, const CheckedRun& tight, double tighten);
 
-// `better` beats `worse`: holds when better < worse (a ratio below 1). Measured: both and the
-// ratio, with `unit`.
-Claim improvement_claim(const ClaimText& text, const std::string& what, double better,
-                        double worse, const std::string& unit);
+// ---- generic bounds ----
 
-// For verdicts that depend on a yes/no measurement (a fold found, a condition met): holds when
-// `holds` is true; `measured` and `reason` are given by the caller.
-Claim boolean_claim(const ClaimText& text, bool holds, const std::string& measured,
-                    const std::string& reason);
+// An upper or a lower bound on one measured figure.
+enum class Bound { kAtMost, kAbove };
+// Holds when value ≤ bound (kAtMost) or value > bound (kAbove), fails otherwise, and is
+// inconclusive when the value is not finite (NaN: no evidence, e.g. nothing was measured): a
+// bound never holds on non-finite or empty evidence. `what` names the figure, `why` says where
+// the bound comes from.
+Claim bound_claim(const ClaimText& text, const std::string& what, double value, Bound sense,
+                  double bound, const std::string& unit, const std::string& why);
+
+// ---- existence of the continuous-time closed loop ----
+
+// Holds when no run stopped early; fails on the first run (in order) that stopped at a fold of
+// the force loop or with no solution at the start *certified* by the interval enclosures
+// (sim/stop.h): no continuous-time solution exists from there; inconclusive when runs stopped
+// only for other reasons (an uncertified fold, a solver failure, a divergence, a singular
+// partition), which do not decide existence. Measured: the first stop and the last run that
+// went through.
+Claim existence_claim(const ClaimText& text, const std::vector<CheckedRun>& runs);
+
+// ---- residual regions (Theorems 2–4) ----
+
+// The integrated form of a residual-region inequality on a tail [t0, t1] of one run. (79), (94)
+// and their Section VII analogue all read  Ṡ ≤ −ℓ(σ, μ) + δ(d)  with ℓ ≥ 0 the region's quadratic
+// form and δ the d term, so
+//   ∫ℓ ≤ S(t0) − S(t1) + ∫δ          (lhs ≤ release + dterm).
+// The tail is *stationary* when the storage it releases is small against the d term,
+// |release| ≤ kStationaryRatio · dterm: the inequality then bounds the tail's mean of ℓ by
+// (1 + kStationaryRatio) times the mean d term, the residual region in the mean-square sense.
+// Otherwise the tail is still the transient (the adaptation releasing energy) and the run cannot
+// show the region.
+struct TailBalance {
+  std::string label;
+  double t0 = 0.0, t1 = 0.0;
+  double lhs = 0.0;      // ∫ℓ
+  double dterm = 0.0;    // ∫δ
+  double release = 0.0;  // S(t0) − S(t1)
+};
+// The release may be at most a quarter of the d term: then ∫ℓ ≤ 1.25 ∫δ, which keeps the mean
+// region within a factor √1.25 ≈ 1.12 of the d-term bound. A choice (issue 16), not a theorem.
+inline constexpr double kStationaryRatio = 0.25;
+// ∫ℓ comes from the recorded samples by the trapezoidal rule while ∫δ and S are the
+// integrator's own: 1 % of the terms' size covers the quadrature error of kinked signals on the
+// 100 Hz output grid (measured for ∫‖d‖² over t = 15–20 s of the 20 s reference runs on the
+// dead-zone, against the integrator's own: 0.67 % adaptive-inverse, 0.18 % hinf1, 0.15 % hinf2;
+// d is the kinked signal, σ and μ are smooth).
+inline constexpr double kQuadratureTol = 1e-2;
+// Fails when lhs > release + dterm + kQuadratureTol (lhs + |release| + dterm) on any point (the
+// integrated inequality holds on every window, stationary or not); holds when it holds on every
+// point and every tail is stationary; otherwise "inconclusive: still transient" with the figures.
+// `description` (the measured exponents against those the inequality implies) is appended to the
+// measured text.
+Claim residual_region_claim(const ClaimText& text, const std::vector<TailBalance>& points,
+                            const std::string& description);
+
+// ---- comparisons over several cases ----
+
+// An adaptive inverse against no inverse on several cases (seeds, scenarios): the ratios
+// better/worse of a figure. Fails when their mean is ≥ 1 (no improvement on average); holds when
+// every ratio is < 1 and the mean plus two standard errors is < 1 (an improvement beyond the
+// spread of the cases); otherwise inconclusive (mixed, or within the spread). Needs at least two
+// cases (inconclusive with one: no spread).
+Claim compensation_claim(const ClaimText& text, const std::string& what,
+                         const std::vector<double>& ratios);
 
 // A claim this build cannot test: verdict "not applicable" with the reason.
 Claim not_applicable(const ClaimText& text, const std::string& reason);

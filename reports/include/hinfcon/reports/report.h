@@ -15,6 +15,20 @@ enum class Verdict { kHolds, kFails, kNotApplicable, kInconclusive };
 // "holds", "fails", "not applicable", "inconclusive".
 std::string verdict_text(Verdict v);
 
+// What kind of check a claim is (issue 16). A reader takes only paper claims as findings about
+// the paper:
+//   kPaper           what a theorem or an equation of the paper states, tested on runs;
+//   kAssumption      a hypothesis of a theorem checked on a scenario's design (a failure is a
+//                    design finding about the scenario, not a failure of the paper);
+//   kImplementation  an identity or inequality that holds by construction (completing squares,
+//                    an exact identity, a property of the implemented formula): it can fail only
+//                    through a bug, so it is evidence about hinfcon, not about the paper.
+enum class ClaimKind { kPaper, kAssumption, kImplementation };
+// "paper claim", "assumption", "implementation check".
+std::string kind_text(ClaimKind k);
+// The verdict as the claims table shows it: a failed assumption reads "fails (design finding)".
+std::string verdict_label(Verdict v, ClaimKind k);
+
 // One row of the claims table. The verdict is computed from data by a rule in claims.h; `reason`
 // says which rule decided it (and, for "not applicable", why the claim could not be tested).
 struct Claim {
@@ -24,7 +38,21 @@ struct Claim {
   std::string measured;    // the measured figure, e.g. "slope -1.02 ± 0.03"
   Verdict verdict = Verdict::kNotApplicable;
   std::string reason;
+  ClaimKind kind = ClaimKind::kPaper;
 };
+
+// Verdicts counted per kind, for the report's header and the command's last line.
+struct ClaimCounts {
+  int count[3][4] = {};  // [kind][verdict]
+  int total(ClaimKind k) const;
+  int total() const;
+  int of(ClaimKind k, Verdict v) const { return count[static_cast<int>(k)][static_cast<int>(v)]; }
+};
+struct Report;
+ClaimCounts count_claims(const Report& r);
+// "paper claims: 21 (15 hold, 3 fail, 3 inconclusive); assumptions: 6 (4 hold, 2 fail: design
+// findings); implementation checks: 12 (12 hold)" — zero counts left out.
+std::string counts_text(const ClaimCounts& c);
 
 // A gnuplot figure: the plot commands with their inline data, without terminal and output.
 struct Figure {

@@ -66,9 +66,17 @@ std::vector<InequalityChannel> inequality_channels(const Design& design);
 // Relative tolerance of `holds` (integration error of the accounting states, rtol-level).
 inline constexpr double kInequalityTol = 1e-7;
 
+// Which horizon a run is scored on: kWhole needs a run that reached T; kExisting scores a run
+// that stopped early (a fold of the force loop) on the solution that exists, [0, t_last] with
+// t_last its last recorded sample before the stop — (96), (107) are claimed "for any finite t" on
+// an existing solution (issue 16).
+enum class Horizon { kWhole, kExisting };
+
 // Evaluates a run; `reference` (the same run without exogenous input) gives the incremental gain.
-// Throws ConfigError when the run stopped early or lacks the accounting columns.
+// Throws ConfigError when the run lacks the accounting columns, has fewer than two samples, or
+// (kWhole) stopped early.
 ClosedLoopGain evaluate_gain(const Trajectory& traj, const Design& design,
-                             const DisturbanceSpec& disturbance, const Trajectory* reference);
+                             const DisturbanceSpec& disturbance, const Trajectory* reference,
+                             Horizon horizon = Horizon::kWhole);
 
 }  // namespace hinfcon::gain

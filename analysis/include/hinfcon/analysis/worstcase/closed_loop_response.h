@@ -19,8 +19,14 @@
 // used: the force loop is solved inside every right-hand side, which forward sensitivities
 // would have to differentiate through.
 //
-// A run that stops early (the force loop folds, J2 singular) has no gain over the horizon: it
-// counts as ρ = 0 and is tallied in failed_runs().
+// A run that stops early is scored on the solution that exists (issue 16: (96)/(107) hold "for
+// any finite t" on an existing solution): ρ over [0, t_last], t_last its last sample before the
+// stop (gain::Horizon::kExisting; the search records at 10 Hz, so up to 0.1 s before the stop). A run with fewer than two samples (no solution at the start,
+// or a stop within the first output period) has no horizon and counts as ρ = 0. Every stop is
+// tallied by kind (stops()); a certified fold or no solution at the start is an *existence*
+// finding — under that disturbance the continuous-time closed loop has no solution beyond the
+// stop — and the one with the earliest stop (ties: the smaller spec text; deterministic whatever
+// the evaluation order) is kept with its disturbance.
 #include <atomic>
 #include <memory>
 #include <mutex>
@@ -32,6 +38,7 @@
 #include "hinfcon/control/stabilizer.h"
 #include "hinfcon/scenario/build.h"
 #include "hinfcon/scenario/scenario.h"
+#include "hinfcon/sim/stop.h"
 
 namespace hinfcon::worstcase {
 
@@ -41,6 +48,20 @@ struct ClosedLoopSubject {
   ActuatorKind actuator = ActuatorKind::kDeadzone;
   std::vector<ExoChannel> channels{ExoChannel::kTorque};
   double fd_step = 1e-4;
+};
+
+// The stops of a search's simulations, by kind.
+struct StopTally {
+  long folds = 0;        // certified folds (smooth, non-smooth, unclassified) after t = 0
+  long no_solution = 0;  // certified: no physical root at t = 0
+  long other = 0;        // uncertified folds, solver failures, divergences, singular partitions
+  long scored_truncated = 0;  // stopped runs scored on their existing horizon
+  // The existence finding kept (earliest certified stop): its kind, time and disturbance.
+  bool found = false;
+  StopKind kind = StopKind::kNone;
+  double time = 0.0;
+  std::string disturbance;
+  long total() const { return folds + no_solution + other; }
 };
 
 class ClosedLoopResponse final : public DisturbedSystem {
@@ -54,6 +75,7 @@ class ClosedLoopResponse final : public DisturbedSystem {
   // ρ(c) and the run's details, for reports: one simulation.
   double ratio(const Eigen::VectorXd& c) const;
   long failed_runs() const { return failed_.load(); }
+  StopTally stops() const;
   long runs() const { return runs_.load(); }
   // The stop message of the first run that stopped early ("" if none).
   std::string first_failure() const;
@@ -77,6 +99,8 @@ class ClosedLoopResponse final : public DisturbedSystem {
   mutable std::atomic<long> failed_{0}, runs_{0};
   mutable std::mutex failure_mutex_;
   mutable std::string first_failure_;
+  mutable StopTally tally_;  // guarded by failure_mutex_
+  void record_stop(const Trajectory& traj, const DisturbanceSpec& spec) const;
 };
 
 }  // namespace hinfcon::worstcase
