@@ -44,8 +44,10 @@ struct Searched {
 
 std::string inequality_of(const std::string& law) { return law == "hinf1" ? "(96)" : "(107)"; }
 
-Searched search_law(const SearchPlan& p, const Variant& v, const std::string& law, int threads) {
+Searched search_law(const SearchPlan& p, const Variant& v, const std::string& law, int threads,
+                    Objective objective = Objective::kCommonScale) {
   ClosedLoopSubject subj;
+  subj.objective = objective;
   subj.scenario = v.scenario;
   subj.controller = parse_kind<ControllerKind>(law, "controller");
   subj.actuator = ActuatorKind::kDeadzone;
@@ -74,6 +76,27 @@ Searched search_law(const SearchPlan& p, const Variant& v, const std::string& la
               fmt(p.energy) + " --starts " + std::to_string(p.starts) + " --seed " +
               std::to_string(p.seed) + " --budget-evals " + std::to_string(p.budget);
   return r;
+}
+
+// The torque channel's incremental gain against the d channel's γ, searched (the gain plots'
+// measure, worst case instead of one sine): a lower bound on the channel's L² gain that can
+// refute the Remark after (96)/(107).
+void judge_gain_search(const Searched& w, Output& out) {
+  const std::string& law = w.rerun.controller;
+  const double gamma = law == "hinf1" ? w.rerun.variant.scenario.controller.gamma_hinf1[2]
+                                      : w.rerun.variant.scenario.controller.gamma_hinf2[1];
+  out.section.claims.push_back(bound_claim(
+      {"incremental L2 gain of the torque channel, worst case of a budgeted search, <= the d "
+       "channel's gamma (" + law + ")",
+       law == "hinf1" ? "Remark after (96)" : "Remark after (107)", "worst-case"},
+      "(gain/gamma)^2 of the worst torque found over " + std::to_string(w.result.evaluations) +
+          " simulations (gain " + fmt(std::sqrt(w.result.ratio) * gamma) + " against gamma " +
+          fmt(gamma) + "; " + w.rerun.disturbance.spec() + ")",
+      w.result.ratio, Bound::kAtMost, 1.0 + gain::kInequalityTol, "",
+      "a found input's gain is a lower bound on the channel's L2 gain: above gamma it refutes the "
+      "Remark"));
+  out.answers.text("verdict.gain_" + law, verdict_text(out.section.claims.back().verdict));
+  out.answers.number("gain_ratio." + law, w.result.ratio, 2);
 }
 
 // The slack terms of ρ: the output energy Y − Π against each γ_i² W_i of the rerun.
@@ -212,7 +235,10 @@ Output run_worst_case(const Context& ctx) {
       "every searched disturbance unless a run stopped at a certified fold or without a solution "
       "at t = 0 (that disturbance, the earliest such stop, is run again and shown). The worst "
       "case found is simulated again on its own: its D(T), c and the slack terms of rho (which "
-      "gamma_i^2 W_i carries the right side) are in the table and D(t) in the figure.";
+      "gamma_i^2 W_i carries the right side) are in the table and D(t) in the figure. A second "
+      "search of the same budget maximises the torque channel's incremental gain over the d "
+      "channel's gamma (the gain plots' measure, worst case instead of one sine); verdict rule: "
+      "(gain/gamma)^2 <= 1.";
   s.table = {{"controller", "best rho", "c = sqrt(rho)", "simulations",
               "stops: folds / no solution at t = 0 / other", "rerun: c", "rerun: D(T)",
               "rerun: slack of rho", "worst disturbance", "command"}};
@@ -225,8 +251,10 @@ Output run_worst_case(const Context& ctx) {
   for (const Searched& w : searched) reruns.push_back(w.existence);
   write_variants(reruns, ctx.report_dir, "worst-case");
   const std::vector<RunResult> runs = run_all(reruns, ctx.threads);
-  for (std::size_t j = 0; j < laws.size(); ++j)
+  for (std::size_t j = 0; j < laws.size(); ++j) {
     judge_law(searched[j], runs[j], runs[laws.size() + j], out);
+    judge_gain_search(search_law(p, v, laws[j], ctx.threads, Objective::kIncrementalGain), out);
+  }
   s.figures.push_back(worst_case_figure(searched, runs));
   s.scenarios = scenario_refs(reruns);
   return out;

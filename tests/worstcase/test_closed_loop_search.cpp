@@ -133,3 +133,42 @@ BOOST_AUTO_TEST_CASE(a_stopped_run_is_scored_on_its_existing_horizon_and_tallied
   BOOST_TEST(gain::evaluate_gain(stopped, design, d, nullptr, gain::Horizon::kExisting).scale ==
              g.scale);
 }
+
+// The incremental-gain objective is the gain plots' measure: for one torque input, ρ = (g/γ_d)²
+// with g the incremental gain evaluate_gain computes from the disturbed run and a separate run
+// without the input (a second formulation).
+BOOST_AUTO_TEST_CASE(incremental_gain_objective_matches_the_gain_of_two_runs) {
+  ClosedLoopSubject s = subject("hinf1");
+  s.objective = Objective::kIncrementalGain;
+  const ClosedLoopResponse sys(s, basis());
+  Eigen::VectorXd c(6);
+  c << 0.5, -0.3, 0.8, 0.2, 0.6, -0.4;
+  const double rho = sys.ratio(c);
+
+  const Scenario sc = load_scenario("planar2-wall");
+  ScenarioSetup setup = build_setup(sc);
+  setup.options.T = 2.0;
+  setup.options.output_rate = 10.0;
+  const DisturbanceSpec d = sys.disturbance(c);
+  auto run = [&](const DisturbanceSpec& spec) {
+    const ClosedLoopSpec loop =
+        make_closed_loop(sc, setup, ControllerRequest{ControllerKind::kHinf1, ActuatorKind::kDeadzone,
+                                                      false, make_exogenous(spec, setup)});
+    Simulator sim(loop, setup.options);
+    return std::make_pair(sim.run(setup.q0, setup.qd0), loop.law);
+  };
+  const auto [with, law] = run(d);
+  const auto [without, law0] = run(DisturbanceSpec{});
+  BOOST_REQUIRE(!with.stopped_early && !without.stopped_early);
+  const gain::ClosedLoopGain g = gain::evaluate_gain(with, law->adaptive()->design(), d, &without);
+  const gain::ExogenousChannel& w = g.exogenous.at(0);
+  BOOST_REQUIRE(w.incremental_gain.has_value());
+  BOOST_TEST(rho > 0.0);
+  const double expected = std::pow(*w.incremental_gain / w.gamma, 2);
+  // the same arithmetic on independent runs: rtol-level agreement
+  BOOST_TEST(rho == expected, boost::test_tools::tolerance(1e-6));
+  ClosedLoopSubject two = subject("hinf1");
+  two.objective = Objective::kIncrementalGain;
+  two.channels = {ExoChannel::kTorque, ExoChannel::kForce};
+  BOOST_CHECK_THROW(ClosedLoopResponse(two, basis()), ConfigError);
+}

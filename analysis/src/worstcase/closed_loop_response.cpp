@@ -47,6 +47,35 @@ ClosedLoopResponse::ClosedLoopResponse(ClosedLoopSubject subject, const Disturba
   setup_.options.output_rate = 10.0;  // D(t) sampled at 10 Hz; Y and W are taken at T
   for (ExoChannel c : subject_.channels)
     for (int k = 0; k < channel_size(setup_, c); ++k) components_.emplace_back(c, k);
+  if (subject_.objective == Objective::kIncrementalGain) {
+    if (subject_.channels.size() != 1)
+      throw ConfigError("worst-case: an incremental gain is searched on one channel at a time, got " +
+                        std::to_string(subject_.channels.size()));
+    Simulator sim(make_closed_loop(subject_.scenario, setup_,
+                                   ControllerRequest{subject_.controller, subject_.actuator}),
+                  setup_.options);
+    reference_ = sim.run(setup_.q0, setup_.qd0);
+    if (reference_.stopped_early)
+      throw ConfigError("worst-case: the run without disturbance stops (" +
+                        reference_.stop_message + "): no incremental gain");
+  }
+}
+
+// max(0, (Y − Π) − Y_ref)/(γ_w² ∫‖w‖²) over the run's existing horizon, Y_ref from the undisturbed
+// run's samples up to the same time (both record on the same grid).
+double ClosedLoopResponse::incremental_ratio(const Trajectory& traj,
+                                             const DisturbanceSpec& spec) const {
+  const gain::ClosedLoopGain g =
+      gain::evaluate_gain(traj, design(), spec, nullptr, gain::Horizon::kExisting);
+  Trajectory ref = reference_;
+  const double t_last = traj.rows.back()[0];
+  while (ref.rows.size() > 2 && ref.rows.back()[0] > t_last + 1e-12) ref.rows.pop_back();
+  const gain::ClosedLoopGain r =
+      gain::evaluate_gain(ref, design(), DisturbanceSpec{}, nullptr, gain::Horizon::kExisting);
+  const gain::ExogenousChannel& w = g.exogenous.at(0);
+  if (!(w.energy > 0.0)) return 0.0;
+  const double extra = (g.output_energy - g.cross_power) - (r.output_energy - r.cross_power);
+  return std::max(0.0, extra) / (w.gamma * w.gamma * w.energy);
 }
 
 DisturbanceSpec ClosedLoopResponse::disturbance(const Eigen::VectorXd& c) const {
@@ -87,6 +116,7 @@ double ClosedLoopResponse::ratio(const Eigen::VectorXd& c) const {
     record_stop(traj, spec);
     if (traj.rows.size() < 2) return 0.0;  // no horizon to score on (header)
   }
+  if (subject_.objective == Objective::kIncrementalGain) return incremental_ratio(traj, spec);
   const gain::ClosedLoopGain g =
       gain::evaluate_gain(traj, design(), spec, nullptr, gain::Horizon::kExisting);
   return g.scale * g.scale;
@@ -160,8 +190,10 @@ std::string ClosedLoopResponse::DoDescribe() const {
          "), controller " + name_of(subject_.controller) + ", actuator " +
          name_of(subject_.actuator) + ", channels " + ch + ", T = " +
          std::to_string(basis().horizon) +
-         " s; ratio = (output energy - Pi) / weighted disturbance energy of " +
-         design().inequality();
+         " s; ratio = " +
+         (subject_.objective == Objective::kIncrementalGain
+              ? std::string("(incremental gain of the channel / its gamma)^2")
+              : "(output energy - Pi) / weighted disturbance energy of " + design().inequality());
 }
 
 }  // namespace hinfcon::worstcase

@@ -38,12 +38,23 @@
 #include "hinfcon/control/stabilizer.h"
 #include "hinfcon/scenario/build.h"
 #include "hinfcon/scenario/scenario.h"
+#include "hinfcon/sim/simulator.h"
 #include "hinfcon/sim/stop.h"
 
 namespace hinfcon::worstcase {
 
+// What a search maximises (issue 16).
+//   kCommonScale       ρ = (Y − Π)/Σγ_i²W_i, the common γ scale² of (96)/(107); bound 1.
+//   kIncrementalGain   one exogenous channel's incremental gain over its γ, squared:
+//                      ρ = max(0, (Y − Π) − Y_ref)/(γ_w² ∫‖w‖²), Y_ref the output energy of the
+//                      run without the input over the same horizon (the measure of the gain
+//                      plots, searched instead of one sine); bound 1 ⇔ gain ≤ γ_w. Needs one
+//                      channel with one component or more (torque: γ of the d channel).
+enum class Objective { kCommonScale, kIncrementalGain };
+
 struct ClosedLoopSubject {
   Scenario scenario;
+  Objective objective = Objective::kCommonScale;
   ControllerKind controller = ControllerKind::kHinf2;  // one with a prescribed L² gain
   ActuatorKind actuator = ActuatorKind::kDeadzone;
   std::vector<ExoChannel> channels{ExoChannel::kTorque};
@@ -100,6 +111,8 @@ class ClosedLoopResponse final : public DisturbedSystem {
   mutable std::mutex failure_mutex_;
   mutable std::string first_failure_;
   mutable StopTally tally_;  // guarded by failure_mutex_
+  Trajectory reference_;     // kIncrementalGain: the undisturbed run (its output energy Y_ref)
+  double incremental_ratio(const Trajectory& traj, const DisturbanceSpec& spec) const;
   void record_stop(const Trajectory& traj, const DisturbanceSpec& spec) const;
 };
 
