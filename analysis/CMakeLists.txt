@@ -19,6 +19,7 @@ add_library(hinfcon_analysis
   src/gain/closed_loop_gain.cpp
   src/gain/hinf_norm.cpp
   src/gain/linear_system.cpp
+  src/inspect/inspect.cpp
   ${HINFCON_HJI_SOURCES}
   src/worstcase/closed_loop_response.cpp
   src/worstcase/disturbance_basis.cpp

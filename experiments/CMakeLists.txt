@@ -7,6 +7,7 @@ add_executable(hinfcon_cli
   cmd_fit.cpp
   cmd_gain.cpp
   cmd_hinf_norm.cpp
+  cmd_inspect.cpp
   cmd_reproduce.cpp
   cmd_simulate.cpp
   cmd_worstcase.cpp

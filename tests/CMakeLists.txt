@@ -27,6 +27,7 @@ set(HINFCON_TEST_SOURCES
   fit/test_fit.cpp
   gain/test_channels.cpp
   gain/test_hinf_norm.cpp
+  inspect/test_inspect.cpp
   hji/test_hji.cpp
   regression/test_reference_runs.cpp
   reproduce/test_reproduce.cpp

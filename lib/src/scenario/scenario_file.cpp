@@ -43,9 +43,10 @@ std::string builtin_scenario_text(const std::string& name) {
                     join_names(builtin_scenario_names()) + ")");
 }
 
-Scenario load_scenario(const std::string& name_or_path) {
-  for (const auto& b : kBuiltinScenarios)
-    if (name_or_path == b.name) return parse_scenario(b.text, "builtin:" + name_or_path, b.name);
+namespace {
+
+// The text of a scenario (or robot) file; ConfigError naming the path when it cannot be read.
+std::string read_text(const std::string& name_or_path) {
   const std::filesystem::path path(name_or_path);
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec))
@@ -56,7 +57,41 @@ Scenario load_scenario(const std::string& name_or_path) {
   std::ostringstream text;
   text << in.rdbuf();
   if (in.bad()) throw ConfigError("cannot read scenario file " + name_or_path + ": read failed");
-  return parse_scenario(text.str(), name_or_path, path.stem().string());
+  return text.str();
+}
+
+}  // namespace
+
+Scenario load_scenario(const std::string& name_or_path) {
+  for (const auto& b : kBuiltinScenarios)
+    if (name_or_path == b.name) return parse_scenario(b.text, "builtin:" + name_or_path, b.name);
+  return parse_scenario(read_text(name_or_path), name_or_path,
+                        std::filesystem::path(name_or_path).stem().string());
+}
+
+RobotFile load_robot_file(const std::string& name_or_path) {
+  for (const auto& b : kBuiltinScenarios)
+    if (name_or_path == b.name) return parse_robot_file(b.text, "builtin:" + name_or_path);
+  return parse_robot_file(read_text(name_or_path), name_or_path);
+}
+
+RobotFile parse_robot_file(const std::string& text, const std::string& source) {
+  const TomlReader r(source);
+  const toml::table root = r.parse(text);
+  const TomlTable top(r, root, "");
+  top.allow({"robot", "constraint", "task", "start", "actuator", "controller", "numerics",
+             "disturbance"});
+  RobotFile f;
+  f.source = source;
+  read_robot(top.table("robot"), source, f.robot);
+  std::shared_ptr<const RobotModel> robot = build_robot(f.robot);
+  if (const auto c = top.optional_table("constraint")) {
+    ConstraintSpec spec;
+    read_constraint(*c, f.robot, robot->dof(), robot->task_dim(), spec);
+    if (spec.tool) f.robot.chain.tool = *spec.tool;
+    f.constraint = spec;
+  }
+  return f;
 }
 
 Scenario parse_scenario(const std::string& text, const std::string& source,
