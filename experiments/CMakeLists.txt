@@ -11,6 +11,7 @@ add_executable(hinfcon_cli
   cmd_simulate.cpp
   cmd_worstcase.cpp
   common_options.cpp
+  progress.cpp
   run_summary.cpp
   reproduce/exp_compensation.cpp
   reproduce/exp_conditions.cpp

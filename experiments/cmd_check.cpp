@@ -37,8 +37,14 @@ std::string command_line(const ConditionsArgs& a) {
   return c + " --out '" + a.out + "'";
 }
 
-void run_conditions(const ConditionsArgs& a) {
+void run_conditions(const ConditionsArgs& a, const CLI::App& cmd) {
   using namespace hinfcon::conditions;
+  const auto refuse_blank = [&](const char* option, const std::string& text) {
+    if (cmd.count(option) > 0 && text.find_first_not_of(" \t") == std::string::npos)
+      throw ConfigError(std::string(option) + ": empty; give one or leave the option out");
+  };
+  refuse_blank("--constraint", a.constraint);
+  refuse_blank("--region", a.region);
   const Scenario sc = load_scenario(a.scenario);
   const ScenarioSetup setup = build_setup(sc);
   ConditionsProvenance from;
@@ -65,15 +71,16 @@ void run_conditions(const ConditionsArgs& a) {
   TraceOptions trace_options;
   trace_options.region.joint = setup.partition.independent.front();  // a full turn of θ¹
   if (!a.region.empty()) trace_options.region = parse_region(a.region, constraint->dof());
-  ensure_directory(a.out);  // before the work, so that a bad --out fails fast
+  OutputDir out(a.out, "check-conditions");  // before the work, so that a bad --out fails fast
 
   const ConditionsOptions o = conditions_options(sc, setup);
   ConditionsReport report =
       check_conditions(*setup.robot, *constraint, trace_manifold(*constraint, trace_options), o);
   report.path = check_desired_path(*setup.robot, *constraint, *setup.desired, sc.numerics.T, o);
 
-  write_file_atomic(a.out + "/conditions.json", conditions_json(report, from));
-  write_conditions_figure(report, from, a.out + "/conditions.svg");
+  write_file_atomic(out.file("conditions.json"), conditions_json(report, from));
+  write_conditions_figure(report, from, out.file("conditions.svg"));
+  out.commit();
   std::printf("%swrote %s/conditions.json and %s/conditions.svg\n",
               conditions_summary(report, from).c_str(), a.out.c_str(), a.out.c_str());
 }
@@ -100,7 +107,7 @@ void register_check(CLI::App& app) {
                   "Joint interval to trace, JOINT=LOWER:UPPER, e.g. q1=-pi/2:pi/2 (default: a full "
                   "turn of theta1)");
   add_out_option(*cmd, args->out);
-  cmd->callback([args]() { run_conditions(*args); });
+  cmd->callback([args, cmd]() { run_conditions(*args, *cmd); });
 }
 
 }  // namespace hinfcon::cli

@@ -30,7 +30,8 @@ struct HjiArgs {
   double tol = 1e-9;
   double rel_tol = 1e-3;
   std::string slice;
-  double run_horizon = -1.0;
+  double run_horizon = 0.0;  // used when --run-horizon was given
+  bool run_horizon_given = false;
   bool no_run = false;
   std::string out = "out/check-hji";
 };
@@ -49,8 +50,9 @@ void parse_budget(const std::string& spec, hji::CertifyOptions& o) {
     } catch (const std::exception&) {
       throw ConfigError("--budget: '" + item + "': expected boxes=N or seconds=S");
     }
-    if (eq == std::string::npos || !(v > 0.0))
-      throw ConfigError("--budget: '" + item + "': expected boxes=N or seconds=S with a positive value");
+    if (eq == std::string::npos || !(v > 0.0) || !(v <= 1e12))
+      throw ConfigError("--budget: '" + item +
+                        "': expected boxes=N or seconds=S with a value in (0, 1e12]");
     if (key == "boxes")
       o.max_boxes = static_cast<long>(v);
     else if (key == "seconds")
@@ -60,20 +62,21 @@ void parse_budget(const std::string& spec, hji::CertifyOptions& o) {
   }
 }
 
-void run_hji(const HjiArgs& a) {
+std::string command_line(const HjiArgs& a) {
+  return "hinfcon check hji --scenario '" + a.scenario + "' --controller " + a.controller +
+         " --samples " + std::to_string(a.samples) +
+         (a.box.empty() ? "" : " --box '" + a.box + "'") + (a.certify ? " --certify" : "") +
+         (a.budget.empty() ? "" : " --budget '" + a.budget + "'") +
+         (a.slice.empty() ? "" : " --slice '" + a.slice + "'") + " --out '" + a.out + "'";
+}
+
+// The report's settings from the options, every one checked before any work.
+hji::HjiReport settings(const HjiArgs& a, const Scenario& sc, const hji::HjiProblem& pr) {
   using namespace hinfcon::hji;
-  const Scenario sc = load_scenario(a.scenario);
-  const ScenarioSetup setup = build_setup(sc);
-  const HjiProblem pr =
-      make_problem(sc, setup, parse_kind<ControllerKind>(a.controller, "--controller"));
-  if (a.samples < 0) throw ConfigError("--samples: must be >= 0");
-  if (!(a.tol >= 0.0)) throw ConfigError("--tol: must be >= 0");
+  if (a.samples == 0 && a.no_run && !a.certify)
+    throw ConfigError("--samples 0 with --no-run and no --certify: no state would be checked");
   HjiReport r;
-  r.command = "hinfcon check hji --scenario '" + a.scenario + "' --controller " + a.controller +
-              " --samples " + std::to_string(a.samples) +
-              (a.box.empty() ? "" : " --box '" + a.box + "'") + (a.certify ? " --certify" : "") +
-              (a.budget.empty() ? "" : " --budget '" + a.budget + "'") +
-              (a.slice.empty() ? "" : " --slice '" + a.slice + "'") + " --out '" + a.out + "'";
+  r.command = command_line(a);
   r.scenario = sc.name;
   r.scenario_source = sc.source;
   r.scenario_hash = sc.hash();
@@ -85,23 +88,36 @@ void run_hji(const HjiArgs& a) {
   r.slice = parse_slice(a.slice, r.box);
   parse_budget(a.budget, r.certify_options);
   r.certify_options.tol = a.tol;
-  if (!(a.rel_tol >= 0.0)) throw ConfigError("--rel-tol: must be >= 0");
   r.certify_options.rel_tol = a.rel_tol;
-  ensure_directory(a.out);  // fail fast on a bad --out
+  return r;
+}
+
+void run_hji(const HjiArgs& a) {
+  using namespace hinfcon::hji;
+  const Scenario sc = load_scenario(a.scenario);
+  const ScenarioSetup setup = build_setup(sc);
+  const HjiProblem pr =
+      make_problem(sc, setup, parse_kind<ControllerKind>(a.controller, "--controller"));
+  HjiReport r = settings(a, sc, pr);
+  OutputDir out(a.out, "check-hji");
   r.c91 = condition91(pr);
   if (!a.no_run) {
-    r.run_horizon = a.run_horizon > 0.0 ? a.run_horizon : sc.numerics.T;
+    r.run_horizon = a.run_horizon_given ? a.run_horizon : sc.numerics.T;
     r.run = check_run(sc, pr, r.run_horizon);
   }
   r.samples = check_samples(pr, r.box, a.samples);
   if (a.certify) r.certified = certify(pr, r.box, r.certify_options);
   evaluate_slice(pr, r.box, r.slice);
   decide(r);
-  write_file_atomic(a.out + "/hji.json", hji_json(r));
-  write_slice_figure(r, a.out + "/hji-slice.svg");
-  write_slice_figure(r, a.out + "/hji-slice.png");
+  write_file_atomic(out.file("hji.json"), hji_json(r));
+  write_slice_figure(r, out.file("hji-slice.svg"));
+  write_slice_figure(r, out.file("hji-slice.png"));
+  out.commit();
   std::printf("%swrote %s/hji.json, %s/hji-slice.svg and %s/hji-slice.png\n",
               hji_summary(r).c_str(), a.out.c_str(), a.out.c_str(), a.out.c_str());
+  if (r.verdict == "invalid")  // exit 3: the evidence is not a number, whatever the input was
+    throw InvalidVerdict("check hji: verdict invalid (" + a.out + "/hji.json): " +
+                         r.invalid.front());
 }
 
 }  // namespace
@@ -119,12 +135,14 @@ void register_check_hji(CLI::App& app) {
       "simulated run, at Halton points of a box of states (theta2, theta_dot2 put on the "
       "constraint), and with --certify proved over the box by interval branch-and-bound. "
       "Side conditions: (91), q(x) > 0, R > 0. Writes DIR/hji.json and DIR/hji-slice.svg/.png; "
-      "exit status 0 whatever the verdict (read it from the output).");
+      "exit status 0 for the verdicts pass, fail and inconclusive (read it from the output), 3 for "
+      "invalid (no state checked, or residuals that are not finite).");
   add_scenario_option(*cmd, args->scenario);
   // Checked by the HJI problem, whose message names the command.
   add_hinf_controller_option(*cmd, args->controller);
   cmd->add_option("--samples", args->samples, "Number of Halton points in the box")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(in_range(ValueRange{0.0, 1e8, false, "", true}));
   cmd->add_option("--box", args->box,
                   "Box of states over the coordinates t [s], theta1 [rad], theta_dot1 [rad/s], "
                   "sigma1, sigma2, mu1, mu2 [rad/s], lambda_err1 [N], phi1_hat1..5, as "
@@ -141,19 +159,28 @@ void register_check_hji(CLI::App& app) {
                   "Residuals above tol (W) fail; a certified box is proved when its upper bound is "
                   "<= tol + rel-tol x the terms' magnitude (the HJI of hinf2 is 0 identically, so "
                   "an exact <= 0 cannot be proved by intervals)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(in_range(ValueRange{0.0, 1e300}));
   cmd->add_option("--rel-tol", args->rel_tol,
                   "Certification margin relative to the sum of the terms' magnitudes over a box "
                   "(added to --tol)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(in_range(ValueRange{0.0, 1e300}));
   cmd->add_option("--slice", args->slice,
                   "Heat-map slice: two coordinates with ranges and an optional grid size, e.g. "
                   "sigma1=-0.5:0.5,mu1=-0.2:0.2,n=41 (others at the box centre)");
   cmd->add_option("--run-horizon", args->run_horizon,
-                  "Horizon of the simulated run in s (default: the scenario's T)");
+                  "Horizon of the simulated run in s (default: the scenario's T)")
+      ->check(in_range(limits::kHorizon));
   cmd->add_flag("--no-run", args->no_run, "Skip the simulated run");
   add_out_option(*cmd, args->out);
-  cmd->callback([args]() { run_hji(*args); });
+  cmd->callback([args, cmd]() {
+    refuse_unused(*cmd, "--run-horizon", !args->no_run, "without --no-run");
+    refuse_unused(*cmd, "--budget", args->certify, "with --certify");
+    refuse_unused(*cmd, "--rel-tol", args->certify, "with --certify");
+    args->run_horizon_given = cmd->count("--run-horizon") > 0;
+    run_hji(*args);
+  });
 }
 
 }  // namespace hinfcon::cli

@@ -1,14 +1,17 @@
 // hinfcon fit deadzone|backlash: identify an actuator's parameters from measured (or synthetic)
 // data with Ceres; writes DIR/fit.json, DIR/fit.svg (or .png) and, on request, a scenario
 // fragment holding the estimate as the initial value Φ̂2(0) of the adaptive law (77).
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <functional>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "commands.h"
+#include "common_options.h"
 #include "hinfcon/analysis/fit/backlash_fit.h"
 #include "hinfcon/analysis/fit/deadzone_fit.h"
 #include "hinfcon/analysis/fit/report.h"
@@ -19,6 +22,8 @@
 namespace hinfcon::cli {
 
 namespace {
+
+namespace fs = std::filesystem;
 
 struct FitArgs {
   std::string data;
@@ -33,13 +38,17 @@ struct FitArgs {
   std::string out, figure = "svg", toml_fragment;
 };
 
-std::vector<double> numbers(const char* option, const std::vector<std::string>& text) {
+// The numbers of a comma-separated option; infinities only where `infinite_ok` (bounds).
+std::vector<double> numbers(const char* option, const std::vector<std::string>& text,
+                            bool infinite_ok = false) {
   std::vector<double> v;
   for (const std::string& s : text) {
     char* end = nullptr;
     const double x = std::strtod(s.c_str(), &end);
     if (s.empty() || end != s.c_str() + s.size())
       throw ConfigError(std::string(option) + ": cannot read '" + s + "' as a number");
+    if (std::isnan(x) || (!infinite_ok && std::isinf(x)))
+      throw ConfigError(std::string(option) + ": expected a finite number, got '" + s + "'");
     v.push_back(x);
   }
   return v;
@@ -58,11 +67,21 @@ fit::FitOptions fit_options(const FitArgs& a, const CLI::App& cmd) {
   o.loss = fit::parse_loss(a.loss);
   o.loss_scale = a.loss_scale;
   o.init = numbers("--init", a.init);
-  o.lower = numbers("--lower", a.lower);
-  o.upper = numbers("--upper", a.upper);
+  o.lower = numbers("--lower", a.lower, true);
+  o.upper = numbers("--upper", a.upper, true);
   o.max_iterations = a.max_iterations;
-  if (!a.out.empty()) ensure_directory(a.out);  // before the fit, so a bad --out fails fast
+  if (!a.toml_fragment.empty()) {
+    const fs::path dir = fs::path(a.toml_fragment).parent_path();
+    if (!dir.empty() && !fs::is_directory(dir))
+      throw ConfigError("--toml-fragment " + a.toml_fragment + ": no directory " + dir.string());
+  }
   return o;
+}
+
+// --out, opened before the fit so that a bad directory fails fast; null without --out.
+std::unique_ptr<OutputDir> open_out(const FitArgs& a, const char* model) {
+  if (a.out.empty()) return nullptr;
+  return std::make_unique<OutputDir>(a.out, std::string("fit-") + model);
 }
 
 fit::SynthOptions synth_options(const FitArgs& a) {
@@ -114,13 +133,15 @@ struct Outputs {
   std::function<void(const std::string& path)> figure;
 };
 
-// Writes the outputs that were asked for; every file appears complete or not at all.
-void write_outputs(const FitArgs& a, const Outputs& o) {
+// Writes the outputs that were asked for; every file appears complete or not at all, and --out
+// is replaced as a whole (no data.csv of an earlier synthetic fit stays beside a measured one).
+void write_outputs(const FitArgs& a, const Outputs& o, OutputDir* out) {
   const std::string fragment_text = a.toml_fragment.empty() ? "" : o.fragment();
-  if (!a.out.empty()) {
-    if (!o.csv.empty()) write_file_atomic(a.out + "/data.csv", o.csv);
-    write_file_atomic(a.out + "/fit.json", o.json);
-    o.figure(a.out + "/fit." + a.figure);
+  if (out) {
+    if (!o.csv.empty()) write_file_atomic(out->file("data.csv"), o.csv);
+    write_file_atomic(out->file("fit.json"), o.json);
+    o.figure(out->file("fit." + a.figure));
+    out->commit();
     std::printf("wrote %s/fit.json and %s/fit.%s%s\n", a.out.c_str(), a.out.c_str(),
                 a.figure.c_str(), o.csv.empty() ? "" : ", with the data in data.csv");
   }
@@ -132,6 +153,7 @@ void write_outputs(const FitArgs& a, const Outputs& o) {
 
 void run_deadzone(const FitArgs& a, const CLI::App& cmd) {
   const fit::FitOptions opt = fit_options(a, cmd);
+  const std::unique_ptr<OutputDir> out = open_out(a, "deadzone");
   fit::Provenance from{command_line("deadzone", a), a.synth ? "synthetic" : a.data, {}, {}};
   std::vector<fit::DeadzoneSamples> data;
   if (a.synth) {
@@ -169,11 +191,13 @@ void run_deadzone(const FitArgs& a, const CLI::App& cmd) {
   write_outputs(a,
                 {fit::deadzone_fit_json(fits, from), a.synth ? fit::deadzone_csv(data) : "",
                  [&] { return fit::deadzone_toml_fragment(fits, from); },
-                 [&](const std::string& path) { fit::write_deadzone_figure(data, fits, path); }});
+                 [&](const std::string& path) { fit::write_deadzone_figure(data, fits, path); }},
+                out.get());
 }
 
 void run_backlash(const FitArgs& a, const CLI::App& cmd) {
   const fit::FitOptions opt = fit_options(a, cmd);
+  const std::unique_ptr<OutputDir> out = open_out(a, "backlash");
   fit::Provenance from{command_line("backlash", a), a.synth ? "synthetic" : a.data, {}, {}};
   fit::BacklashSeries data;
   if (a.synth) {
@@ -198,33 +222,39 @@ void run_backlash(const FitArgs& a, const CLI::App& cmd) {
   print_summary("backlash", f.summary);
   write_outputs(a, {fit::backlash_fit_json(f, from), a.synth ? fit::backlash_csv(data) : "",
                     [&] { return fit::backlash_toml_fragment(f, from); },
-                    [&](const std::string& path) { fit::write_backlash_figure(data, f, path); }});
+                    [&](const std::string& path) { fit::write_backlash_figure(data, f, path); }},
+                out.get());
 }
 
 void add_common_options(CLI::App* cmd, FitArgs& a, const char* params, const char* truth_help) {
   cmd->add_option("--data", a.data, "CSV file with a header row (see the subcommand's help)");
   cmd->add_flag("--synth", a.synth, "Fit synthetic data generated from known parameters");
   cmd->add_option("--true", a.truth, truth_help)->delimiter(',');
-  cmd->add_option("--seed", a.seed, "Seed of the synthetic data")->capture_default_str();
+  cmd->add_option("--seed", a.seed, "Seed of the synthetic data")
+      ->capture_default_str()
+      ->check(in_range(limits::kSeed));
   cmd->add_option("--noise", a.noise, "Standard deviation of the synthetic noise on tau (N m)")
       ->capture_default_str();
   cmd->add_option("--outliers", a.outliers,
                   "Fraction of synthetic samples with a one-sided gross error, in [0, 0.5)")
       ->capture_default_str();
   cmd->add_option("--samples", a.samples, "Number of synthetic samples (per joint)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(in_range(ValueRange{1.0, 1e7, false, "", true}));
   cmd->add_option("--loss", a.loss, "Loss: none (least squares), huber or cauchy")
       ->capture_default_str();
   cmd->add_option("--loss-scale", a.loss_scale,
                   "Robust loss scale in N m (default: 1.345 or 2.385 x 1.4826 MAD of a "
-                  "preliminary fit's residuals)");
+                  "preliminary fit's residuals)")
+      ->check(in_range(ValueRange{0.0, 1e300, true, "N m"}));
   const std::string values = std::string("comma-separated ") + params;
   cmd->add_option("--init", a.init, "Initial guess, " + values + " (default: automatic)")
       ->delimiter(',');
   cmd->add_option("--lower", a.lower, "Lower bounds, " + values + " (inf allowed)")->delimiter(',');
   cmd->add_option("--upper", a.upper, "Upper bounds, " + values + " (inf allowed)")->delimiter(',');
   cmd->add_option("--max-iterations", a.max_iterations, "Ceres iterations per solve")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(in_range(ValueRange{1.0, 1e6, false, "", true}));
   cmd->add_option("--out", a.out, "Output directory for fit.json and the figure");
   cmd->add_option("--figure", a.figure, "Figure format: svg or png")
       ->capture_default_str()

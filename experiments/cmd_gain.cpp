@@ -2,6 +2,7 @@
 // integrated inequality (96)/(107) (analysis/gain/closed_loop_gain.h); with --sweep, the gain
 // plot over a γ or a controller gain. Writes DIR/gain.json and DIR/gain.csv, or DIR/sweep.csv and
 // DIR/gain_plot.svg/.png.
+#include <cmath>
 #include <cstdio>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -17,6 +18,7 @@
 #include "hinfcon/control/factory.h"
 #include "hinfcon/scenario/build.h"
 #include "hinfcon/scenario/scenario_file.h"
+#include "progress.h"
 
 namespace hinfcon::cli {
 
@@ -27,9 +29,10 @@ struct GainArgs {
   std::string controller = "hinf2";
   std::string actuator = "deadzone";
   std::string disturbance;
-  CLI::Option* disturbance_option = nullptr;
+  bool disturbance_given = false;
   std::string sweep;
   double T = 0.0;
+  bool T_given = false;
   bool no_reference = false;
   std::string out = "out/gain";
 };
@@ -54,11 +57,14 @@ Sweep parse_sweep(const std::string& s) {
   char* e = nullptr;
   const std::string sa = r.substr(0, c1), sb = r.substr(c1 + 1, c2 - c1 - 1), sn = r.substr(c2 + 1);
   const double a = std::strtod(sa.c_str(), &e);
-  if (sa.empty() || *e) throw ConfigError(usage + ": '" + sa + "' is not a number");
+  if (sa.empty() || *e || !std::isfinite(a))
+    throw ConfigError(usage + ": '" + sa + "' is not a finite number");
   const double b = std::strtod(sb.c_str(), &e);
-  if (sb.empty() || *e) throw ConfigError(usage + ": '" + sb + "' is not a number");
-  const long n = std::strtol(sn.c_str(), &e, 10);
-  if (sn.empty() || *e || n < 2) throw ConfigError(usage + ": n must be a whole number >= 2");
+  if (sb.empty() || *e || !std::isfinite(b))
+    throw ConfigError(usage + ": '" + sb + "' is not a finite number");
+  const double n = std::strtod(sn.c_str(), &e);
+  if (sn.empty() || *e) throw ConfigError(usage + ": n must be a whole number");
+  check_range("--sweep: n", limits::kSweepPoints, n);
   for (long k = 0; k < n; ++k) sw.values.push_back(a + (b - a) * k / (n - 1));
   return sw;
 }
@@ -103,7 +109,11 @@ Trajectory run_once(const Scenario& sc, const ScenarioSetup& setup, const GainAr
 
 gain::ClosedLoopGain one_point(const Scenario& sc, const GainArgs& a, const DisturbanceSpec& dist) {
   ScenarioSetup setup = build_setup(sc);
-  if (a.T > 0.0) setup.options.T = a.T;
+  if (a.T_given) {
+    setup.options.T = a.T;
+    const std::string samples = samples_problem(a.T, setup.options.output_rate);
+    if (!samples.empty()) throw ConfigError("--T: " + samples);
+  }
   setup.options.root_count_every = 0;
   std::shared_ptr<const Law> law;
   const Trajectory traj = run_once(sc, setup, a, dist, &law);
@@ -212,50 +222,74 @@ void gain_plot(const std::string& path, const Sweep& sw, const std::vector<gain:
   figure::render(path, figure::terminal_for(path, 900, 600), script + "\n" + data);
 }
 
+// One row of sweep.csv per channel of the point at x.
+std::string sweep_rows(double x, const gain::ClosedLoopGain& g) {
+  std::string csv;
+  for (const auto& c : g.channels)
+    csv += num(x) + "," + c.name + ",inequality," + num(c.energy) + "," + num(c.gamma) + "," +
+           num(c.gain) + "," + num(c.gain_alone) + "," + num(g.scale) + "," +
+           (g.holds ? "1" : "0") + "\n";
+  for (const auto& e : g.exogenous)
+    csv += num(x) + "," + e.name + ",exogenous," + num(e.energy) + "," + num(e.gamma) + "," +
+           (e.incremental_gain ? num(*e.incremental_gain) : std::string("nan")) + ",nan," +
+           num(g.scale) + "," + (g.holds ? "1" : "0") + "\n";
+  return csv;
+}
+
+void run_one(const Scenario& sc, const GainArgs& a, const DisturbanceSpec& dist, OutputDir& out) {
+  const gain::ClosedLoopGain g = one_point(sc, a, dist);
+  nlohmann::json j = to_json(g);
+  j["scenario"] = sc.name;
+  j["scenario_hash"] = sc.hash();
+  j["actuator"] = a.actuator;
+  j["disturbance"] = dist.spec();
+  write_file_atomic(out.file("gain.json"), j.dump(2) + "\n");
+  write_file_atomic(out.file("gain.csv"), channels_csv(g));
+  out.commit();
+  print(g);
+  std::printf("wrote %s/gain.json, gain.csv\n", a.out.c_str());
+}
+
+void run_sweep(const Scenario& sc, const GainArgs& a, const DisturbanceSpec& dist, OutputDir& out) {
+  const Sweep sw = parse_sweep(a.sweep);
+  std::vector<gain::ClosedLoopGain> pts;
+  std::string csv = sw.name + ",channel,kind,energy,gamma,gain,gain_alone,common_scale,holds\n";
+  Progress progress("hinfcon gain --sweep", static_cast<double>(sw.values.size()), "points");
+  for (double x : sw.values) {
+    Scenario s = sc;
+    apply(a.controller, sw.name, x, s.controller);
+    pts.push_back(one_point(s, a, dist));
+    const auto& g = pts.back();
+    csv += sweep_rows(x, g);
+    std::printf("%s = %-8g common scale c = %-10.6g %s\n", sw.name.c_str(), x, g.scale,
+                g.holds ? "holds" : "VIOLATED");
+    std::fflush(stdout);
+    progress.update(static_cast<double>(pts.size()));
+  }
+  write_file_atomic(out.file("sweep.csv"), csv);
+  gain_plot(out.file("gain_plot.svg"), sw, pts);
+  gain_plot(out.file("gain_plot.png"), sw, pts);
+  out.commit();
+  std::printf("wrote %s/sweep.csv, gain_plot.svg, gain_plot.png\n", a.out.c_str());
+}
+
 void run_gain(const GainArgs& a) {
   const Scenario sc = load_scenario(a.scenario);
   // refuses controllers without a γ
   gain::inequality_channels(
       *make_design(sc.controller, parse_kind<ControllerKind>(a.controller, "--controller")));
   const DisturbanceSpec dist =
-      a.disturbance_option->count() > 0 ? parse_disturbance_spec(a.disturbance) : sc.disturbance;
-  ensure_directory(a.out);
-  if (a.sweep.empty()) {
-    const gain::ClosedLoopGain g = one_point(sc, a, dist);
-    nlohmann::json j = to_json(g);
-    j["scenario"] = sc.name;
-    j["scenario_hash"] = sc.hash();
-    j["actuator"] = a.actuator;
-    j["disturbance"] = dist.spec();
-    write_file_atomic(a.out + "/gain.json", j.dump(2) + "\n");
-    write_file_atomic(a.out + "/gain.csv", channels_csv(g));
-    print(g);
-    std::printf("wrote %s/gain.json, gain.csv\n", a.out.c_str());
-    return;
-  }
-  const Sweep sw = parse_sweep(a.sweep);
-  std::vector<gain::ClosedLoopGain> pts;
-  std::string csv = sw.name + ",channel,kind,energy,gamma,gain,gain_alone,common_scale,holds\n";
-  for (double x : sw.values) {
+      a.disturbance_given ? parse_disturbance_spec(a.disturbance) : sc.disturbance;
+  if (!a.sweep.empty()) {
+    const Sweep sw = parse_sweep(a.sweep);  // refused before any work
     Scenario s = sc;
-    apply(a.controller, sw.name, x, s.controller);
-    pts.push_back(one_point(s, a, dist));
-    const auto& g = pts.back();
-    for (const auto& c : g.channels)
-      csv += num(x) + "," + c.name + ",inequality," + num(c.energy) + "," + num(c.gamma) + "," +
-             num(c.gain) + "," + num(c.gain_alone) + "," + num(g.scale) + "," +
-             (g.holds ? "1" : "0") + "\n";
-    for (const auto& e : g.exogenous)
-      csv += num(x) + "," + e.name + ",exogenous," + num(e.energy) + "," + num(e.gamma) + "," +
-             (e.incremental_gain ? num(*e.incremental_gain) : std::string("nan")) + ",nan," +
-             num(g.scale) + "," + (g.holds ? "1" : "0") + "\n";
-    std::printf("%s = %-8g common scale c = %-10.6g %s\n", sw.name.c_str(), x, g.scale,
-                g.holds ? "holds" : "VIOLATED");
+    for (double x : sw.values) apply(a.controller, sw.name, x, s.controller);
   }
-  write_file_atomic(a.out + "/sweep.csv", csv);
-  gain_plot(a.out + "/gain_plot.svg", sw, pts);
-  gain_plot(a.out + "/gain_plot.png", sw, pts);
-  std::printf("wrote %s/sweep.csv, gain_plot.svg, gain_plot.png\n", a.out.c_str());
+  OutputDir out(a.out, "gain");
+  if (a.sweep.empty())
+    run_one(sc, a, dist, out);
+  else
+    run_sweep(sc, a, dist, out);
 }
 
 }  // namespace
@@ -273,7 +307,7 @@ void register_gain(CLI::App& app) {
   add_scenario_option(*cmd, args->scenario);
   add_hinf_controller_option(*cmd, args->controller)->check(CLI::IsMember({"hinf1", "hinf2"}));
   add_actuator_option(*cmd, args->actuator)->check(CLI::IsMember(actuator_names()));
-  args->disturbance_option = add_disturbance_option(*cmd, args->disturbance);
+  add_disturbance_option(*cmd, args->disturbance);
   cmd->add_option("--sweep", args->sweep,
                   "NAME=a:b:n: repeat for n values from a to b of NAME (" + sweep_names() +
                       "; gammas in the design's own numbering, K_R as a multiple of I) and draw "
@@ -282,7 +316,11 @@ void register_gain(CLI::App& app) {
   cmd->add_flag("--no-reference", args->no_reference,
                 "Skip the reference run without exogenous input (no incremental gain)");
   add_out_option(*cmd, args->out);
-  cmd->callback([args]() { run_gain(*args); });
+  cmd->callback([args, cmd]() {
+    args->T_given = cmd->count("--T") > 0;
+    args->disturbance_given = cmd->count("--disturbance") > 0;
+    run_gain(*args);
+  });
 }
 
 }  // namespace hinfcon::cli

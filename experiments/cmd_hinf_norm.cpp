@@ -6,6 +6,7 @@
 #include <string>
 
 #include "commands.h"
+#include "common_options.h"
 #include "hinfcon/analysis/gain/hinf_norm.h"
 #include "hinfcon/analysis/gain/linear_system.h"
 
@@ -38,7 +39,9 @@ void register_hinf_norm(CLI::App& app) {
       "Print the H-infinity norm of a linear system file (TOML: A, B, C, optional D) and its peak "
       "frequency.");
   cmd->add_option("--linear", args->linear, "Linear system file")->required();
-  cmd->add_option("--tol", args->tol, "Relative accuracy")->capture_default_str();
+  cmd->add_option("--tol", args->tol, "Relative accuracy")
+      ->capture_default_str()
+      ->check(in_range(ValueRange{1e-15, 0.5}));
   cmd->callback([args]() { run_hinf_norm(*args); });
 }
 

@@ -11,6 +11,7 @@
 #include "hinfcon/scenario/build.h"
 #include "hinfcon/scenario/scenario_file.h"
 #include "hinfcon/sim/trajectory_io.h"
+#include "progress.h"
 #include "run_summary.h"
 
 namespace hinfcon::cli {
@@ -24,51 +25,62 @@ struct SimulateArgs {
   bool allow_violation = false;
   int root_count_every = 10;
   std::string out = "out/simulate";
-  double T = 0.0;
+  double T = 0.0;  // used when --T was given
   std::string method = "adams";
   std::string disturbance;  // empty: the scenario's [disturbance]
-  CLI::Option* disturbance_option = nullptr;
   std::string mode;               // empty: the scenario's numerics.mode
-  double Ts = 0.0;                // 0: the scenario's numerics.Ts
-  double sensor_bandwidth = 0.0;  // 0: the scenario's numerics.sensor_bandwidth
+  double Ts = 0.0;                // used when --Ts was given
+  double sensor_bandwidth = 0.0;  // used when --sensor-bandwidth was given
   std::string sample_force;       // empty: the scenario's numerics.sample_force
-  bool Ts_given = false, bandwidth_given = false;
 };
 
-void run_simulate(const SimulateArgs& a) {
+// The scenario with the time-mode options applied; an option of another mode is refused.
+Scenario scenario_with_mode(const SimulateArgs& a, const CLI::App& cmd) {
   Scenario sc = load_scenario(a.scenario);
   if (!a.mode.empty()) sc.numerics.mode = parse_kind<TimeModeKind>(a.mode, "--mode");
-  if (!a.sample_force.empty()) sc.numerics.sample_force = parse_kind<SampleForce>(a.sample_force, "--sample-force");
-  if (a.Ts_given) {
-    if (!(a.Ts > 0.0)) throw ConfigError("--Ts: the controller period must be positive, got " +
-                                         std::to_string(a.Ts) + " s");
-    sc.numerics.Ts = a.Ts;
-  }
-  if (a.bandwidth_given) {
-    if (!(a.sensor_bandwidth > 0.0))
-      throw ConfigError("--sensor-bandwidth: must be positive, got " +
-                        std::to_string(a.sensor_bandwidth) + " rad/s");
-    sc.numerics.sensor_bandwidth = a.sensor_bandwidth;
-  }
+  const std::string mode = std::string("(the mode is ") + name_of(sc.numerics.mode) + ")";
+  const bool sampled = sc.numerics.mode == TimeModeKind::kSampled;
+  refuse_unused(cmd, "--Ts", sampled, "with --mode sampled " + mode);
+  refuse_unused(cmd, "--sample-force", sampled, "with --mode sampled " + mode);
+  refuse_unused(cmd, "--sensor-bandwidth", sc.numerics.mode == TimeModeKind::kSensor,
+                "with --mode sensor " + mode);
+  if (!a.sample_force.empty())
+    sc.numerics.sample_force = parse_kind<SampleForce>(a.sample_force, "--sample-force");
+  if (cmd.count("--Ts") > 0) sc.numerics.Ts = a.Ts;
+  if (cmd.count("--sensor-bandwidth") > 0) sc.numerics.sensor_bandwidth = a.sensor_bandwidth;
+  return sc;
+}
+
+void run_simulate(const SimulateArgs& a, const CLI::App& cmd) {
+  const Scenario sc = scenario_with_mode(a, cmd);
   ScenarioSetup setup = build_setup(sc);
-  if (a.T > 0.0) setup.options.T = a.T;
+  if (cmd.count("--T") > 0) {
+    setup.options.T = a.T;
+    const std::string samples = samples_problem(a.T, setup.options.output_rate);
+    if (!samples.empty()) throw ConfigError("--T: " + samples);
+  }
+  const std::string controller_samples = controller_samples_problem(setup.options.T, sc.numerics.Ts);
+  if (sc.numerics.mode == TimeModeKind::kSampled && !controller_samples.empty())
+    throw ConfigError((cmd.count("--Ts") > 0 ? "--Ts: " : "--T: ") + controller_samples);
   setup.options.method = parse_kind<IntegratorMethod>(a.method, "--method");
   setup.options.root_count_every = a.root_count_every;
-  const DisturbanceSpec dist = a.disturbance_option->count() > 0
-                                   ? parse_disturbance_spec(a.disturbance)
-                                   : sc.disturbance;
+  const DisturbanceSpec dist =
+      cmd.count("--disturbance") > 0 ? parse_disturbance_spec(a.disturbance) : sc.disturbance;
   const ClosedLoopSpec loop = make_closed_loop(
       sc, setup,
       ControllerRequest{a.controller, a.actuator, a.allow_violation, make_exogenous(dist, setup)});
-  ensure_directory(a.out);
+  OutputDir out(a.out, "simulate");
+  Progress progress("hinfcon simulate", setup.options.T - setup.options.t0, "s simulated");
+  setup.options.on_sample = [&](double t) { progress.update(t - setup.options.t0); };
   Simulator sim(loop, setup.options);
   const Trajectory traj = sim.run(setup.q0, setup.qd0);
   nlohmann::json summary = run_summary(sc, setup, *loop.law, traj);
   summary["actuator"] = a.actuator;
   summary["allow_violation"] = a.allow_violation;
   summary["disturbance"] = dist.spec();
-  write_file_atomic(a.out + "/trajectory.csv", trajectory_csv(traj));
-  write_file_atomic(a.out + "/summary.json", summary.dump(2) + "\n");
+  write_file_atomic(out.file("trajectory.csv"), trajectory_csv(traj));
+  write_file_atomic(out.file("summary.json"), summary.dump(2) + "\n");
+  out.commit();
   std::printf("%s", summary_text(summary).c_str());
   if (traj.stopped_early)
     throw NumericalError(traj.stop_message + " (partial results written to " + a.out + ")",
@@ -101,35 +113,27 @@ void register_simulate(CLI::App& app) {
                   "zero-order hold on u) or sensor (first-order force sensor of bandwidth "
                   "--sensor-bandwidth); default: the scenario's numerics.mode (continuous)")
       ->check(CLI::IsMember({"continuous", "sampled", "sensor"}));
-  cmd->add_option_function<double>(
-         "--Ts",
-         [args](double v) {
-           args->Ts = v;
-           args->Ts_given = true;
-         },
-         "Controller period in s for --mode sampled (default: numerics.Ts, 1e-3)")
-      ->type_name("SECONDS");
+  cmd->add_option("--Ts", args->Ts,
+                  "Controller period in s for --mode sampled (default: numerics.Ts, 1e-3)")
+      ->type_name("SECONDS")
+      ->check(in_range(limits::kControllerPeriod));
   cmd->add_option("--sample-force", args->sample_force,
                   "Sampled mode: the force a sample measures, solved (the loop is solved at the "
                   "sample: sample-and-hold of the continuous law) or held (the force under the "
                   "previously held input: the causal loop, divergent with rigid contact); "
                   "default: numerics.sample_force (solved)")
       ->check(CLI::IsMember({"solved", "held"}));
-  cmd->add_option_function<double>(
-         "--sensor-bandwidth",
-         [args](double v) {
-           args->sensor_bandwidth = v;
-           args->bandwidth_given = true;
-         },
-         "Force-sensor bandwidth omega_s in rad/s for --mode sensor (default: "
-         "numerics.sensor_bandwidth, 2 pi 100)")
-      ->type_name("RAD_PER_S");
+  cmd->add_option("--sensor-bandwidth", args->sensor_bandwidth,
+                  "Force-sensor bandwidth omega_s in rad/s for --mode sensor (default: "
+                  "numerics.sensor_bandwidth, 2 pi 100)")
+      ->type_name("RAD_PER_S")
+      ->check(in_range(limits::kSensorBandwidth));
   cmd->add_option("--method", args->method,
                   "Integrator: adams (CVODES Adams, fixed-point) or bdf (CVODES BDF, Newton)")
       ->capture_default_str()
       ->check(CLI::IsMember({"adams", "bdf"}));
-  args->disturbance_option = add_disturbance_option(*cmd, args->disturbance);
-  cmd->callback([args]() { run_simulate(*args); });
+  add_disturbance_option(*cmd, args->disturbance);
+  cmd->callback([args, cmd]() { run_simulate(*args, *cmd); });
 }
 
 }  // namespace hinfcon::cli

@@ -46,13 +46,14 @@ struct WorstCaseArgs {
   int first_harmonic = 0;
   long budget_evals = 0;
   double budget_seconds = 0.0;
-  int threads = std::max(1u, std::thread::hardware_concurrency());
+  int threads = default_threads();
   std::uint64_t seed = 1;
   int starts = 4;
   double energy = 1.0;
   std::string out = "out/worst-case";
   CLI::Option* budget_evals_option = nullptr;
   CLI::Option* budget_seconds_option = nullptr;
+  bool T_given = false;
 };
 
 std::string shell_quoted(const std::string& s) {
@@ -98,7 +99,7 @@ Subject make_system(const WorstCaseArgs& a, DisturbanceBasis basis) {
     cl.actuator = parse_kind<ActuatorKind>(a.actuator, "--actuator");
     cl.channels = parse_channels(a.channels);
     cl.fd_step = a.fd_step;
-    basis.horizon = a.T > 0.0 ? a.T : cl.scenario.numerics.T;
+    basis.horizon = a.T_given ? a.T : cl.scenario.numerics.T;
     Subject s;
     auto sys = std::make_unique<ClosedLoopResponse>(cl, basis);
     s.closed_loop = sys.get();
@@ -140,6 +141,16 @@ std::string reproduction_command(const WorstCaseArgs& a, const Subject& subject,
   return c + " --out " + shell_quoted(a.out);
 }
 
+// The options of the other system, method or basis than the one chosen are refused.
+void refuse_unused_options(const WorstCaseArgs& a, const CLI::App& cmd) {
+  const bool closed = !a.scenario.empty();
+  for (const char* o : {"--controller", "--actuator", "--channels", "--T", "--fd-step"})
+    refuse_unused(cmd, o, closed, "with --scenario (the closed loop)");
+  refuse_unused(cmd, "--horizon", !closed, "with --linear (the closed loop's horizon is --T)");
+  refuse_unused(cmd, "--local-algorithm", a.algorithm == "mlsl", "with --algorithm mlsl");
+  refuse_unused(cmd, "--first-harmonic", a.basis == "fourier", "with --basis fourier");
+}
+
 void run_worstcase(const WorstCaseArgs& a) {
   DisturbanceBasis basis;
   basis.kind = parse_basis_kind(a.basis);
@@ -158,7 +169,7 @@ void run_worstcase(const WorstCaseArgs& a) {
   o.progress = true;
   const Subject subject = make_system(a, basis);
   o.validate(*subject.system);
-  ensure_directory(a.out);
+  OutputDir out(a.out, "worst-case");
 
   const SearchSummary s = search_worst_case(*subject.system, o);
   const ReportContext context{subject.system->describe(),
@@ -169,7 +180,7 @@ void run_worstcase(const WorstCaseArgs& a) {
                               subject.bound_name,
                               1e-9,
                               reproduction_command(a, subject, o)};
-  write_file_atomic(a.out + "/worst_disturbance.csv",
+  write_file_atomic(out.file("worst_disturbance.csv"),
                     disturbance_csv(subject.system->basis(), s.coefficients));
   std::string json = worst_case_json(s, context);
   std::string gain_command;
@@ -189,8 +200,9 @@ void run_worstcase(const WorstCaseArgs& a) {
                         {"reproduce_worst_case", gain_command}};
     json = j.dump(2) + "\n";
   }
-  write_file_atomic(a.out + "/worst_case.json", json);
-  write_history_figure(a.out + "/history.svg", s, context);
+  write_file_atomic(out.file("worst_case.json"), json);
+  write_history_figure(out.file("history.svg"), s, context);
+  out.commit();
   std::printf("%s\n", s.brief_report().c_str());
   if (subject.closed_loop) {
     const ClosedLoopResponse& cl = *subject.closed_loop;
@@ -244,6 +256,7 @@ void register_worstcase(CLI::App& app) {
                   "Closed loop, mma/slsqp: central-difference step relative to the disturbance's "
                   "norm (2 simulations per coefficient per gradient)")
       ->capture_default_str()
+      ->check(in_range(ValueRange{0.0, 0.5, true}))
       ->group("System");
   cmd->add_option("--algorithm", args->algorithm, "NLopt method: " + known_algorithms())
       ->capture_default_str();
@@ -253,28 +266,42 @@ void register_worstcase(CLI::App& app) {
   cmd->add_option("--basis", args->basis, "Disturbance basis per channel: pwc | fourier")
       ->capture_default_str()
       ->check(CLI::IsMember({"pwc", "fourier"}));
-  cmd->add_option("--K", args->K, "Basis terms per channel")->capture_default_str();
+  cmd->add_option("--K", args->K, "Basis terms per channel")
+      ->capture_default_str()
+      ->check(in_range(ValueRange{1.0, 10000.0, false, "", true}));
   cmd->add_option("--horizon", args->horizon,
                   "Linear system: horizon T in s (many times its slowest time constant)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(in_range(limits::kHorizon));
   cmd->add_option("--first-harmonic", args->first_harmonic,
                   "Fourier basis: first harmonic h of 2 pi/T (0 starts with the constant), to "
                   "place the K terms around a frequency of interest")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(in_range(ValueRange{0.0, 10000.0, false, "", true}));
   args->budget_evals_option =
-      cmd->add_option("--budget-evals", args->budget_evals, "Evaluations, over all starts");
+      cmd->add_option("--budget-evals", args->budget_evals, "Evaluations, over all starts")
+          ->check(in_range(limits::kEvaluations));
   args->budget_seconds_option = cmd->add_option("--budget-seconds", args->budget_seconds,
                                                 "Wall-clock budget in s (not reproducible)");
   cmd->add_option("--threads", args->threads, "Worker threads (the result does not depend on it)")
-      ->capture_default_str();
-  cmd->add_option("--seed", args->seed, "Seed of the per-start seeds")->capture_default_str();
-  cmd->add_option("--starts", args->starts, "Independent starts")->capture_default_str();
+      ->capture_default_str()
+      ->check(in_range(limits::kThreads));
+  cmd->add_option("--seed", args->seed, "Seed of the per-start seeds")
+      ->capture_default_str()
+      ->check(in_range(limits::kSeed));
+  cmd->add_option("--starts", args->starts, "Independent starts")
+      ->capture_default_str()
+      ->check(in_range(limits::kStarts));
   cmd->add_option("--energy", args->energy,
                   "Disturbance energy: integral of |w|^2 (a linear system's ratio does not depend "
                   "on it)")
       ->capture_default_str();
   add_out_option(*cmd, args->out);
-  cmd->callback([args]() { run_worstcase(*args); });
+  cmd->callback([args, cmd]() {
+    refuse_unused_options(*args, *cmd);
+    args->T_given = cmd->count("--T") > 0;
+    run_worstcase(*args);
+  });
 }
 
 }  // namespace hinfcon::cli

@@ -3,8 +3,16 @@
 // A subcommand's callback throws hinfcon::ConfigError / NumericalError on failure; main() turns
 // them into one line on stderr and a non-zero exit.
 #include <CLI/CLI.hpp>
+#include <stdexcept>
 
 namespace hinfcon::cli {
+
+// A check whose evidence proves nothing (check hji: no state checked, residuals not finite): its
+// verdict is "invalid", written to its result, and the command exits with 3.
+class InvalidVerdict : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
 
 void register_simulate(CLI::App& app);
 void register_worstcase(CLI::App& app);

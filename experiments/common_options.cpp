@@ -1,5 +1,10 @@
 #include "common_options.h"
 
+#include <algorithm>
+#include <cstdlib>
+#include <thread>
+
+#include "hinfcon/common/error.h"
 #include "hinfcon/common/kinds.h"
 #include "hinfcon/scenario/scenario_file.h"
 
@@ -37,8 +42,32 @@ CLI::Option* add_actuator_option(CLI::App& cmd, std::string& actuator) {
       ->capture_default_str();
 }
 
+CLI::Validator in_range(const ValueRange& r) {
+  const std::string lo = (r.lo_open ? "(" : "[") + format_number(r.lo);
+  return CLI::Validator(
+      [r](std::string& text) -> std::string {
+        char* end = nullptr;
+        const double x = std::strtod(text.c_str(), &end);
+        if (text.empty() || end != text.c_str() + text.size())
+          return "expected a number, got '" + text + "'";
+        return range_problem(r, x);
+      },
+      lo + ", " + format_number(r.hi) + "]");
+}
+
 CLI::Option* add_horizon_option(CLI::App& cmd, double& T) {
-  return cmd.add_option("--T", T, "Horizon in s (default: the scenario's numerics.T)");
+  return cmd.add_option("--T", T, "Horizon in s (default: the scenario's numerics.T)")
+      ->check(in_range(limits::kHorizon));
+}
+
+void refuse_unused(const CLI::App& cmd, const std::string& option, bool used,
+                   const std::string& when) {
+  if (!used && cmd.count(option) > 0) throw ConfigError(option + ": only used " + when);
+}
+
+int default_threads() {
+  const double hw = std::thread::hardware_concurrency();
+  return static_cast<int>(std::clamp(hw, limits::kThreads.lo, limits::kThreads.hi));
 }
 
 CLI::Option* add_out_option(CLI::App& cmd, std::string& out) {

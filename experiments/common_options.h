@@ -4,6 +4,8 @@
 #include <CLI/CLI.hpp>
 #include <string>
 
+#include "hinfcon/common/limits.h"
+
 namespace hinfcon::cli {
 
 // --scenario: a built-in scenario (the names of builtin_scenario_names()) or a TOML file.
@@ -14,8 +16,19 @@ CLI::Option* add_controller_option(CLI::App& cmd, std::string& controller);
 CLI::Option* add_hinf_controller_option(CLI::App& cmd, std::string& controller);
 // --actuator: the plant's actuator, ideal, deadzone or backlash (not checked here).
 CLI::Option* add_actuator_option(CLI::App& cmd, std::string& actuator);
-// --T: the horizon in s; 0 (not given) keeps the scenario's numerics.T.
+// A validator from a range of common/limits.h: the option's text must be a number in it. The
+// command line, the scenario reader and the API boundaries share the ranges.
+CLI::Validator in_range(const ValueRange& r);
+// --T: the horizon in s, within limits::kHorizon; the option's count() tells whether it was given
+// (otherwise the scenario's numerics.T).
 CLI::Option* add_horizon_option(CLI::App& cmd, double& T);
+// An option given where it has no effect is an error, not a warning: a run that silently ignores
+// what was typed (--Ts in the continuous mode) would be read as a run with it. Throws
+// ConfigError("<option>: only used <when>") when `option` was given and `used` is false.
+void refuse_unused(const CLI::App& cmd, const std::string& option, bool used,
+                   const std::string& when);
+// The number of worker threads by default: the hardware's, within limits::kThreads.
+int default_threads();
 // --out: the output directory, created if missing.
 CLI::Option* add_out_option(CLI::App& cmd, std::string& out);
 // --disturbance: exogenous channels replacing the scenario's [disturbance]; the option's count()

@@ -7,8 +7,10 @@ add_library(hinfcon
   src/actuator/projection.cpp
   src/common/columns.cpp
   src/common/error.cpp
+  src/common/interrupt.cpp
   src/common/io.cpp
   src/common/kinds.cpp
+  src/common/limits.cpp
   src/common/toml_reader.cpp
   src/constraint/constraint.cpp
   src/constraint/reduced_model.cpp

@@ -19,6 +19,7 @@ set(HINFCON_TEST_SOURCES
   actuator/test_backlash.cpp
   actuator/test_deadzone.cpp
   actuator/test_projection.cpp
+  cli/test_bad_inputs.cpp
   conditions/test_conditions.cpp
   constraint/test_constraint.cpp
   constraint/test_spatial_surfaces.cpp
@@ -28,6 +29,7 @@ set(HINFCON_TEST_SOURCES
   gain/test_channels.cpp
   gain/test_hinf_norm.cpp
   hji/test_hji.cpp
+  io/test_output_dir.cpp
   regression/test_reference_runs.cpp
   reproduce/test_reproduce.cpp
   robot/test_base_parameters.cpp
@@ -68,6 +70,9 @@ endif()
 # The reference runs go through the command line (summary.json, read with nlohmann_json).
 target_link_libraries(test_regression_reference_runs PRIVATE nlohmann_json::nlohmann_json)
 add_dependencies(test_regression_reference_runs hinfcon_cli)
+
+# The bad-input suite spawns the command line (tests/cli/bad_inputs.txt holds its rows).
+add_dependencies(test_cli_bad_inputs hinfcon_cli)
 
 # The shape rules of issue 14 on the sources (tests/shape/allowlist.txt lists the exceptions).
 target_sources(test_shape_check PRIVATE shape/shape_rules.cpp)

@@ -251,6 +251,30 @@ BOOST_AUTO_TEST_CASE(flipped_sign_in_v_fails_at_a_named_state) {
   BOOST_TEST(r.failures.front().find("sigma1=") != std::string::npos);
 }
 
+// Issue 18: a check never passes on no states or on residuals that are not finite.
+BOOST_AUTO_TEST_CASE(no_pass_on_empty_or_non_finite_evidence) {
+  const HjiProblem pr = make_problem(wall(), wall_setup(), ControllerKind::kHinf2);
+  HjiReport none;
+  none.section = 7;
+  none.samples = check_samples(pr, default_box(wall(), pr), 0);
+  decide(none);
+  BOOST_TEST(none.verdict == "invalid");
+  BOOST_TEST(none.invalid.front().find("no state was checked") != std::string::npos);
+  HjiReport huge;
+  huge.section = 7;
+  huge.samples = check_samples(pr, parse_box("theta_dot1=-1e200:1e200", default_box(wall(), pr)), 50);
+  BOOST_TEST(huge.samples.count == 50);
+  BOOST_TEST(huge.samples.non_finite > 0);
+  decide(huge);
+  BOOST_TEST(huge.verdict == "invalid");
+  BOOST_TEST(huge.invalid.front().find("not finite, the first at t=") != std::string::npos);
+  BOOST_CHECK_EXCEPTION(parse_box("sigma1=-1e308:1e308", default_box(wall(), pr)), ConfigError,
+                        [](const ConfigError& e) {
+                          return std::string(e.what()).find("overflows a double") !=
+                                 std::string::npos;
+                        });
+}
+
 BOOST_AUTO_TEST_CASE(wrong_R_fails_at_a_named_state) {
   HjiProblem pr = make_problem(wall(), wall_setup(), ControllerKind::kHinf2);
   pr.law = make_mutated_law(pr.model.section, LawMutation::kWrongR);

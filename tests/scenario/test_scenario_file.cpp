@@ -528,6 +528,30 @@ BOOST_AUTO_TEST_CASE(bad_boxes_and_estimates) {
   BOOST_TEST(matrices_near(sc.controller.phi1_box.lower.head<2>(), Eigen::Vector2d(1, 0), 0.0));
 }
 
+// Issue 18: numbers that were accepted and not used, or blamed on another field.
+BOOST_AUTO_TEST_CASE(numerics_within_what_the_integrator_can_honour) {
+  expect_error(kBase + "[numerics]\nrtol = 1e-300\n", 43, "numerics.rtol",
+               "must be in [1e-14, 0.1], got 1e-300");
+  expect_error(kBase + "[numerics]\nrtol = 1e308\n", 43, "numerics.rtol", "got 1e+308");
+  expect_error(kBase + "[numerics]\natol = 1e-300\n", 43, "numerics.atol",
+               "must be in [1e-20, 1], got 1e-300");
+  expect_error(kBase + "[numerics]\noutput_rate = 1e308\n", 43, "numerics.output_rate",
+               "must be in (0, 1e+05] samples/s, got 1e+308");
+  expect_error(kBase + "[numerics]\nT = 1e9\n", 43, "numerics.T",
+               "must be in (0, 1e+06] s, got 1e+09");
+  expect_error(kBase + "[numerics]\nT = 1e5\n", 43, "numerics.T",
+               "records 1e+07 samples, more than the 2e+06");
+  expect_error(kBase + "[numerics]\nTs = 1e-300\n", 43, "numerics.Ts",
+               "must be in [1e-06, 10] s, got 1e-300");
+  expect_error(kBase + "[numerics]\nsensor_bandwidth = 1e308\n", 43, "numerics.sensor_bandwidth",
+               "must be in (0, 1e+07] rad/s");
+}
+
+BOOST_AUTO_TEST_CASE(an_overflowing_robot_is_the_robots_fault) {
+  expect_error(replace("m = [1.0, 1.0]", "m = [1e308, 1.0]").text, 2, "robot",
+               "the dynamic parameters Phi1 = [");
+}
+
 BOOST_AUTO_TEST_CASE(bad_controller_and_numerics_values) {
   expect_error(insert_after("Gamma2 = 1.0", "Lambda = 0.0"), "controller.Lambda",
                "must be positive, got 0");
@@ -535,9 +559,10 @@ BOOST_AUTO_TEST_CASE(bad_controller_and_numerics_values) {
                "controller.gamma_hinf2", "attenuation levels must be positive, got -1 (entry 2)");
   expect_error(replace("Gamma1 = 2.0", "Gamma1 = -2.0"), "controller.Gamma1",
                "a scalar gain must be positive, got -2");
-  expect_error(kBase + "[numerics]\nT = 0.0\n", 43, "numerics.T", "must be positive, got 0");
+  expect_error(kBase + "[numerics]\nT = 0.0\n", 43, "numerics.T",
+               "must be in (0, 1e+06] s, got 0");
   expect_error(kBase + "[numerics]\nrtol = -1e-8\n", 43, "numerics.rtol",
-               "must be positive, got -1e-08");
+               "must be in [1e-14, 0.1], got -1e-08");
   expect_error(kBase + "[numerics]\ndt = 1e-3\n", 43, "numerics.dt", "unknown key");
 }
 

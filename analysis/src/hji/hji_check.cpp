@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "hinfcon/common/error.h"
+#include "hinfcon/common/interrupt.h"
 #include "hinfcon/constraint/reduced_model.h"
 #include "hinfcon/control/factory.h"
 #include "hinfcon/sim/simulator.h"
@@ -90,18 +91,24 @@ void reference_enclosure(const HjiProblem& pr, double ta, double tb, Interval ou
 void offer_terms(const HjiProblem& pr, const HjiTerms<double>& h, const Eigen::VectorXd& s,
                  SampleSummary& out) {
   ++out.count;
-  out.hji.offer(h.hji, s);
-  out.closed.offer(h.closed, s);
   const double o0 = h.v[0] + 0.5 * (h.Rinv[0] * h.Lg2V[0] + h.Rinv[1] * h.Lg2V[1]);
   const double o1 = h.v[1] + 0.5 * (h.Rinv[2] * h.Lg2V[0] + h.Rinv[3] * h.Lg2V[1]);
-  out.optimality.offer(std::hypot(o0, o1), s);
+  const double optimality = std::hypot(o0, o1);
+  Eigen::Matrix2d Ri;
+  Ri << h.Rinv[0], h.Rinv[1], h.Rinv[2], h.Rinv[3];
   const Eigen::Matrix4d Q = q_matrix(pr, h.Omega1);
+  if (!std::isfinite(h.hji) || !std::isfinite(h.closed) || !std::isfinite(optimality) ||
+      !Q.allFinite() || !Ri.allFinite()) {
+    if (out.non_finite++ == 0) out.first_non_finite = s;
+    return;
+  }
+  out.hji.offer(h.hji, s);
+  out.closed.offer(h.closed, s);
+  out.optimality.offer(optimality, s);
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> es(Q);
   const double before = out.q_neg.value;
   out.q_neg.offer(-es.eigenvalues()[0], s);
   if (out.q_neg.value != before) out.q_direction = es.eigenvectors().col(0);
-  Eigen::Matrix2d Ri;
-  Ri << h.Rinv[0], h.Rinv[1], h.Rinv[2], h.Rinv[3];
   out.R_neg.offer(-Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(Ri).eigenvalues()[0], s);
 }
 
@@ -190,6 +197,8 @@ Box parse_box(const std::string& spec, const Box& base) {
     }
     if (b.lower[i] > b.upper[i])
       throw ConfigError("--box: '" + item + "': the lower bound exceeds the upper bound");
+    if (!std::isfinite(b.upper[i] - b.lower[i]))
+      throw ConfigError("--box: '" + item + "': the width HI - LO overflows a double");
   }
   return b;
 }
@@ -312,6 +321,7 @@ SampleSummary check_samples(const HjiProblem& pr, const Box& box, long N) {
   SampleSummary out;
   Eigen::VectorXd s(kNumCoords);
   for (long n = 1; n <= N; ++n) {
+    if (n % 256 == 0) throw_if_interrupted();
     for (int i = 0; i < kNumCoords; ++i)
       s[i] = box.lower[i] + (box.upper[i] - box.lower[i]) * halton(n, i);
     offer_terms(pr, evaluate(pr, s), s, out);
@@ -524,6 +534,7 @@ CertifySummary certify(const HjiProblem& pr, const Box& box, const CertifyOption
   std::priority_queue<Node> queue;
   queue.push(Node{box.lower, box.upper, 1.0});
   while (!queue.empty()) {
+    throw_if_interrupted();
     if (out.boxes >= o.max_boxes) {
       out.termination = "box budget";
       break;

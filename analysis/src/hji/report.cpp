@@ -55,8 +55,33 @@ std::string describe_state(const Eigen::VectorXd& s) {
   return out;
 }
 
+namespace {
+
+// Why the evidence of `r` proves nothing; empty when it is sound.
+std::vector<std::string> invalid_reasons(const HjiReport& r) {
+  std::vector<std::string> out;
+  const long run_count = r.run ? r.run->summary.count : 0;
+  if (run_count + r.samples.count == 0 && !r.certified)
+    out.push_back("no state was checked (no run, no samples, no certificate)");
+  auto non_finite = [&](const SampleSummary& s, const std::string& where) {
+    if (s.non_finite > 0)
+      out.push_back(where + ": " + std::to_string(s.non_finite) + " of " +
+                    std::to_string(s.count) +
+                    " states gave a residual that is not finite, the first at " +
+                    describe_state(s.first_non_finite));
+  };
+  if (r.run) non_finite(r.run->summary, "run");
+  non_finite(r.samples, "samples");
+  if (r.certified && r.certified->proved_boxes > 0 && std::isnan(r.certified->max_upper))
+    out.push_back("certified: the upper bound over the proved boxes is not a number");
+  return out;
+}
+
+}  // namespace
+
 void decide(HjiReport& r) {
   r.failures.clear();
+  r.invalid = invalid_reasons(r);
   auto check = [&](const SampleSummary& s, const std::string& where) {
     if (s.count == 0) return;
     if (s.hji.value > r.tol)
@@ -89,7 +114,9 @@ void decide(HjiReport& r) {
     r.failures.push_back("certified: counterexample, HJI " + fmt(r.certified->cex_hji) +
                          ", closed " + fmt(r.certified->cex_closed) + " at " +
                          describe_state(r.certified->cex_state));
-  if (!r.failures.empty())
+  if (!r.invalid.empty())
+    r.verdict = "invalid";
+  else if (!r.failures.empty())
     r.verdict = "fail";
   else if (r.certified && r.certified->termination != "proved")
     r.verdict = "inconclusive";
@@ -158,6 +185,7 @@ std::string hji_json(const HjiReport& r) {
                 {"y_range", {r.slice.y0, r.slice.y1}}};
   j["verdict"] = r.verdict;
   j["failures"] = r.failures;
+  j["invalid"] = r.invalid;
   return j.dump(2) + "\n";
 }
 
@@ -191,6 +219,7 @@ std::string hji_summary(const HjiReport& r) {
                     fmt(r.certify_options.rel_tol) + " x the terms' magnitude)\n");
   }
   o << "  verdict: " << r.verdict << "\n";
+  for (const auto& f : r.invalid) o << "    invalid: " << f << "\n";
   for (const auto& f : r.failures) o << "    " << f << "\n";
   return o.str();
 }

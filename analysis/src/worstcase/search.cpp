@@ -14,10 +14,13 @@
 #include <mutex>
 #include <random>
 #include <stdexcept>
+#include <system_error>
 #include <thread>
 #include <type_traits>
 
 #include "hinfcon/common/error.h"
+#include "hinfcon/common/interrupt.h"
+#include "hinfcon/common/limits.h"
 
 namespace hinfcon::worstcase {
 namespace {
@@ -90,6 +93,8 @@ struct Shared {
   std::mutex progress_mutex;
   double progress_best = 0.0;       // guarded by progress_mutex
   Clock::time_point last_progress;  // guarded by progress_mutex
+  bool warned = false;              // guarded by progress_mutex: the long-work warning was given
+  static constexpr double kLongWork = 180.0;  // s
 
   Shared(const DisturbedSystem& s, const SearchOptions& o) : system(s), options(o) {
     begin = Clock::now();
@@ -111,10 +116,25 @@ struct Shared {
       return;
     last_progress = now;
     const double t = std::chrono::duration<double>(now - begin).count();
+    const long done = evaluations.load();
     std::string budget;
-    if (options.budget_evaluations) budget = "/" + std::to_string(*options.budget_evaluations);
-    std::fprintf(stderr, "worst-case: %ld%s evaluations, best gain %.6g (ratio %.6g), %.1f s\n",
-                 evaluations.load(), budget.c_str(), std::sqrt(progress_best), progress_best, t);
+    // The time left: by the evaluation budget at the rate so far, or by the time budget.
+    double left = std::numeric_limits<double>::infinity();
+    if (options.budget_evaluations) {
+      budget = "/" + std::to_string(*options.budget_evaluations);
+      if (done > 0) left = t * static_cast<double>(*options.budget_evaluations - done) / done;
+    }
+    if (options.budget_seconds) left = std::min(left, *options.budget_seconds - t);
+    char estimate[64] = "";
+    if (std::isfinite(left)) std::snprintf(estimate, sizeof estimate, ", about %.0f s left", left);
+    std::fprintf(stderr, "worst-case: %ld%s evaluations, best gain %.6g (ratio %.6g), %.1f s%s\n",
+                 done, budget.c_str(), std::sqrt(progress_best), progress_best, t, estimate);
+    if (left > kLongWork && !warned) {
+      warned = true;
+      std::fprintf(stderr, "worst-case: warning: this search will take about %.3g min more at the "
+                           "rate so far; Ctrl-C stops it and removes its temporaries\n",
+                   left / 60.0);
+    }
   }
 };
 
@@ -152,6 +172,11 @@ struct Start {
     if (evaluations >= cap) return stopped(n, grad, "evaluation budget");
     if (shared.deadline && Clock::now() >= *shared.deadline) return stopped(n, grad, "deadline");
     if (shared.failed.load()) return stopped(n, grad, "another start failed");
+    if (interrupt_signal() != 0) {
+      error = std::make_exception_ptr(Interrupted(interrupt_signal()));
+      shared.failed.store(true);
+      return stopped(n, grad, "interrupted");
+    }
     const Eigen::Map<const Eigen::VectorXd> yv(y, n);
     const double r = yv.norm();
     double ratio = 0.0;
@@ -318,8 +343,8 @@ void SearchOptions::validate(const DisturbedSystem& system) const {
     throw ConfigError("budget-evals: expected at least one evaluation per start (" +
                       std::to_string(starts) + " starts), got " +
                       std::to_string(*budget_evaluations));
-  if (threads < 1)
-    throw ConfigError("threads: expected at least 1, got " + std::to_string(threads));
+  check_range("threads", limits::kThreads, threads);
+  check_range("starts", limits::kStarts, starts);
   if (!(energy > 0.0 && std::isfinite(energy)))
     throw ConfigError("energy: expected a positive finite disturbance energy, got " +
                       std::to_string(energy));
@@ -375,8 +400,19 @@ SearchSummary search_worst_case(const DisturbedSystem& system, const SearchOptio
     worker(*evaluators[0]);
   } else {
     std::vector<std::thread> pool;
-    for (int t = 0; t < threads; ++t) pool.emplace_back(worker, std::ref(*evaluators[t]));
+    std::exception_ptr refused;  // the system would not start another thread
+    for (int t = 0; t < threads && !refused; ++t) {
+      try {
+        pool.emplace_back(worker, std::ref(*evaluators[t]));
+      } catch (const std::system_error& e) {
+        refused = std::make_exception_ptr(ConfigError(
+            "threads: the system refused to start thread " + std::to_string(t + 1) + " of " +
+            std::to_string(threads) + " (" + e.what() + "); use fewer --threads"));
+        shared.failed.store(true);
+      }
+    }
     for (std::thread& t : pool) t.join();
+    if (refused) std::rethrow_exception(refused);
   }
   for (const StartResult& r : results)
     if (r.error) std::rethrow_exception(r.error);

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "hinfcon/common/error.h"
+#include "hinfcon/common/limits.h"
 
 namespace hinfcon {
 
@@ -57,6 +58,8 @@ bool SampledLaw::on_sample_grid(double t) const {
 }
 
 std::vector<double> SampledLaw::breakpoints(double T) const {
+  const std::string too_many = controller_samples_problem(T, Ts_);
+  if (!too_many.empty()) throw ConfigError("sampled mode: " + too_many);
   std::vector<double> b = law_->breakpoints(T);
   const long last = static_cast<long>(std::ceil(T / Ts_)) + 1;
   for (long k = 1; k <= last; ++k) {

@@ -3,7 +3,11 @@
 #include <console_bridge/console.h>
 #include <urdf_parser/urdf_parser.h>
 
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
 #include <fstream>
+#include <regex>
 #include <sstream>
 
 #include "hinfcon/common/error.h"
@@ -73,6 +77,32 @@ const char* type_name(int type) {
   }
 }
 
+// urdfdom reads a number it cannot parse ("nan", "1e999", "heavy") as 0 or a default without a
+// word, so the numbers of <mass>, <inertia> and <origin> are checked in the text first, with the
+// line they are on.
+void check_numbers(const std::string& xml, const std::string& source) {
+  static const std::regex element(R"re(<(mass|inertia|origin|axis)\b([^>]*)>)re");
+  static const std::regex attribute(R"re(([A-Za-z_]+)\s*=\s*"([^"]*)")re");
+  for (auto e = std::sregex_iterator(xml.begin(), xml.end(), element); e != std::sregex_iterator();
+       ++e) {
+    const std::string attrs = (*e)[2];
+    for (auto a = std::sregex_iterator(attrs.begin(), attrs.end(), attribute);
+         a != std::sregex_iterator(); ++a) {
+      std::istringstream words((*a)[2].str());
+      std::string word;
+      while (words >> word) {
+        char* end = nullptr;
+        const double x = std::strtod(word.c_str(), &end);
+        if (end == word.c_str() + word.size() && std::isfinite(x)) continue;
+        const long line = 1 + std::count(xml.begin(), xml.begin() + e->position(), '\n');
+        throw ConfigError("urdf " + source + ":" + std::to_string(line) + ": <" + (*e)[1].str() +
+                          " " + (*a)[1].str() + ">: expected finite numbers, got '" +
+                          (*a)[2].str() + "'");
+      }
+    }
+  }
+}
+
 SerialChainDescription from_model(const urdf::ModelInterface& model, const std::string& source) {
   const std::string where = "urdf " + source;
   SerialChainDescription d;
@@ -128,6 +158,7 @@ SerialChainDescription from_model(const urdf::ModelInterface& model, const std::
 }  // namespace
 
 SerialChainDescription load_urdf_string(const std::string& xml, const std::string& source) {
+  check_numbers(xml, source);
   urdf::ModelInterfaceSharedPtr model;
   std::string reason;
   {

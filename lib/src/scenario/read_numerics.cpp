@@ -3,6 +3,7 @@
 
 #include "hinfcon/common/error.h"
 #include "hinfcon/common/kinds.h"
+#include "hinfcon/common/limits.h"
 
 namespace hinfcon::detail {
 namespace {
@@ -68,27 +69,41 @@ DisturbanceTerm read_term(const TomlTable& term, int n, int m) {
   return d;
 }
 
+// An optional number within its range (common/limits.h), named with its file and line.
+void in_range(const TomlTable& t, const char* key, const ValueRange& r, double& out) {
+  if (!t.find(key)) return;
+  const double x = t.number(key);
+  const std::string problem = range_problem(r, x);
+  if (!problem.empty()) t.fail(key, problem);
+  out = x;
+}
+
 }  // namespace
 
 void read_numerics(const TomlTable& t, NumericsSpec& out) {
   t.allow({"T", "rtol", "atol", "output_rate", "mode", "Ts", "sample_force", "sensor_bandwidth"});
-  t.positive("T", out.T);
-  t.positive("rtol", out.rtol);
-  t.positive("atol", out.atol);
-  t.positive("output_rate", out.output_rate);
+  in_range(t, "T", limits::kHorizon, out.T);
+  in_range(t, "rtol", limits::kRtol, out.rtol);
+  in_range(t, "atol", limits::kAtol, out.atol);
+  in_range(t, "output_rate", limits::kOutputRate, out.output_rate);
+  const std::string samples = samples_problem(out.T, out.output_rate);
+  if (!samples.empty()) t.fail(t.find("T") ? "T" : "output_rate", samples);
   if (t.find("mode")) {
     const std::string mode = t.string("mode");
     if (!lookup_kind(mode, out.mode))
       t.fail("mode", "unknown time mode '" + mode + "' (known: " +
                          join_names(names_of<TimeModeKind>()) + ")");
   }
-  t.positive("Ts", out.Ts);                              // controller period, s
+  in_range(t, "Ts", limits::kControllerPeriod, out.Ts);
   if (t.find("sample_force")) {
     const std::string force = t.string("sample_force");
     if (!lookup_kind(force, out.sample_force))
       t.fail("sample_force", "expected solved or held, got '" + force + "'");
   }
-  t.positive("sensor_bandwidth", out.sensor_bandwidth);  // rad/s
+  in_range(t, "sensor_bandwidth", limits::kSensorBandwidth, out.sensor_bandwidth);
+  const std::string controller_samples = controller_samples_problem(out.T, out.Ts);
+  if (out.mode == TimeModeKind::kSampled && !controller_samples.empty())
+    t.fail(t.find("Ts") ? "Ts" : "T", controller_samples);
 }
 
 // [disturbance]: exogenous channels (control/exogenous.h), e.g.

@@ -73,6 +73,13 @@ Scenario parse_scenario(const std::string& text, const std::string& source,
              "disturbance"});
   read_robot(top.table("robot"), source, sc.robot);
   std::shared_ptr<const RobotModel> robot = build_robot(sc.robot);
+  // Each number may be finite and its products not: the fault is the robot's, not the
+  // controller's box or estimate that scale Φ1.
+  if (!robot->parameters().allFinite())
+    top.table("robot").fail_table("the dynamic parameters Phi1 = " +
+                                  format_vector(robot->parameters()) +
+                                  " overflow a double; the masses, lengths or inertias are out of "
+                                  "range");
   const int n = robot->dof();
   read_constraint(top.table("constraint"), sc.robot, n, robot->task_dim(), sc.constraint);
   if (sc.constraint.tool) {

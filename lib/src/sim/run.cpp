@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "hinfcon/common/error.h"
+#include "hinfcon/common/interrupt.h"
 #include "hinfcon/sim/cvodes.h"
 #include "instant_loop.h"
 
@@ -249,6 +250,7 @@ void Simulator::Run::integrate(const Eigen::VectorXd& y0) {
     size_t istop = 0;
     while (next <= out.last) {
       while (istop < stops.size() && stops[istop] <= t + 1e-14) ++istop;
+      throw_if_interrupted();
       const int flag = cv.step(stops[std::min(istop, stops.size() - 1)], t);
       if (flag < 0) step_failed(cv, flag, t);
       pending = nullptr;  // a failed trial stage that the step-size control recovered from
@@ -268,6 +270,7 @@ void Simulator::Run::integrate(const Eigen::VectorXd& y0) {
         if (!switched && to >= t) switch_segment();
         cv.dense_output(to, y_out.data());
         record(to, y_out.data());
+        if (o.on_sample) o.on_sample(to);
       }
       if (!switched) switch_segment();
       if (!root && !stopped) continue;

@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "hinfcon/common/error.h"
+#include "hinfcon/common/limits.h"
 #include "hinfcon/sim/cvodes.h"
 #include "instant_loop.h"
 
@@ -18,10 +19,12 @@ Simulator::Simulator(Plant plant, const Law& law, SimOptions options,
                      std::shared_ptr<const ExogenousInput> exogenous)
     : loop_(std::move(plant), law, std::move(exogenous)), opt_(std::move(options)),
       force_loop_(ForceLoopOptions{opt_.loop_tol}) {
-  if (!(opt_.T > opt_.t0)) throw ConfigError("simulator: horizon T must exceed t0");
-  if (!(opt_.rtol > 0.0) || !(opt_.atol > 0.0))
-    throw ConfigError("simulator: rtol and atol must be positive");
-  if (!(opt_.output_rate > 0.0)) throw ConfigError("simulator: output rate must be positive");
+  check_range("simulator: T - t0", limits::kHorizon, opt_.T - opt_.t0);
+  check_range("simulator: rtol", limits::kRtol, opt_.rtol);
+  check_range("simulator: atol", limits::kAtol, opt_.atol);
+  check_range("simulator: output_rate", limits::kOutputRate, opt_.output_rate);
+  const std::string samples = samples_problem(opt_.T - opt_.t0, opt_.output_rate);
+  if (!samples.empty()) throw ConfigError("simulator: " + samples);
   if (!(opt_.min_step >= 0.0) || !(opt_.min_step < opt_.T - opt_.t0))
     throw ConfigError("simulator: min_step must be in [0, T - t0)");
 }

@@ -15,6 +15,7 @@
 // one the integration stops, the instant is solved (with the held input, or with the loop of the
 // law's sample command when a sample sees its own new input), the law writes its held values and
 // the integrator restarts from them.
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -62,6 +63,9 @@ struct SimOptions {
   // A plant state (θ¹, θ̇¹), multiplier or acceleration beyond this magnitude (or not finite)
   // stops the run: the closed loop diverged. A recoverable failure at a trial stage, like a fold.
   double divergence_limit = 1e10;
+  // Called with the simulated time after every recorded sample (the command line's progress
+  // line); it never changes a result. Empty: nothing is called.
+  std::function<void(double t)> on_sample;
 };
 
 struct SolverStats {

@@ -78,6 +78,10 @@ struct SampleSummary {
   Worst q_neg, R_neg;    // max of −λmin(Q), −λmin(R⁻¹): > 0 is a violation
   Eigen::VectorXd q_direction;  // x = [σ; μ] with q(x) < 0 at q_neg.state, when violated
   double v_mismatch = 0.0;      // run only: max |v − v recorded by the controller|
+  // States whose residuals or eigenvalues are not finite (counted in `count`, not in the maxima):
+  // evidence of nothing, so any of them makes the verdict "invalid".
+  long non_finite = 0;
+  Eigen::VectorXd first_non_finite;
 };
 
 // Q of q(x) = xᵀQx (x = [σ; μ]) by polarization of the law at the state's Ω1.

@@ -20,11 +20,14 @@ struct HjiReport {
   std::optional<CertifySummary> certified;
   CertifyOptions certify_options;
   Slice slice;
-  std::string verdict;                 // "pass" | "fail" | "inconclusive"
+  std::string verdict;                 // "pass" | "fail" | "inconclusive" | "invalid"
   std::vector<std::string> failures;   // one line each, naming the check and the state
+  // Why the evidence proves nothing (no state checked, non-finite residuals); not empty exactly
+  // when the verdict is "invalid", which no failure or proof outranks.
+  std::vector<std::string> invalid;
 };
 
-// Fills verdict and failures from the parts.
+// Fills verdict, failures and invalid from the parts.
 void decide(HjiReport& r);
 std::string hji_json(const HjiReport& r);
 std::string hji_summary(const HjiReport& r);
