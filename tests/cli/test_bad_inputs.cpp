@@ -198,6 +198,7 @@ void check_row(const Row& r, const fs::path& root) {
   fs::remove(dir / "stderr.log");
   BOOST_TEST(got == r.exit, r.name << " (line " << r.line << "): exit " << got << ", expected "
                                    << r.exit << "; stderr: " << err);
+  BOOST_TEST_MESSAGE(r.name << ": exit " << got << " in " << wall << " s");
   BOOST_TEST(wall <= r.seconds, r.name << ": took " << wall << " s, limit " << r.seconds << " s");
   if (!r.fragment.empty())
     BOOST_TEST(err.find(r.fragment) != std::string::npos,

@@ -4,6 +4,8 @@
 // rotated inertial frames), with fixed joints merged; anything but a revolute chain is a
 // ConfigError naming the culprit.
 #include <boost/test/unit_test.hpp>
+
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -285,6 +287,19 @@ BOOST_AUTO_TEST_CASE(anything_but_a_revolute_chain_is_a_config_error) {
                "link 'd': mass must be positive");
   expect_error(robot(two_links + joint("j2", "revolute", "b", "c", T, Vec3::Zero())),
                "joint 'j2' has a zero <axis>");
+  // Issue 18: urdfdom reads "nan" as 0 kg; the number is refused with its line instead.
+  const std::string with_nan = robot(two_links + joint("j2", "revolute", "b", "c", T));
+  std::string nan_mass = with_nan;
+  const size_t at = nan_mass.find("<mass value=\"") + 13;
+  nan_mass.replace(at, nan_mass.find('"', at) - at, "nan");
+  const long line = 1 + std::count(nan_mass.begin(), nan_mass.begin() + at, '\n');
+  expect_error(nan_mass, "urdf test.urdf:" + std::to_string(line) +
+                             ": <mass value>: expected finite numbers, got 'nan'");
+  bad = good;
+  bad.mass = 2e6;
+  expect_error(robot(two_links + link("d", inertial(bad, Eigen::Matrix3d::Identity())) +
+                     joint("j2", "revolute", "b", "c", T) + joint("j3", "revolute", "c", "d", T)),
+               "link 'd': mass must be in (0, 1e+06] kg, got 2e+06");
   expect_error(robot(link("a") + link("b", I) + joint("j1", "fixed", "a", "b", T)),
                "the chain has no revolute joint");
   expect_error("<robot name=\"x\"><link name=\"a\"/><joint name=\"j\" type=\"revolute\"></robot>",

@@ -548,8 +548,10 @@ BOOST_AUTO_TEST_CASE(numerics_within_what_the_integrator_can_honour) {
 }
 
 BOOST_AUTO_TEST_CASE(an_overflowing_robot_is_the_robots_fault) {
-  expect_error(replace("m = [1.0, 1.0]", "m = [1e308, 1.0]").text, 2, "robot",
-               "the dynamic parameters Phi1 = [");
+  expect_error(replace("m = [1.0, 1.0]", "m = [1e308, 1.0]"), "robot.m",
+               "must be in (0, 1e+06] kg, got 1e+308 (link 1)");
+  expect_error(replace("l = [1.0, 1.0]", "l = [1.0, 1e200]"), "robot.l",
+               "must be in (0, 1000] m, got 1e+200 (link 2)");
 }
 
 BOOST_AUTO_TEST_CASE(bad_controller_and_numerics_values) {

@@ -221,9 +221,9 @@ BOOST_AUTO_TEST_CASE(bad_mode_settings_are_refused) {
       BOOST_TEST(msg.find(what) != std::string::npos, msg);
     }
   };
-  file_error("Ts = 0.0", "numerics.Ts: must be positive, got 0");
-  file_error("Ts = -0.001", "must be positive");
-  file_error("sensor_bandwidth = -5.0", "numerics.sensor_bandwidth: must be positive");
+  file_error("Ts = 0.0", "numerics.Ts: must be in [1e-06, 10] s, got 0");
+  file_error("Ts = -0.001", "must be in [1e-06, 10] s");
+  file_error("sensor_bandwidth = -5.0", "numerics.sensor_bandwidth: must be in (0, 1e+07] rad/s");
   file_error("mode = \"discrete\"", "unknown time mode 'discrete'");
   file_error("sample_force = \"late\"", "expected solved or held");
   const Scenario ok = parse_scenario(text + "mode = \"sampled\"\nTs = 0.002\n", "ok.toml", "ok");

@@ -503,7 +503,10 @@ BOOST_AUTO_TEST_CASE(bad_input_gives_clear_errors) {
                       "budget-seconds: expected a positive finite time");
   o = options(Algorithm::kBobyqa, 100);
   o.threads = 0;
-  expect_config_error([&] { search_worst_case(system, o); }, "threads: expected at least 1, got 0");
+  expect_config_error([&] { search_worst_case(system, o); },
+                      "threads: must be a whole number in [1, 1024], got 0");
+  o.threads = 40000;  // issue 18: was std::terminate when the system refused the threads
+  expect_config_error([&] { search_worst_case(system, o); }, "got 40000");
   o = options(Algorithm::kMlsl, 100);
   o.local_algorithm = Algorithm::kCrs2;
   expect_config_error([&] { search_worst_case(system, o); }, "expected a local method for mlsl");

@@ -5,6 +5,7 @@
 #include <cstdio>
 
 #include "hinfcon/common/error.h"
+#include "hinfcon/common/limits.h"
 #include "hinfcon/robot/maths_visitor.h"
 
 namespace hinfcon {
@@ -136,6 +137,8 @@ void check_link_inertia(const LinkInertia& link, const std::string& where) {
     throw ConfigError(where + ": mass, centre of mass and inertia must be finite");
   if (!(link.mass > 0.0))
     throw ConfigError(where + fmt(": mass must be positive, got %g kg", link.mass));
+  if (!range_problem(limits::kLinkMass, link.mass).empty())
+    throw ConfigError(where + ": mass " + range_problem(limits::kLinkMass, link.mass));
   const Eigen::Matrix3d& I = link.inertia;
   const double scale = I.cwiseAbs().maxCoeff();
   if ((I - I.transpose()).cwiseAbs().maxCoeff() > 1e-9 * scale)

@@ -1,6 +1,8 @@
 // [actuator] and [controller] of a scenario file.
 #include "section_readers.h"
 
+#include <cmath>
+
 #include "hinfcon/common/error.h"
 
 namespace hinfcon::detail {
@@ -118,6 +120,9 @@ void read_phi1_estimate(const TomlTable& t, const Eigen::VectorXd& phi1, Control
   read_phi1_box(t, phi1, out);
   for (int k = 0; k < p; ++k) {
     const double lo = out.phi1_box.lower[k], hi = out.phi1_box.upper[k];
+    if (!std::isfinite(lo) || !std::isfinite(hi))
+      t.fail(box_key, "the box [" + format_number(lo) + ", " + format_number(hi) + "]" +
+                          component_suffix(k) + " overflows a double");
     if (!(lo < hi))
       t.fail(box_key,
              "the box needs lower < upper, got [" + format_number(lo) + ", " + format_number(hi) + "]" + component_suffix(k) +

@@ -2,9 +2,11 @@
 #include "section_readers.h"
 
 #include <filesystem>
+#include <tuple>
 
 #include "hinfcon/common/error.h"
 #include "hinfcon/common/kinds.h"
+#include "hinfcon/common/limits.h"
 #include "hinfcon/robot/builtin_robots.h"
 #include "hinfcon/robot/urdf_chain.h"
 
@@ -18,6 +20,10 @@ void read_planar2(const TomlTable& t, RobotSpec& out) {
   for (size_t i = 0; i < 2; ++i) {
     const std::string link = " (link " + std::to_string(i + 1) + ")";
     if (!(l[i] > 0.0)) t.fail("l", "link lengths must be positive, got " + format_number(l[i]) + link);
+    for (const auto& [key, v, r] : {std::tuple{"l", l[i], limits::kLinkLength},
+                                    std::tuple{"m", m[i], limits::kLinkMass},
+                                    std::tuple{"I", I[i], limits::kLinkInertia}})
+      if (v > 0.0 && !range_problem(r, v).empty()) t.fail(key, range_problem(r, v) + link);
     if (!(lc[i] >= 0.0 && lc[i] <= l[i]))
       t.fail("lc", "the centre of mass must lie on the link, 0 <= lc <= l = " + format_number(l[i]) +
                        ", got " + format_number(lc[i]) + link);

@@ -41,6 +41,11 @@ inline constexpr ValueRange kSeed{0.0, 9007199254740992.0, false, "", true};  //
 inline constexpr ValueRange kStarts{1.0, 1e5, false, "", true};
 inline constexpr ValueRange kEvaluations{1.0, 1e9, false, "", true};
 inline constexpr ValueRange kSweepPoints{2.0, 1e6, false, "", true};
+// A manipulator's links: beyond these the dynamic parameters Phi1 and the boxes that scale them
+// overflow or lose every digit of the small terms; no arm is near them.
+inline constexpr ValueRange kLinkMass{0.0, 1e6, true, "kg"};
+inline constexpr ValueRange kLinkLength{0.0, 1e3, true, "m"};
+inline constexpr ValueRange kLinkInertia{0.0, 1e6, true, "kg m^2"};
 
 }  // namespace limits
 
