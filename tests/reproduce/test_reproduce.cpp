@@ -374,6 +374,9 @@ BOOST_AUTO_TEST_CASE(quick_reproduction_matches_the_committed_answers,
   const fs::path exe = fs::path(HINFCON_BINARY_DIR) / "hinfcon";
   BOOST_REQUIRE_MESSAGE(fs::exists(exe), exe << " is missing: build the hinfcon target first");
   const fs::path out = fs::path(HINFCON_BINARY_DIR) / "test-reproduce" / "report";
+  // the test's own output: removed first, so that a report left by an older build (without the
+  // output-directory marker) does not make `reproduce` refuse the directory
+  fs::remove_all(out);
   const std::string cmd = "'" + exe.string() + "' reproduce --quick --out '" + out.string() + "'";
   BOOST_TEST_MESSAGE("running " << cmd);
   BOOST_REQUIRE_EQUAL(std::system(cmd.c_str()), 0);
