@@ -6,6 +6,14 @@ set(HINFCON_HJI_SOURCES
   src/hji/problem.cpp
   src/hji/report.cpp)
 add_library(hinfcon_analysis
+  src/campaign/campaign.cpp
+  src/campaign/executor.cpp
+  src/campaign/journal.cpp
+  src/campaign/outputs.cpp
+  src/campaign/point_result.cpp
+  src/campaign/run.cpp
+  src/campaign/sampling.cpp
+  src/campaign/scheduler_model.cpp
   src/conditions/expression_constraint.cpp
   src/conditions/manifold_trace.cpp
   src/conditions/report.cpp

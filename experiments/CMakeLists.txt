@@ -2,6 +2,8 @@
 # reproduce/ holds the experiments of `hinfcon reproduce` (one exp_*.cpp per claim).
 add_executable(hinfcon_cli
   main.cpp
+  campaign/evaluate_point.cpp
+  cmd_campaign.cpp
   cmd_check.cpp
   cmd_check_hji.cpp
   cmd_fit.cpp
@@ -29,6 +31,7 @@ set_target_properties(hinfcon_cli PROPERTIES OUTPUT_NAME hinfcon
                       RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 target_link_libraries(hinfcon_cli PRIVATE hinfcon::hinfcon hinfcon::analysis hinfcon::reports
                       CLI11::CLI11 nlohmann_json::nlohmann_json hinfcon_warnings)
+target_include_directories(hinfcon_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 # reproduce/runs.cpp: scenario variants are edited as TOML tables.
 target_link_libraries(hinfcon_cli PRIVATE tomlplusplus::tomlplusplus)
 # hinfcon bench runs Google Benchmark in-process and prints the build type. Without benchmarks
@@ -42,4 +45,24 @@ if(HINFCON_BUILD_BENCHMARKS)
                                    HINFCON_SUNDIALS="${HINFCON_SUNDIALS_DESCRIPTION}")
 else()
   target_sources(hinfcon_cli PRIVATE cmd_bench_unavailable.cpp)
+endif()
+
+# hinfcon-mpi: `hinfcon campaign` on MPI ranks (campaign/mpi_executor.cpp), built when CMake finds
+# MPI; the plain build never needs it.
+option(HINFCON_WITH_MPI "Build hinfcon-mpi (campaigns on MPI ranks) when MPI is found" ON)
+if(HINFCON_WITH_MPI)
+  find_package(MPI COMPONENTS CXX)
+endif()
+if(HINFCON_WITH_MPI AND MPI_CXX_FOUND)
+  add_executable(hinfcon_mpi campaign/mpi_main.cpp campaign/mpi_executor.cpp
+                 campaign/evaluate_point.cpp cmd_campaign.cpp run_summary.cpp)
+  set_target_properties(hinfcon_mpi PROPERTIES OUTPUT_NAME hinfcon-mpi
+                        RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+  target_include_directories(hinfcon_mpi PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(hinfcon_mpi PRIVATE HINFCON_CAMPAIGN_MPI)
+  target_link_libraries(hinfcon_mpi PRIVATE hinfcon::hinfcon hinfcon::analysis CLI11::CLI11
+                        nlohmann_json::nlohmann_json MPI::MPI_CXX hinfcon_warnings)
+  message(STATUS "hinfcon: MPI ${MPI_CXX_VERSION} found; building hinfcon-mpi")
+else()
+  message(STATUS "hinfcon: no MPI (or HINFCON_WITH_MPI=OFF); hinfcon-mpi not built")
 endif()

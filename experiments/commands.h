@@ -15,5 +15,6 @@ void register_check(CLI::App& app);
 void register_reproduce(CLI::App& app);
 void register_check_hji(CLI::App& app);  // after register_check
 void register_gain(CLI::App& app);
+void register_campaign(CLI::App& app);
 
 }  // namespace hinfcon::cli

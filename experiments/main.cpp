@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   hinfcon::cli::register_reproduce(app);
   hinfcon::cli::register_check_hji(app);
   hinfcon::cli::register_gain(app);
+  hinfcon::cli::register_campaign(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

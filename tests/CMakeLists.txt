@@ -19,6 +19,7 @@ set(HINFCON_TEST_SOURCES
   actuator/test_backlash.cpp
   actuator/test_deadzone.cpp
   actuator/test_projection.cpp
+  campaign/test_campaign.cpp
   conditions/test_conditions.cpp
   constraint/test_constraint.cpp
   constraint/test_spatial_surfaces.cpp
@@ -74,3 +75,17 @@ target_sources(test_shape_check PRIVATE shape/shape_rules.cpp)
 
 # The TOML reader's test parses TOML itself.
 target_link_libraries(test_scenario_toml_reader PRIVATE tomlplusplus::tomlplusplus)
+
+# Campaign executors (issue 19): threads against threads, MPI ranks against threads (where
+# hinfcon-mpi is built and mpiexec found), and a campaign killed mid-way and restarted.
+set(HINFCON_CAMPAIGN_CHECK ${CMAKE_CURRENT_SOURCE_DIR}/campaign/check_campaign.sh)
+set(HINFCON_SMALL_CAMPAIGN ${CMAKE_CURRENT_SOURCE_DIR}/campaign/small-existence.toml)
+add_test(NAME campaign.threads COMMAND bash ${HINFCON_CAMPAIGN_CHECK} threads
+         $<TARGET_FILE:hinfcon_cli> ${HINFCON_SMALL_CAMPAIGN} ${CMAKE_CURRENT_BINARY_DIR}/campaign-threads)
+add_test(NAME campaign.restart COMMAND bash ${HINFCON_CAMPAIGN_CHECK} restart
+         $<TARGET_FILE:hinfcon_cli> ${HINFCON_SMALL_CAMPAIGN} ${CMAKE_CURRENT_BINARY_DIR}/campaign-restart)
+if(TARGET hinfcon_mpi AND MPIEXEC_EXECUTABLE)
+  add_test(NAME campaign.mpi COMMAND bash ${HINFCON_CAMPAIGN_CHECK} mpi
+           $<TARGET_FILE:hinfcon_cli> ${HINFCON_SMALL_CAMPAIGN} ${CMAKE_CURRENT_BINARY_DIR}/campaign-mpi
+           $<TARGET_FILE:hinfcon_mpi> ${MPIEXEC_EXECUTABLE})
+endif()
