@@ -44,7 +44,8 @@ case $mode in
     pid=$!
     # Kill it once a third of the runs are in its journal.
     for _ in $(seq 1 600); do
-      n=$(($(wc -l < "$work/cut/journal.tsv" 2>/dev/null || echo 1) - 1))
+      n=0
+      [ -f "$work/cut/journal.tsv" ] && n=$(grep -c '^R1' "$work/cut/journal.tsv" || true)
       [ "$n" -ge $((total / 3)) ] && break
       sleep 0.05
     done
