@@ -52,11 +52,13 @@ void refuse_plain_mpirun() {
 // "executor.txt": how this invocation ran (not deterministic: wall times; not compared).
 void write_executor_note(const CampaignArgs& a, const std::string& what, const cp::CampaignResult& r,
                          double wall, double service) {
-  double cost = 0.0;
+  double cost = 0.0;  // Σ cost of the table's and the bisection's runs
   for (const cp::Row& row : r.rows) cost += row.result.wall_s;
+  for (const cp::Bracket& b : r.brackets)
+    for (const cp::Row& row : b.runs) cost += row.result.wall_s;
   std::ostringstream os;
   os << "executor " << what << "\nruns computed " << r.computed << ", from the journal " << r.reused
-     << "\nwall_s " << wall << "\ntable_cost_s " << cost << "\nservice_per_run_s " << service
+     << "\nwall_s " << wall << "\nrun_cost_s " << cost << "\nservice_per_run_s " << service
      << "\nthroughput_runs_per_s " << (wall > 0 ? r.computed / wall : 0.0) << "\n";
   write_file_atomic(a.out + "/executor.txt", os.str());
 }
@@ -71,20 +73,23 @@ double measured_service(const std::string& out) {
   return 0.0;
 }
 
-void print_model(const CampaignArgs& a, const cp::CampaignResult& r) {
-  std::vector<double> costs;
+// `service`: the master's measured time per message (0: none measured, the model's default).
+void print_model(const CampaignArgs& a, const cp::CampaignResult& r, double service) {
+  std::vector<double> costs;  // every run of the campaign: the table's and the bisection's
   for (const cp::Row& row : r.rows) costs.push_back(row.result.wall_s);
+  for (const cp::Bracket& b : r.brackets)
+    for (const cp::Row& row : b.runs) costs.push_back(row.result.wall_s);
   cp::SchedulerModel m;
   m.latency_s = a.model_latency;
-  const double s = measured_service(a.out);
-  if (s > 0.0) m.service_s = s;
+  if (service > 0.0) m.service_s = service;
   std::vector<long> runs = a.model_runs;
   if (runs.empty()) runs = {static_cast<long>(costs.size()), 10000, 100000};
   std::ostringstream os;
   os << "scheduler model: " << costs.size() << " measured run costs (mean "
      << format_approx(std::accumulate(costs.begin(), costs.end(), 0.0) / costs.size())
      << " s), latency " << format_approx(m.latency_s) << " s, master service "
-     << format_approx(m.service_s) << " s per run\nranks runs efficiency makespan_s serial_s longest_run_s\n";
+     << format_approx(m.service_s) << " s per run, polling " << format_approx(m.poll_s)
+     << " s\nranks runs efficiency makespan_s serial_s longest_run_s\n";
   for (int p : a.model_ranks)
     for (long n : runs) {
       const cp::ScalingPrediction q = cp::predict_scaling(costs, p, n, m);
@@ -102,6 +107,7 @@ void run_campaign_command(const CampaignArgs& a0) {
   if (a.out.empty()) a.out = "out/campaign/" + spec.name;
   ensure_directory(a.out);
   cp::Journal journal(a.out + "/journal.tsv");
+  const double service_before = measured_service(a.out);  // of an earlier hinfcon-mpi run
 #ifdef HINFCON_CAMPAIGN_MPI
   MpiExecutor executor(a.threads > 0 ? a.threads : 1, evaluate_point);
 #else
@@ -122,11 +128,11 @@ void run_campaign_command(const CampaignArgs& a0) {
 #else
   const double service = 0.0;
 #endif
-  write_executor_note(a, executor.describe(), r, wall, service);
+  write_executor_note(a, executor.describe(), r, wall, service > 0.0 ? service : service_before);
   std::printf("%s", cp::summary_text(spec, r).c_str());
   std::printf("wrote %s/table.csv (%zu rows); runs: %zu computed, %zu from the journal\n",
               a.out.c_str(), r.rows.size(), r.computed, r.reused);
-  if (!a.model_ranks.empty()) print_model(a, r);
+  if (!a.model_ranks.empty()) print_model(a, r, service > 0.0 ? service : service_before);
 }
 
 }  // namespace

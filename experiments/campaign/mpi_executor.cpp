@@ -2,6 +2,9 @@
 
 #include <mpi.h>
 
+#include <time.h>
+
+#include <algorithm>
 #include <chrono>
 #include <mutex>
 #include <sstream>
@@ -16,6 +19,14 @@ namespace {
 namespace cp = campaign;
 
 enum Tag { kRequest = 1, kJob = 2, kStop = 3 };
+
+// The CPU time of the calling thread: the master's own work per message, without the time it
+// waits for a core on a shared machine (what a dedicated node of a cluster would spend).
+double thread_cpu_s() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
 
 // Ranks whose request rank 0 has received and not yet answered (they wait for a job or stop).
 std::vector<int>& idle_workers() {
@@ -61,6 +72,13 @@ cp::Job parse_job(const std::string& m) {
 }
 
 }  // namespace
+
+double MpiExecutor::service_per_run_s() const {
+  if (service_s_.empty()) return 0.0;
+  std::vector<double> s = service_s_;
+  std::nth_element(s.begin(), s.begin() + s.size() / 2, s.end());
+  return s[s.size() / 2];
+}
 
 int mpi_rank() {
   int r = 0;
@@ -119,7 +137,7 @@ std::vector<cp::PointResult> MpiExecutor::run(const std::vector<cp::Job>& jobs,
     MPI_Status st;
     MPI_Iprobe(MPI_ANY_SOURCE, kRequest, MPI_COMM_WORLD, &flag, &st);
     if (flag) {
-      const auto t0 = std::chrono::steady_clock::now();
+      const double t0 = thread_cpu_s();
       const std::string m = receive_text(st.MPI_SOURCE, kRequest, st);
       if (!m.empty()) {
         const std::size_t nl = m.find('\n');
@@ -130,10 +148,9 @@ std::vector<cp::PointResult> MpiExecutor::run(const std::vector<cp::Job>& jobs,
         out[k] = rec->second;
         if (done) done(jobs[k], out[k]);
         ++finished;
-        ++runs_;
       }
       dispatch(st.MPI_SOURCE);
-      busy_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      service_s_.push_back(thread_cpu_s() - t0);
       progress = true;
     }
     std::vector<std::size_t> mine;

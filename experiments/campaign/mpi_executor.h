@@ -14,14 +14,15 @@ class MpiExecutor final : public campaign::Executor {
   std::vector<campaign::PointResult> run(const std::vector<campaign::Job>& jobs,
                                          const campaign::Done& done) override;
   std::string describe() const override;
-  // The master's own time per finished run (receive, decode, journal, reply), for the model.
-  double service_per_run_s() const { return runs_ ? busy_s_ / runs_ : 0.0; }
+  // The median of the master's own CPU time per message of another rank (receive, decode, journal,
+  // reply), for the scheduler model: the median, because the first message to a rank pays for
+  // setting up the connection (milliseconds) and the others cost tens of microseconds.
+  double service_per_run_s() const;
 
  private:
   int local_threads_, ranks_;
   campaign::Evaluate evaluate_;
-  double busy_s_ = 0.0;
-  long runs_ = 0;
+  std::vector<double> service_s_;
 };
 
 // The other ranks: ask rank 0 for runs until it says stop; returns the exit code.

@@ -185,12 +185,12 @@ BOOST_AUTO_TEST_CASE(records_round_trip_and_damage) {
 }
 
 BOOST_AUTO_TEST_CASE(scheduler_model_closed_forms) {
-  const SchedulerModel ideal{0.0, 0.0};
+  const SchedulerModel ideal{0.0, 0.0, 0.0};
   BOOST_TEST(predict_scaling({2.0}, 4, 40, ideal).efficiency == 1.0);
   // One run more than ranks: two rounds for one extra run.
   BOOST_TEST(predict_scaling({1.0}, 8, 9, ideal).efficiency == 9.0 / 16.0, boost::test_tools::tolerance(1e-12));
   // The master is the bottleneck when its service time exceeds cost / ranks.
-  const ScalingPrediction p = predict_scaling({1e-3}, 100, 10000, SchedulerModel{0.0, 1e-4});
+  const ScalingPrediction p = predict_scaling({1e-3}, 100, 10000, SchedulerModel{0.0, 1e-4, 0.0});
   BOOST_TEST(p.makespan_s >= 10000 * 1e-4);
   BOOST_TEST(p.efficiency < 0.11);
 }

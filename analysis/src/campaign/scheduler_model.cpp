@@ -30,10 +30,18 @@ ScalingPrediction predict_scaling(const std::vector<double>& costs, int ranks, l
     p.longest_s = std::max(p.longest_s, c);
     const auto [t, w] = free.top();
     free.pop();
-    const double half = w == 0 ? 0.0 : 0.5 * model.latency_s;
-    const double served = std::max(t + half, master_free) + model.service_s;
-    master_free = served;
-    const double done = served + half + c;
+    double start;
+    if (w == 0) {  // rank 0's own thread takes the next run itself; the master journals it
+      start = t;
+      master_free = std::max(master_free, t) + model.service_s;
+    } else {
+      const double arrives = t + 0.5 * model.latency_s;
+      const double served = (arrives >= master_free ? arrives + 0.5 * model.poll_s : master_free) +
+                            model.service_s;
+      master_free = served;
+      start = served + 0.5 * model.latency_s;
+    }
+    const double done = start + c;
     p.makespan_s = std::max(p.makespan_s, done);
     free.push({done, w});
   }

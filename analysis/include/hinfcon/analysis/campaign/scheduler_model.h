@@ -5,7 +5,8 @@
 // runs one worker locally; each of the other ranks asks the master for a run when it is free. A
 // request reaches the master after latency/2, waits until the master is free, costs it `service`
 // seconds (decoding the result, the journal line, the reply), and the job reaches the worker
-// latency/2 later; the local worker pays the service time only. Runs are dealt in point order.
+// latency/2 later; rank 0's worker takes its next run at once (the master still journals it). A request that finds the master
+// idle waits half its polling period first. Runs are dealt in point order.
 //   efficiency = Σ cost / (ranks × makespan)
 // Costs are drawn with replacement from the measured ones (a bootstrap, SplitMix64 of `seed`).
 #include <cstdint>
@@ -16,6 +17,7 @@ namespace hinfcon::campaign {
 struct SchedulerModel {
   double latency_s = 50e-6;  // one request + reply on the network
   double service_s = 20e-6;  // the master's work per finished run
+  double poll_s = 200e-6;    // an idle master looks for requests every poll_s (waits poll_s/2)
 };
 
 struct ScalingPrediction {
