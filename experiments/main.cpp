@@ -106,6 +106,7 @@ int main(int argc, char** argv) {
   hinfcon::cli::register_check_hji(app);
   hinfcon::cli::register_gain(app);
   hinfcon::cli::register_inspect(app);
+  hinfcon::cli::register_campaign(app);
   const int status = run(app, argc, argv);
   hinfcon::remove_registered_temporaries();
   return status;
