@@ -16,6 +16,7 @@ add_executable(hinfcon_cli
   common_options.cpp
   progress.cpp
   run_summary.cpp
+  reproduce/exp_campaign.cpp
   reproduce/exp_compensation.cpp
   reproduce/exp_conditions.cpp
   reproduce/exp_dissipation.cpp

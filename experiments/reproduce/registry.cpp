@@ -30,6 +30,8 @@ const std::vector<Experiment>& registry() {
        "the held-force sampled loop", run_time_modes},
       {"conditions-wall", "Theorem 1, 1)-3) on the reference wall", run_conditions_wall},
       {"conditions-circle", "Theorem 1, 1)-3) on a circular constraint", run_conditions_circle},
+      {"campaign-existence", "Theorems 3, 4: where the closed loop exists over y(0) x a torque "
+       "disturbance (a campaign, descriptive)", run_campaign_existence},
   };
   return table;
 }

@@ -50,5 +50,6 @@ Output run_gain_plots(const Context&);
 Output run_worst_case(const Context&);
 Output run_conditions_wall(const Context&);
 Output run_conditions_circle(const Context&);
+Output run_campaign_existence(const Context&);
 
 }  // namespace hinfcon::cli::reproduce
