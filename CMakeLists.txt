@@ -11,6 +11,16 @@ endif()
 option(HINFCON_BUILD_TESTS "Build the Boost.Test suites" ON)
 option(HINFCON_BUILD_BENCHMARKS "Build the Google Benchmark targets" ON)
 option(HINFCON_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
+# libFuzzer targets (tests/fuzz), clang only; implies HINFCON_SANITIZE. The sanitizer build of CI
+# (.ci/sanitize) is a clang build with both.
+option(HINFCON_FUZZ "Build the libFuzzer targets (clang; implies HINFCON_SANITIZE)" OFF)
+if(HINFCON_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "HINFCON_FUZZ needs clang (libFuzzer): configure with "
+                        "-DCMAKE_CXX_COMPILER=clang++-14")
+  endif()
+  set(HINFCON_SANITIZE ON CACHE BOOL "Build with address and undefined-behaviour sanitizers" FORCE)
+endif()
 option(HINFCON_EIGEN_NAN_INIT "Initialise Eigen matrices to NaN (debug aid)" OFF)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -55,8 +65,18 @@ find_program(GNUPLOT_EXECUTABLE gnuplot REQUIRED)
 add_library(hinfcon_warnings INTERFACE)
 target_compile_options(hinfcon_warnings INTERFACE -Wall -Wextra -Wpedantic)
 if(HINFCON_SANITIZE)
-  target_compile_options(hinfcon_warnings INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer)
-  target_link_options(hinfcon_warnings INTERFACE -fsanitize=address,undefined)
+  # Every finding stops the program (-fno-sanitize-recover=all): a test under the sanitizers fails
+  # on the first report. Run-time options and the suppressions of third-party leaks:
+  # tests/sanitizers/ (set on every CTest test of such a build).
+  target_compile_options(hinfcon_warnings INTERFACE -fsanitize=address,undefined
+                         -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  target_link_options(hinfcon_warnings INTERFACE -fsanitize=address,undefined
+                      -fno-sanitize-recover=all)
+endif()
+if(HINFCON_FUZZ)
+  # Coverage instrumentation for libFuzzer in all of hinfcon's code (the fuzz targets link the
+  # libFuzzer runtime with -fsanitize=fuzzer; the other programs get the sanitizers' weak stubs).
+  target_compile_options(hinfcon_warnings INTERFACE -fsanitize=fuzzer-no-link)
 endif()
 if(HINFCON_EIGEN_NAN_INIT)
   target_compile_definitions(hinfcon_warnings INTERFACE EIGEN_INITIALIZE_MATRICES_BY_NAN)

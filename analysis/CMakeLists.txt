@@ -7,6 +7,7 @@ set(HINFCON_HJI_SOURCES
   src/hji/report.cpp)
 add_library(hinfcon_analysis
   src/conditions/expression_constraint.cpp
+  src/conditions/expression_parser.cpp
   src/conditions/manifold_trace.cpp
   src/conditions/report.cpp
   src/conditions/theorem_conditions.cpp

@@ -74,3 +74,24 @@ target_sources(test_shape_check PRIVATE shape/shape_rules.cpp)
 
 # The TOML reader's test parses TOML itself.
 target_link_libraries(test_scenario_toml_reader PRIVATE tomlplusplus::tomlplusplus)
+
+# Under the sanitizers every test runs with the options of tests/sanitizers/: stop at the first
+# report with a stack trace, and leave the leaks of third-party libraries out (lsan.supp).
+if(HINFCON_SANITIZE)
+  set(HINFCON_SANITIZER_ENV
+      "ASAN_OPTIONS=detect_leaks=1:halt_on_error=1:strict_string_checks=1"
+      "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/sanitizers/lsan.supp:print_suppressions=0"
+      "UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1")
+  find_program(HINFCON_LLVM_SYMBOLIZER NAMES llvm-symbolizer llvm-symbolizer-14
+               PATHS /usr/lib/llvm-14/bin)
+  if(HINFCON_LLVM_SYMBOLIZER)  # file:line in the reports' stacks
+    list(APPEND HINFCON_SANITIZER_ENV "ASAN_SYMBOLIZER_PATH=${HINFCON_LLVM_SYMBOLIZER}")
+  endif()
+  get_property(tests DIRECTORY PROPERTY TESTS)
+  set_tests_properties(${tests} PROPERTIES ENVIRONMENT "${HINFCON_SANITIZER_ENV}")
+endif()
+
+# libFuzzer targets and their short CTest runs (a clang build with -DHINFCON_FUZZ=ON).
+if(HINFCON_FUZZ)
+  add_subdirectory(fuzz)
+endif()

@@ -297,6 +297,60 @@ BOOST_AUTO_TEST_CASE(bounded_region_stops_at_its_ends) {
   }
 }
 
+BOOST_AUTO_TEST_CASE(deep_nesting_and_huge_exact_numbers_are_one_line_errors) {
+  // Issue 18: GiNaC's recursive parser overflowed the stack on these (SIGSEGV), and its exact
+  // arithmetic computes 9^(9^9) in full. The parser (expression_parser.h) allows 64 levels of
+  // parentheses, calls and unary signs, and bounds exponents and exact numbers.
+  const auto make = [](const std::string& text) {
+    return [text]() { make_expression_constraint(text, *arm()); };
+  };
+  const auto one_line = [](const std::string& e) { return e.find('\n') == std::string::npos; };
+  // Ψ and J of two texts agree at a few configurations (GiNaC orders the terms of each
+  // constraint by its own symbols, so printed forms and rounding may differ).
+  const auto same_constraint = [](const std::string& a, const std::string& b) {
+    const auto ca = make_expression_constraint(a, *arm()), cb = make_expression_constraint(b, *arm());
+    double worst = 0.0;
+    for (double s : {-0.7, 0.2, 1.3}) {
+      Vec q(2), qd(2);
+      q << s, 0.5 - s;
+      qd << 0.3, -0.1;
+      ConstraintEval ea, eb;
+      ca->evaluate(q, qd, ea);
+      cb->evaluate(q, qd, eb);
+      worst = std::max({worst, (ea.psi - eb.psi).cwiseAbs().maxCoeff(),
+                        (ea.J - eb.J).cwiseAbs().maxCoeff(), (ea.J_dot - eb.J_dot).cwiseAbs().maxCoeff()});
+    }
+    return worst <= 1e-14;
+  };
+  std::string e = config_error(make(std::string(10000, '(') + "x - 1.2" + std::string(10000, ')')));
+  BOOST_TEST(contains(e, "nested too deeply at column 65"), e);
+  BOOST_TEST(contains(e, "(20007 characters)"), e);  // the text is abbreviated in the message
+  BOOST_TEST((one_line(e) && e.size() < 300), e);
+  e = config_error(make(std::string(50000, '-') + "x"));
+  BOOST_TEST(contains(e, "nested too deeply at column 65"), e);
+  e = config_error(make("x" + std::string(3000, '*') + "-x"));  // not a nesting: a syntax error
+  BOOST_TEST(contains(e, "syntax error at column 3"), e);
+  std::string deep_minus;  // a unary sign after each operator opens a level in GiNaC's grammar
+  for (int i = 0; i < 30000; ++i) deep_minus += "x*-";
+  e = config_error(make(deep_minus + "x"));
+  BOOST_TEST(contains(e, "nested too deeply"), e);
+  e = config_error([]() {
+    parse_region("q1=" + std::string(5000, '(') + "0" + std::string(5000, ')') + ":1", 2);
+  });
+  BOOST_TEST(contains(e, "nested too deeply"), e);
+  BOOST_TEST((one_line(e) && e.size() < 300), e);
+  // 64 levels are read, and give the expression without the parentheses.
+  BOOST_TEST(same_constraint(std::string(63, '(') + "x - 1.2" + std::string(63, ')'), "x - 1.2"));
+  BOOST_TEST(contains(config_error(make("9^(9^9) + x")), "the exponent at column 2 can exceed"));
+  BOOST_TEST(contains(config_error(make("(2*x)^(10^12)")), "can exceed 10000 in magnitude"));
+  BOOST_TEST(contains(config_error(make("((x*3)^1000)^1000")), "exact numbers of more than"));
+  BOOST_TEST(contains(config_error(make("x - 1e999")), "number '1E+999' at column 5 is out of range"));
+  BOOST_TEST(contains(config_error(make("x^2^3")), "a power of a power needs parentheses"));
+  // Within the limits exact powers are still exact: 3^40 - 3^40 cancels to 0.
+  BOOST_TEST(same_constraint("x - 1 + 3^40 - 3^40", "x - 1"));
+  BOOST_TEST(!same_constraint("x - 1 + 3^40 - 3^40 + 1e-9", "x - 1"));  // the check can fail
+}
+
 BOOST_AUTO_TEST_CASE(bad_input_gets_clear_errors) {
   const auto make = [](const std::string& text) {
     return [text]() { make_expression_constraint(text, *arm()); };

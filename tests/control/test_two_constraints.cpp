@@ -10,8 +10,10 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <boost/test/unit_test.hpp>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <memory>
 #include <string>
@@ -375,6 +377,10 @@ void resolve_recorded(Run& r, double t, Simulator::Instant& in) {
   sim->set_continuation(q);
   sim->solve_instant(t, y.data(), in);
   BOOST_TEST(in.loop_iterations >= 1);  // it did start away from the root (affine loops: 1 step)
+  // The instant owns what the law reads (Measurement's LawStates, issue 18): y is spoilt here and
+  // freed on return, and the callers' later torque() calls at trial λ (differences, ∂τ/∂λ)
+  // must still see the recorded states.
+  std::fill(y.begin(), y.end(), std::numeric_limits<double>::quiet_NaN());
 }
 
 }  // namespace
@@ -607,7 +613,7 @@ BOOST_AUTO_TEST_CASE(torque_jacobian_has_two_columns_matching_central_difference
         // τ of the derivative's evaluation against τ of a fresh instant (nothing shared).
         Simulator::Instant fresh = r.sim->make_instant();
         fresh.m = in.m;
-        cl.prepare(fresh, in.z);
+        cl.prepare(fresh, in.z());
         Vec tau_ref;
         cl.torque(fresh, in.lambda, tau_ref, nullptr, false);
         BOOST_TEST((tau - tau_ref).cwiseAbs().maxCoeff() == 0.0);

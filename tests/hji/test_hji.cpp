@@ -105,7 +105,7 @@ BOOST_AUTO_TEST_CASE(law_matches_the_controller_at_random_states) {
       z[0] = st[kMu1];  // state layout: μ, Φ̂1, Φ̂2, … (adaptive_law.h)
       z[1] = st[kMu2];
       for (int k = 0; k < p; ++k) z[n + k] = st[kPhi1Hat + k];
-      m.z = z.data();
+      m.z.assign(z.data(), static_cast<int>(z.size()));
       VecC lambda(1);
       lambda[0] = pr.setup.desired->lambda_d(m.t)[0] + uniform(-3.0, 3.0);
       const ControllerSignals s = ac->evaluate(m, lambda);

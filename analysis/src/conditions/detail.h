@@ -12,6 +12,13 @@ namespace hinfcon::conditions::detail {
 
 inline constexpr double kTwoPi = 6.283185307179586;
 
+// A user's text as messages quote it: in full up to 60 characters, else its start and its
+// length, so that an error stays one readable line.
+inline std::string quoted(const std::string& text) {
+  if (text.size() <= 60) return "'" + text + "'";
+  return "'" + text.substr(0, 40) + "...' (" + std::to_string(text.size()) + " characters)";
+}
+
 // Six significant digits, for messages and summaries.
 inline std::string g6(double x) {
   char buf[32];

@@ -10,32 +10,25 @@
 #include <sstream>
 #include <utility>
 
+#include "detail.h"
+#include "expression_parser.h"
 #include "hinfcon/common/error.h"
 
 namespace hinfcon::conditions {
 
 namespace {
 
-struct FunctionInfo {
-  const char* name;
-  int arity;
-};
-constexpr FunctionInfo kFunctions[] = {{"sin", 1},  {"cos", 1},  {"tan", 1},   {"asin", 1},
-                                       {"acos", 1}, {"atan", 1}, {"atan2", 2}, {"sinh", 1},
-                                       {"cosh", 1}, {"tanh", 1}, {"exp", 1},   {"log", 1},
-                                       {"sqrt", 1}, {"abs", 1},  {"pow", 2}};
-
-const FunctionInfo* find_function(const std::string& name) {
-  for (const FunctionInfo& f : kFunctions)
-    if (name == f.name) return &f;
-  return nullptr;
-}
+using detail::find_function;
+using detail::FunctionInfo;
+using detail::kFunctions;
 
 std::string joined(const std::vector<std::string>& names) {
   std::string s;
   for (const std::string& n : names) s += (s.empty() ? "" : ", ") + n;
   return s;
 }
+
+using detail::quoted;
 
 std::string supported_functions() {
   std::string s;
@@ -138,35 +131,12 @@ class Scanner {
   std::vector<std::string> symbols_;
 };
 
-// GiNaC's parser on a part that passed the scanner; its remaining (grammar) errors get the column
-// of the offending token, found from the stream position and the token quoted in the message.
+// The part, which passed the scanner, parsed with GiNaC's grammar and this module's limits on
+// nesting and exact numbers (expression_parser.h); errors name the column.
 GiNaC::ex parse_part(const std::string& part, std::size_t offset, const GiNaC::symtab& table,
                      const Scanner& scanner) {
-  std::istringstream in(part);
-  try {
-    GiNaC::parser p(table, true);
-    return p(in);
-  } catch (const GiNaC::parse_error& e) {
-    in.clear();
-    const std::streamoff pos = in.tellg();
-    std::string what = e.what();
-    what = what.substr(0, what.find('\n'));
-    const std::string prefix = "parse error at line 0, column 0: ";
-    const std::size_t at = what.find(prefix);
-    if (at != std::string::npos) what = what.substr(at + prefix.size());
-    std::size_t column = offset + part.size() + 1;
-    const std::size_t quote = what.find("got: \"");
-    if (quote != std::string::npos) {
-      const std::string token = what.substr(quote + 6, what.rfind('"') - quote - 6);
-      const std::size_t end = pos < 0 ? part.size() : static_cast<std::size_t>(pos);
-      const std::size_t found = part.rfind(token, end);
-      if (found != std::string::npos) column = offset + found + 1;
-    }
-    scanner.fail("syntax error at column " + std::to_string(column) + ": " + what);
-  } catch (const std::exception& e) {
-    std::string what = e.what();
-    scanner.fail("cannot read '" + part + "': " + what.substr(0, what.find('\n')));
-  }
+  return detail::parse_expression(part, offset, table,
+                                  [&scanner](const std::string& why) { scanner.fail(why); });
 }
 
 // Splits at ';', keeping each part's offset in the text; empty parts are errors.
@@ -177,7 +147,7 @@ std::vector<std::pair<std::string, std::size_t>> split_parts(const std::string& 
     const std::size_t end = text.find(';', begin);
     const std::string part = text.substr(begin, end == std::string::npos ? end : end - begin);
     if (part.find_first_not_of(" \t\n") == std::string::npos)
-      throw ConfigError("constraint '" + text + "': empty expression at column " +
+      throw ConfigError("constraint " + quoted(text) + ": empty expression at column " +
                         std::to_string(begin + 1));
     parts.emplace_back(part, begin);
     if (end == std::string::npos) break;
@@ -370,10 +340,10 @@ class Program {
 int equation_count(const std::string& text, int dof) {
   const int m = static_cast<int>(split_parts(text).size());
   if (dof < 1 || dof > kMaxDof)
-    throw ConfigError("constraint '" + text + "': need 1 to " + std::to_string(kMaxDof) +
+    throw ConfigError("constraint " + quoted(text) + ": need 1 to " + std::to_string(kMaxDof) +
                       " joints, got n = " + std::to_string(dof));
   if (m >= dof)
-    throw ConfigError("constraint '" + text + "': m = " + std::to_string(m) + " equations on n = " +
+    throw ConfigError("constraint " + quoted(text) + ": m = " + std::to_string(m) + " equations on n = " +
                       std::to_string(dof) + " joints leave no motion (need m < n)");
   return m;
 }
@@ -396,7 +366,7 @@ ExpressionConstraint::ExpressionConstraint(const std::string& text, int dof,
     : Constraint(dof, equation_count(text, dof)) {
   const int n = dof, m = num_constraints();
   if (!planar_links.empty() && static_cast<int>(planar_links.size()) != n)
-    throw ConfigError("constraint '" + text + "': planar chain needs " + std::to_string(n) +
+    throw ConfigError("constraint " + quoted(text) + ": planar chain needs " + std::to_string(n) +
                       " link lengths, got " + std::to_string(planar_links.size()));
   std::vector<GiNaC::ex> q;
   GiNaC::symtab table;
@@ -426,7 +396,7 @@ ExpressionConstraint::ExpressionConstraint(const std::string& text, int dof,
   impl_ = std::make_unique<Impl>(q);
   impl_->text = text;
   impl_->links = std::move(planar_links);
-  const Scanner scanner("constraint '" + text + "'", known);
+  const Scanner scanner("constraint " + quoted(text), known);
   std::vector<GiNaC::ex> psi;
   for (const auto& [part, offset] : split_parts(text)) {
     scanner.scan(part, offset);
@@ -514,7 +484,7 @@ std::shared_ptr<ExpressionConstraint> make_expression_constraint(const std::stri
 }
 
 double parse_angle(const std::string& text, const std::string& what) {
-  const Scanner scanner(what + " '" + text + "'", {"pi"});
+  const Scanner scanner(what + " " + quoted(text), {"pi"});
   if (text.find_first_not_of(" \t") == std::string::npos)
     throw ConfigError(what + ": expected a number, got nothing");
   scanner.scan(text, 0);
@@ -522,7 +492,7 @@ double parse_angle(const std::string& text, const std::string& what) {
   table["pi"] = table["Pi"] = GiNaC::Pi;
   const GiNaC::ex v = parse_part(text, 0, table, scanner).evalf();
   if (!GiNaC::is_a<GiNaC::numeric>(v) || !GiNaC::ex_to<GiNaC::numeric>(v).is_real())
-    throw ConfigError(what + ": '" + text + "' is not a real number");
+    throw ConfigError(what + ": " + quoted(text) + " is not a real number");
   return GiNaC::ex_to<GiNaC::numeric>(v).to_double();
 }
 

@@ -381,7 +381,7 @@ std::size_t ManifoldTrace::size() const {
 }
 
 JointRange parse_region(const std::string& text, int dof) {
-  const std::string what = "region '" + text + "'";
+  const std::string what = "region " + detail::quoted(text);
   const std::size_t eq = text.find('='), colon = text.find(':');
   if (eq == std::string::npos || colon == std::string::npos || colon < eq)
     throw ConfigError(what + ": expected JOINT=LOWER:UPPER, e.g. q1=-pi:pi");

@@ -105,7 +105,7 @@ void AdaptiveLaw::initial_states(const Measurement& m0, const VecC& lambda0, dou
   if (inverse_ == ActuatorKind::kBacklash) {
     // The τ_d filter starts at τ_d(0) (τ̇_d estimate 0; τ_d does not depend on the filter).
     Measurement m = m0;
-    m.z = z0;
+    m.z.assign(z0, layout_.size);
     const ControllerSignals s = evaluate(m, lambda0);
     for (int i = 0; i < layout_.n; ++i) z0[layout_.filter + i] = s.tau_d[i];
   }
@@ -132,7 +132,7 @@ void AdaptiveLaw::prepare_common(const Measurement& m, LawWorkspace& base,
   }
   s.lambda_d = desired_->lambda_d(m.input_time);
   w.m = static_cast<int>(s.lambda_d.size());
-  s.mu = Eigen::Map<const Eigen::VectorXd>(m.z + layout_.mu, layout_.n);
+  s.mu = m.z.segment(layout_.mu, layout_.n);
   Vec qr1, ar1;
   reference_signals(P_, s.d, m.q, m.qd, g_.Lambda, s.theta_err, qr1, ar1, s.s);
   s.f_d = m.c.J.transpose() * s.lambda_d;
@@ -181,7 +181,7 @@ bool AdaptiveLaw::command(const Measurement& m, LawWorkspace& base, const VecC& 
   s.v = st.v;
   s.q = st.q;
   s.vRv = st.vRv;
-  const Eigen::Map<const Eigen::VectorXd> phi1(m.z + layout_.phi1, layout_.p);
+  const Eigen::Map<const Eigen::VectorXd> phi1 = m.z.segment(layout_.phi1, layout_.p);
   s.tau_d = desired_torque(s.f_d, s.f_err, s.Omega1, phi1, s.v, g_.alpha);  // (35), (72)
   s.tau_d_dot.setZero(n);
   if (inverse_ == ActuatorKind::kBacklash)
@@ -206,13 +206,13 @@ void AdaptiveLaw::input(const Measurement& m, ControllerSignals& s) const {
     case ActuatorKind::kDeadzone:
       for (int i = 0; i < n; ++i)
         s.u[i] = smooth_deadzone_inverse(
-            Eigen::Vector4d(Eigen::Map<const Eigen::Vector4d>(m.z + layout_.phi2 + 4 * i)),
+            Eigen::Vector4d(Eigen::Map<const Eigen::Vector4d>(m.z.data() + layout_.phi2 + 4 * i)),
             s.tau_d[i], a_.e0);  // (53)
       break;
     case ActuatorKind::kBacklash:
       for (int i = 0; i < n; ++i)
         s.u[i] = smooth_backlash_inverse(
-            Eigen::Vector3d(Eigen::Map<const Eigen::Vector3d>(m.z + layout_.phi2 + 3 * i)),
+            Eigen::Vector3d(Eigen::Map<const Eigen::Vector3d>(m.z.data() + layout_.phi2 + 3 * i)),
             s.tau_d[i], s.tau_d_dot[i], a_.e0);  // (59), NOTES
       break;
   }
@@ -228,10 +228,10 @@ void AdaptiveLaw::input_jacobian(const Measurement& m, const LawWorkspace& base,
     chain[i] = inverse_ == ActuatorKind::kDeadzone
                    ? smooth_deadzone_inverse_derivative(
                          Eigen::Vector4d(
-                             Eigen::Map<const Eigen::Vector4d>(m.z + layout_.phi2 + 4 * i)),
+                             Eigen::Map<const Eigen::Vector4d>(m.z.data() + layout_.phi2 + 4 * i)),
                          s.tau_d[i], a_.e0)
                    : 1.0;
-  const Eigen::Map<const Eigen::VectorXd> phi1(m.z + layout_.phi1, layout_.p);
+  const Eigen::Map<const Eigen::VectorXd> phi1 = m.z.segment(layout_.phi1, layout_.p);
   du.resize(n, w.m);
   Vec dv(n);
   for (int j = 0; j < w.m; ++j) {
@@ -244,7 +244,7 @@ void AdaptiveLaw::input_jacobian(const Measurement& m, const LawWorkspace& base,
 
 void AdaptiveLaw::rates(const Measurement& m, LawWorkspace& w, double* zdot) const {
   const ControllerSignals& s = signals_of(w);
-  const double* z = m.z;
+  const double* z = m.z.data();
   const int n = layout_.n, p = layout_.p, n2 = layout_.n2;
   Eigen::Map<Eigen::VectorXd> mu_dot(zdot + layout_.mu, n);
   mu_dot = -g_.kappa * s.mu - g_.kappa * s.f_err;  // (29)
@@ -327,8 +327,8 @@ void AdaptiveLaw::signals(const Measurement& m, LawWorkspace& w, double* out) co
   put(s.u);
   put(s.tau_d);
   put(s.v);
-  put(Eigen::Map<const Eigen::VectorXd>(m.z + layout_.phi1, layout_.p));
-  if (layout_.n2 > 0) put(Eigen::Map<const Eigen::VectorXd>(m.z + layout_.phi2, layout_.n2));
+  put(m.z.segment(layout_.phi1, layout_.p));
+  if (layout_.n2 > 0) put(m.z.segment(layout_.phi2, layout_.n2));
   out[k++] = s.q;
   out[k++] = s.vRv;
 }

@@ -25,7 +25,7 @@ void SampledLaw::initial_states(const Measurement& m0, const VecC& lambda0, doub
   // u_0 at t_0 = 0 from the force measured before any torque acted; with kSolved the simulator
   // samples t0 again on the solved loop.
   Measurement m = m0;
-  m.z = z0;
+  m.z.assign(z0, num_states());
   const auto w = law_->make_workspace();
   law_->prepare(m, *w);
   sample(m, *w, lambda0, z0);
@@ -37,9 +37,9 @@ bool SampledLaw::command(const Measurement& m, LawWorkspace& w, const VecC& lamb
   law_->command(m, w, lambda_m, u_cont, nullptr);
   ControllerSignals& s = AdaptiveLaw::signals_of(w);
   // The zero-order hold: u, and the τ_d, τ̇_d it was computed for, from t_k.
-  s.u = Eigen::Map<const Eigen::VectorXd>(m.z + held_, n_);
-  s.tau_d_u = Eigen::Map<const Eigen::VectorXd>(m.z + held_ + n_, n_);
-  s.tau_d_dot_u = Eigen::Map<const Eigen::VectorXd>(m.z + held_ + 2 * n_, n_);
+  s.u = m.z.segment(held_, n_);
+  s.tau_d_u = m.z.segment(held_ + n_, n_);
+  s.tau_d_dot_u = m.z.segment(held_ + 2 * n_, n_);
   s.hold = s.tau_d_u - s.tau_d;
   u = s.u;
   if (du) du->setZero(n_, lambda_m.size());  // the held input does not see λ

@@ -25,14 +25,14 @@ void SensorLaw::initial_states(const Measurement& m0, const VecC& lambda0, doubl
 }
 
 void SensorLaw::prepare(const Measurement& m, LawWorkspace& w) const {
-  law_->prepare_with_force(m, Vec(Eigen::Map<const Eigen::VectorXd>(m.z + f_m_, n_)), w);
+  law_->prepare_with_force(m, Vec(m.z.segment(f_m_, n_)), w);
 }
 
 bool SensorLaw::command(const Measurement& m, LawWorkspace& w, const VecC& lambda_m, Vec& u,
                         MatNC* du) const {
   law_->command(m, w, lambda_m, u, nullptr);
   ControllerSignals& s = AdaptiveLaw::signals_of(w);
-  s.sensor_err = m.c.J.transpose() * lambda_m - Eigen::Map<const Eigen::VectorXd>(m.z + f_m_, n_);
+  s.sensor_err = m.c.J.transpose() * lambda_m - m.z.segment(f_m_, n_);
   if (du) du->setZero(n_, lambda_m.size());  // the sensor breaks the loop
   return true;
 }

@@ -75,9 +75,7 @@ void ClosedLoop::measure(double t, double input_time, const double* y, double si
 
 void ClosedLoop::prepare(Instant& in, const double* z) const {
   in.command_valid = false;
-  in.z_storage.assign(z, z + num_states());
-  in.z = in.z_storage.data();
-  in.m.z = in.z;
+  in.m.z.assign(z, num_states());
   in.plant.compute(*plant_.robot, in.m);
   read_exogenous(in.m.t, in.m.input_time, in);
   law_.prepare(in.velocity_error ? in.m_law : in.m, *in.law);
@@ -94,7 +92,7 @@ bool ClosedLoop::torque(Instant& in, const VecC& lambda, Vec& tau, MatNC* dtau,
   MatNC du;
   const bool has = sample ? law_.sample_command(ml, *in.law, lambda_m, in.u, dtau ? &du : nullptr)
                           : law_.command(ml, *in.law, lambda_m, in.u, dtau ? &du : nullptr);
-  plant_.actuator.output(in.u, in.z + act_off_, tau);
+  plant_.actuator.output(in.u, in.z() + act_off_, tau);
   if (in.w.attached) tau += in.w.w_tau;  // τ = N(u) + w_τ
   in.tau = tau;
   in.command_lambda = lambda;
@@ -111,10 +109,10 @@ AccountingInstant ClosedLoop::accounting_instant(const Instant& in,
   AccountingInstant x;
   x.m = &in.m;
   x.s = &AdaptiveLaw::signals_of(*in.law);
-  x.z_law = in.m.z;
+  x.z_law = in.m.z.data();
   x.zdot_law = zdot_law;
   x.tau = &in.tau;
-  x.z_actuator = in.z + act_off_;
+  x.z_actuator = in.z() + act_off_;
   x.w = &in.w;
   return x;
 }
@@ -130,7 +128,7 @@ void ClosedLoop::derivative(Instant& in, double* yd) const {
 
 void ClosedLoop::rates(Instant& in, double* zd) const {
   law_.rates(in.velocity_error ? in.m_law : in.m, *in.law, zd);
-  plant_.actuator.rates(in.u, in.z + act_off_, zd + act_off_);
+  plant_.actuator.rates(in.u, in.z() + act_off_, zd + act_off_);
   if (acc_) acc_->rates(accounting_instant(in, zd), zd + acc_off_);
 }
 
@@ -141,11 +139,8 @@ void ClosedLoop::sample(Instant& in, double* z) const {
 
 void ClosedLoop::initial_states(const Measurement& m0, double* z0) const {
   Instant in = make_instant();
-  in.z = z0;
   in.m = m0;
-  in.m.z = z0;
   read_exogenous(m0.t, m0.input_time, in);
-  const Measurement& ml = in.velocity_error ? in.m_law : in.m;
   // the force measured before any torque acted (control/law.h)
   const VecC lambda_d0 = [&] {
     VecC l;
@@ -153,12 +148,17 @@ void ClosedLoop::initial_states(const Measurement& m0, double* z0) const {
     return l;
   }();
   const VecC lambda0 = in.w.attached ? VecC(lambda_d0 + in.w.w_force) : lambda_d0;
-  law_.initial_states(ml, lambda0, z0);
+  law_.initial_states(in.velocity_error ? in.m_law : in.m, lambda0, z0);
   for (int i = act_off_; i < num_states(); ++i) z0[i] = 0.0;
+  // The instant reads its own copy of z0 (the law's part is now set).
+  in.m.z.assign(z0, num_states());
+  if (in.velocity_error) in.m_law.z = in.m.z;
+  const Measurement& ml = in.velocity_error ? in.m_law : in.m;
   law_.prepare(ml, *in.law);
   law_.command(ml, *in.law, lambda0, in.u, nullptr);
   plant_.actuator.initial_states(in.u, z0 + act_off_);
   if (!acc_) return;
+  in.m.z.assign(z0, num_states());  // with the actuator's part
   plant_.actuator.output(in.u, z0 + act_off_, in.tau);
   if (in.w.attached) in.tau += in.w.w_tau;
   acc_->initial_states(accounting_instant(in, nullptr), z0 + acc_off_);
@@ -172,7 +172,7 @@ void ClosedLoop::declare_signals(Columns& c) const {
 void ClosedLoop::signals(Instant& in, double* out) const {
   law_.signals(in.velocity_error ? in.m_law : in.m, *in.law, out);
   if (!acc_) return;
-  acc_->signals(accounting_instant(in, nullptr), in.z + acc_off_, out + law_columns_);
+  acc_->signals(accounting_instant(in, nullptr), in.z() + acc_off_, out + law_columns_);
 }
 
 }  // namespace hinfcon

@@ -138,7 +138,7 @@ void inverse_range(const Chain& c, int i, const I& tau_d, I& u, I& du) {
     return;
   }
   const Eigen::Vector4d phi(
-      Eigen::Map<const Eigen::Vector4d>(c.m->z + c.law->layout().phi2 + 4 * i));
+      Eigen::Map<const Eigen::Vector4d>(c.m->z.data() + c.law->layout().phi2 + 4 * i));
   const double e0 = c.law->adaptation().e0;
   u = smooth_deadzone_inverse_of(phi, tau_d, e0);                // (53)
   du = smooth_deadzone_inverse_derivative_of(phi, tau_d, e0);    // d(53)/dτ_d
@@ -172,7 +172,7 @@ void desired_torque_range(const Chain& c, const S& section, const I& dl, VecN<I>
   section.stabilizer(sigma, mu, Om, st);  // (92), (105), or −Kσ
   Stabilizer<DI> sd;
   section.stabilizer(sigma_d, mu_d, Od, sd);
-  const Eigen::Map<const Eigen::VectorXd> phi1(c.m->z + c.law->layout().phi1, p);
+  const Eigen::Map<const Eigen::VectorXd> phi1 = c.m->z.segment(c.law->layout().phi1, p);
   const double alpha = c.law->gains().alpha;
   tau_d.resize(n);
   dtau_d.resize(n);

@@ -11,6 +11,7 @@
 // λ of one instant (paper/NOTES.md: the algebraic loop). command() is a pure function of the
 // prepared instant and λ_m; rates() and signals() read the instant at its last command (the
 // solved loop).
+#include <cassert>
 #include <memory>
 #include <string>
 #include <vector>
@@ -23,6 +24,28 @@ namespace hinfcon {
 
 class AdaptiveLaw;
 
+// The law's states z at an instant, owned: a copy taken when the instant is measured, never a
+// view into the caller's state vector, so a Measurement cannot outlive what the law reads (issue
+// 18: a pointer into a freed vector was read). assign() reuses the capacity, so an evaluation
+// allocates nothing after the first; segment() checks its range in debug builds.
+class LawStates {
+ public:
+  void assign(const double* z, int n) { v_.assign(z, z + n); }
+  int size() const { return static_cast<int>(v_.size()); }
+  const double* data() const { return v_.data(); }
+  double operator[](int i) const {
+    assert(i >= 0 && i < size());
+    return v_[static_cast<std::size_t>(i)];
+  }
+  Eigen::Map<const Eigen::VectorXd> segment(int offset, int n) const {
+    assert(offset >= 0 && n >= 0 && offset + n <= size());
+    return Eigen::Map<const Eigen::VectorXd>(v_.data() + offset, n);
+  }
+
+ private:
+  std::vector<double> v_;
+};
+
 // Everything known at one instant without the force: time, state on the manifold, the
 // constraint geometry (Ψ, J, J̇ — the controller knows the surface) and L, L̇ (15).
 struct Measurement {
@@ -33,7 +56,7 @@ struct Measurement {
   Vec q, qd;
   ConstraintEval c;
   Mat L, L_dot;               // n×(n−m)
-  const double* z = nullptr;  // the law's states (num_states() of them)
+  LawStates z;  // the law's states (at least num_states() of them), a copy
 };
 
 // A law's per-instant data; each law defines its own.

@@ -48,16 +48,16 @@ class ClosedLoop {
   std::vector<double> breakpoints(double T) const;
 
   // One instant's data (the loop solve evaluates τ at many trial λ of one instant). It owns a copy
-  // of the states it was prepared with (z, m.z point into it), so it stays valid when the caller's
-  // state vector goes away.
+  // of the states it was prepared with (m.z, Measurement's LawStates), so it stays valid when the
+  // caller's state vector goes away.
   struct Instant {
-    Measurement m;      // the true state on the manifold (m.z: the law's states)
+    Measurement m;      // the true state on the manifold (m.z: all of the closed loop's states)
     Measurement m_law;  // what the law reads: θ̇ + w_v (m itself without a velocity channel)
     PlantInstant plant;
     std::unique_ptr<LawWorkspace> law;
     ExoValues w;
-    const double* z = nullptr;  // the closed loop's states at this instant (into z_storage)
-    std::vector<double> z_storage;
+    // The closed loop's states at this instant (the copy in m.z).
+    const double* z() const { return m.z.data(); }
     VecC lambda;                // the multiplier, once solved
     Vec u, tau, qdd;            // the command and torque at the last torque() call
     double loop_residual = 0.0, loop_slope = 0.0;
