@@ -318,7 +318,8 @@ BOOST_AUTO_TEST_CASE(deep_nesting_and_huge_exact_numbers_are_one_line_errors) {
       ca->evaluate(q, qd, ea);
       cb->evaluate(q, qd, eb);
       worst = std::max({worst, (ea.psi - eb.psi).cwiseAbs().maxCoeff(),
-                        (ea.J - eb.J).cwiseAbs().maxCoeff(), (ea.J_dot - eb.J_dot).cwiseAbs().maxCoeff()});
+                        (ea.J - eb.J).cwiseAbs().maxCoeff(),
+                        (ea.J_dot - eb.J_dot).cwiseAbs().maxCoeff()});
     }
     return worst <= 1e-14;
   };
@@ -344,8 +345,11 @@ BOOST_AUTO_TEST_CASE(deep_nesting_and_huge_exact_numbers_are_one_line_errors) {
   BOOST_TEST(contains(config_error(make("9^(9^9) + x")), "the exponent at column 2 can exceed"));
   BOOST_TEST(contains(config_error(make("(2*x)^(10^12)")), "can exceed 10000 in magnitude"));
   BOOST_TEST(contains(config_error(make("((x*3)^1000)^1000")), "exact numbers of more than"));
-  BOOST_TEST(contains(config_error(make("x - 1e999")), "number '1E+999' at column 5 is out of range"));
+  BOOST_TEST(contains(config_error(make("x - 1e999")), "number '1E+999' at column 5 is out of"));
+  BOOST_TEST(contains(config_error(make("x - 8e-88888888888")), "is out of range"));
   BOOST_TEST(contains(config_error(make("x^2^3")), "a power of a power needs parentheses"));
+  BOOST_TEST(contains(config_error(make("x/(q1 - q1)")), "division by zero at column 2"));
+  BOOST_TEST(contains(config_error(make("x - 0^q1")), "0 to a power that is not a positive"));
   // Within the limits exact powers are still exact: 3^40 - 3^40 cancels to 0.
   BOOST_TEST(same_constraint("x - 1 + 3^40 - 3^40", "x - 1"));
   BOOST_TEST(!same_constraint("x - 1 + 3^40 - 3^40 + 1e-9", "x - 1"));  // the check can fail

@@ -343,7 +343,8 @@ int equation_count(const std::string& text, int dof) {
     throw ConfigError("constraint " + quoted(text) + ": need 1 to " + std::to_string(kMaxDof) +
                       " joints, got n = " + std::to_string(dof));
   if (m >= dof)
-    throw ConfigError("constraint " + quoted(text) + ": m = " + std::to_string(m) + " equations on n = " +
+    throw ConfigError("constraint " + quoted(text) + ": m = " + std::to_string(m) +
+                      " equations on n = " +
                       std::to_string(dof) + " joints leave no motion (need m < n)");
   return m;
 }
@@ -359,6 +360,40 @@ struct ExpressionConstraint::Impl {
   int jacobian_end = 0;             // instructions needed for Ψ and J only
 
   explicit Impl(std::vector<GiNaC::ex> q) : program(std::move(q)) {}
+
+  // Ψ, J and the second derivatives of the parsed equations in the joint angles q.
+  void compile(const std::vector<GiNaC::ex>& equations, const std::vector<GiNaC::ex>& q,
+               const Scanner& scanner) {
+    const int m = static_cast<int>(equations.size()), n = static_cast<int>(q.size());
+    // Ψ, then J, then the second derivatives (j ≥ k, by symmetry), so that a call without J̇ runs a
+    // prefix of the program.
+    std::vector<GiNaC::ex> dpsi(m * n);  // J, symbolic
+    for (int i = 0; i < m; ++i) {
+      bool depends = false;
+      for (int k = 0; k < n; ++k) {
+        dpsi[i * n + k] = equations[i].diff(GiNaC::ex_to<GiNaC::symbol>(q[k]));
+        depends = depends || !dpsi[i * n + k].is_zero();
+      }
+      if (!depends)
+        scanner.fail("equation " + std::to_string(i + 1) + " (" + expressions[i] +
+                     ") does not depend on the joint angles");
+      psi.push_back(program.compile(equations[i]));
+      psi_text.push_back(print(equations[i]));
+    }
+    for (const GiNaC::ex& e : dpsi) {
+      jac.push_back(program.compile(e));
+      jacobian_text.push_back(print(e));
+    }
+    jacobian_end = program.size();
+    hess.assign(m * n * n, -1);
+    for (int i = 0; i < m; ++i)
+      for (int k = 0; k < n; ++k)
+        for (int j = k; j < n; ++j) {
+          const int r =
+              program.compile(dpsi[i * n + k].diff(GiNaC::ex_to<GiNaC::symbol>(q[j])));
+          hess[(i * n + k) * n + j] = hess[(i * n + j) * n + k] = r;
+        }
+  }
 };
 
 ExpressionConstraint::ExpressionConstraint(const std::string& text, int dof,
@@ -404,34 +439,14 @@ ExpressionConstraint::ExpressionConstraint(const std::string& text, int dof,
     const std::size_t b = part.find_first_not_of(" \t\n"), e = part.find_last_not_of(" \t\n");
     impl_->expressions.push_back(part.substr(b, e - b + 1));
   }
-  // Ψ, then J, then the second derivatives (j ≥ k, by symmetry), so that a call without J̇ runs a
-  // prefix of the program.
-  std::vector<GiNaC::ex> jac(m * n);
-  for (int i = 0; i < m; ++i) {
-    bool depends = false;
-    for (int k = 0; k < n; ++k) {
-      jac[i * n + k] = psi[i].diff(GiNaC::ex_to<GiNaC::symbol>(q[k]));
-      depends = depends || !jac[i * n + k].is_zero();
-    }
-    if (!depends)
-      scanner.fail("equation " + std::to_string(i + 1) + " (" + impl_->expressions[i] +
-                   ") does not depend on the joint angles");
-    impl_->psi.push_back(impl_->program.compile(psi[i]));
-    impl_->psi_text.push_back(print(psi[i]));
+  try {
+    impl_->compile(psi, q, scanner);
+  } catch (const ConfigError&) {
+    throw;
+  } catch (const std::exception& e) {  // GiNaC's (d/dq 0^q1 threw; the parser refuses 0^q1 now)
+    const std::string what = e.what();
+    scanner.fail("cannot differentiate: " + what.substr(0, what.find('\n')));
   }
-  for (const GiNaC::ex& e : jac) {
-    impl_->jac.push_back(impl_->program.compile(e));
-    impl_->jacobian_text.push_back(print(e));
-  }
-  impl_->jacobian_end = impl_->program.size();
-  impl_->hess.assign(m * n * n, -1);
-  for (int i = 0; i < m; ++i)
-    for (int k = 0; k < n; ++k)
-      for (int j = k; j < n; ++j) {
-        const int r =
-            impl_->program.compile(jac[i * n + k].diff(GiNaC::ex_to<GiNaC::symbol>(q[j])));
-        impl_->hess[(i * n + k) * n + j] = impl_->hess[(i * n + j) * n + k] = r;
-      }
 }
 
 ExpressionConstraint::~ExpressionConstraint() = default;

@@ -149,7 +149,14 @@ class Parser {
 
   Term number() {
     const double v = std::strtod(lex_.str.c_str(), nullptr);
-    if (!std::isfinite(v))
+    // CLN reads a literal exactly before rounding it: "1e-99999999999" would compute
+    // 10^99999999999.
+    const std::size_t e = lex_.str.find('E');
+    const bool huge_exponent =
+        e != std::string::npos &&
+        (lex_.str.size() - e > 6 ||
+         std::abs(std::atol(lex_.str.c_str() + e + 1)) > kMaxDecimalExponent);
+    if (!std::isfinite(v) || huge_exponent)
       error("number '" + lex_.str + "' at column " + std::to_string(lex_.column) +
             " is out of range");
     Term t{GiNaC::numeric(lex_.str.c_str())};
@@ -192,7 +199,8 @@ class Parser {
       error("unknown function '" + name + "' with " + std::to_string(args.size()) +
             " argument(s) at column " + std::to_string(column));
     if (name == "pow" && args.size() == 2) return power(args[0], args[1], column);
-    if (name == "sqrt" && args.size() == 1) return {GiNaC::sqrt(args[0].e), args[0].bits, args[0].lv};
+    if (name == "sqrt" && args.size() == 1)
+      return {GiNaC::sqrt(args[0].e), args[0].bits, args[0].lv};
     GiNaC::exvector v;
     Term t;
     t.lv = 2.0;  // the functions' values and their simplifications (exp(log(a)) = a) stay bounded
@@ -215,9 +223,16 @@ class Parser {
     t.bits = base.bits * scale + exponent.bits;
     if (t.bits > kMaxExactBits)
       error("the power at column " + std::to_string(column) +
-            " can make exact numbers of more than " + std::to_string(static_cast<long>(kMaxExactBits)) +
+            " can make exact numbers of more than " +
+            std::to_string(static_cast<long>(kMaxExactBits)) +
             " bits");
     t.lv = std::max(base.lv, base.bits) * scale;
+    // GiNaC throws for 0^0 and 0^-1 while it builds the power (and for the log 0 of d/dq 0^q
+    // while it differentiates), and leaks the half-built object.
+    if (base.e.is_zero() && !(GiNaC::is_a<GiNaC::numeric>(exponent.e) &&
+                              GiNaC::ex_to<GiNaC::numeric>(exponent.e).is_positive()))
+      error("0 to a power that is not a positive number at column " + std::to_string(column) +
+            " (a division by zero, 0^0 or a pole of its derivative)");
     t.e = GiNaC::pow(base.e, exponent.e);
     return t;
   }
@@ -282,7 +297,10 @@ class Parser {
       v.insert(v.begin(), first);
       t.e = GiNaC::dynallocate<GiNaC::mul>(v);
     } else {  // '/'
-      const GiNaC::ex rest = GiNaC::pow(GiNaC::dynallocate<GiNaC::mul>(v), GiNaC::numeric(-1));
+      const GiNaC::ex divisor = GiNaC::dynallocate<GiNaC::mul>(v);
+      if (divisor.is_zero())  // GiNaC's 1/0 throws and leaks the half-built power
+        error("division by zero at column " + std::to_string(op_column));
+      const GiNaC::ex rest = GiNaC::pow(divisor, GiNaC::numeric(-1));
       t.e = GiNaC::dynallocate<GiNaC::mul>(first, rest);
     }
     return t;

@@ -10,8 +10,9 @@
 //     bound on the size of the exact numbers it can evaluate to (symbols count as 1, since a
 //     symbolic part can cancel and leave its numbers); a power whose exponent can exceed
 //     kMaxExponent in magnitude, or whose exact numbers can exceed kMaxExactBits bits, is an error.
-// Numbers must be finite doubles, and only the functions of kFunctions are called (the Scanner of
-// expression_constraint.cpp checks the form of numbers, names and calls first, naming the column).
+// Numbers must be finite doubles with a decimal exponent of at most 400 in magnitude, and only the
+// functions of kFunctions are called (the Scanner of expression_constraint.cpp checks the form of
+// numbers, names and calls first, naming the column).
 #include <ginac/ginac.h>
 
 #include <cstddef>
@@ -38,6 +39,7 @@ inline const FunctionInfo* find_function(const std::string& name) {
 inline constexpr int kMaxNesting = 64;
 inline constexpr double kMaxExponent = 1e4;
 inline constexpr double kMaxExactBits = 16384.0;
+inline constexpr long kMaxDecimalExponent = 400;  // of a number literal, "1e-400"
 
 // Parses `part` (at `offset` in the whole text; columns are 1-based) with the symbols of `table`.
 // `fail` throws (a ConfigError naming the constraint) and does not return.
