@@ -1,6 +1,7 @@
 #define BOOST_TEST_MODULE hji
 #include <boost/test/unit_test.hpp>
 #include <cmath>
+#include <iterator>
 #include <limits>
 #include <memory>
 
@@ -399,7 +400,7 @@ BOOST_AUTO_TEST_CASE(section_law_on_intervals_encloses_the_double_law) {
 BOOST_AUTO_TEST_CASE(dual_derivative_of_v_matches_central_differences) {
   const int omega_dir[kDirs - 4] = {4, 4 + 1 + kP, 4 + 2, 4 + 3 + kP, 4 + 4};  // Ω1(k, k mod 2)
   int input_of_dir[kDirs] = {0, 1, 2, 3};
-  std::copy(omega_dir, omega_dir + kDirs - 4, input_of_dir + 4);
+  std::copy(std::begin(omega_dir), std::end(omega_dir), input_of_dir + 4);
   for (const ControllerKind kind : kHinfKinds) {
     const HjiProblem pr = make_problem(wall(), wall_setup(), kind);
     for (int trial = 0; trial < 10; ++trial) {

@@ -20,8 +20,17 @@
 
 // Every heap allocation of the process passes through malloc/calloc/realloc (operator new and
 // Eigen's aligned_malloc included); count them while `g_counting` is set. Sanitizer builds
-// intercept malloc themselves, so the count is unavailable there.
+// intercept malloc themselves, so the count is unavailable there (GCC says so with
+// __SANITIZE_ADDRESS__, clang 14 only through __has_feature: its ASan failed at start-up when
+// this file defined malloc).
 #if defined(__SANITIZE_ADDRESS__)
+#define HINFCON_TEST_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define HINFCON_TEST_ASAN 1
+#endif
+#endif
+#if defined(HINFCON_TEST_ASAN)
 constexpr bool kCountingAvailable = false;
 static long g_allocations = 0;
 static bool g_counting = false;
