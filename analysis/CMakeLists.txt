@@ -15,6 +15,7 @@ add_library(hinfcon_analysis
   src/campaign/sampling.cpp
   src/campaign/scheduler_model.cpp
   src/conditions/expression_constraint.cpp
+  src/conditions/expression_parser.cpp
   src/conditions/manifold_trace.cpp
   src/conditions/report.cpp
   src/conditions/theorem_conditions.cpp

@@ -1,6 +1,7 @@
 #define BOOST_TEST_MODULE hji
 #include <boost/test/unit_test.hpp>
 #include <cmath>
+#include <iterator>
 #include <limits>
 #include <memory>
 
@@ -105,7 +106,7 @@ BOOST_AUTO_TEST_CASE(law_matches_the_controller_at_random_states) {
       z[0] = st[kMu1];  // state layout: μ, Φ̂1, Φ̂2, … (adaptive_law.h)
       z[1] = st[kMu2];
       for (int k = 0; k < p; ++k) z[n + k] = st[kPhi1Hat + k];
-      m.z = z.data();
+      m.z.assign(z.data(), static_cast<int>(z.size()));
       VecC lambda(1);
       lambda[0] = pr.setup.desired->lambda_d(m.t)[0] + uniform(-3.0, 3.0);
       const ControllerSignals s = ac->evaluate(m, lambda);
@@ -423,7 +424,7 @@ BOOST_AUTO_TEST_CASE(section_law_on_intervals_encloses_the_double_law) {
 BOOST_AUTO_TEST_CASE(dual_derivative_of_v_matches_central_differences) {
   const int omega_dir[kDirs - 4] = {4, 4 + 1 + kP, 4 + 2, 4 + 3 + kP, 4 + 4};  // Ω1(k, k mod 2)
   int input_of_dir[kDirs] = {0, 1, 2, 3};
-  std::copy(omega_dir, omega_dir + kDirs - 4, input_of_dir + 4);
+  std::copy(std::begin(omega_dir), std::end(omega_dir), input_of_dir + 4);
   for (const ControllerKind kind : kHinfKinds) {
     const HjiProblem pr = make_problem(wall(), wall_setup(), kind);
     for (int trial = 0; trial < 10; ++trial) {
