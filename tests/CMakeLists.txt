@@ -94,6 +94,7 @@ if(TARGET hinfcon_mpi AND MPIEXEC_EXECUTABLE)
   add_test(NAME campaign.mpi COMMAND bash ${HINFCON_CAMPAIGN_CHECK} mpi
            $<TARGET_FILE:hinfcon_cli> ${HINFCON_SMALL_CAMPAIGN} ${CMAKE_CURRENT_BINARY_DIR}/campaign-mpi
            $<TARGET_FILE:hinfcon_mpi> ${MPIEXEC_EXECUTABLE})
+endif()
 
 # Under the sanitizers every test runs with the options of tests/sanitizers/: stop at the first
 # report with a stack trace, and leave the leaks of third-party libraries out (lsan.supp).
