@@ -399,7 +399,7 @@ struct ExpressionConstraint::Impl {
 ExpressionConstraint::ExpressionConstraint(const std::string& text, int dof,
                                            std::vector<double> planar_links)
     : Constraint(dof, equation_count(text, dof)) {
-  const int n = dof, m = num_constraints();
+  const int n = dof;
   if (!planar_links.empty() && static_cast<int>(planar_links.size()) != n)
     throw ConfigError("constraint " + quoted(text) + ": planar chain needs " + std::to_string(n) +
                       " link lengths, got " + std::to_string(planar_links.size()));
