@@ -1,5 +1,7 @@
 #include "hinfcon/analysis/campaign/point_result.h"
 
+#include "hinfcon/common/io.h"
+
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -90,17 +92,6 @@ std::string table_fields(const PointResult& r) {
   std::string s = std::string(name_of(r.outcome)) + "," + (r.certified ? "1" : "0");
   for (double m : r.metrics) s += "," + number_or_empty(m);
   return s;
-}
-
-std::string fnv1a_hex(const std::string& text) {
-  std::uint64_t h = 1469598103934665603ULL;
-  for (unsigned char c : text) {
-    h ^= c;
-    h *= 1099511628211ULL;
-  }
-  char buf[17];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
-  return buf;
 }
 
 std::string encode_record(const std::string& key, const PointResult& r) {

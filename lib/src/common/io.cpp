@@ -1,5 +1,8 @@
 #include "hinfcon/common/io.h"
 
+#include <cstdint>
+#include <cstdio>
+
 #include <unistd.h>
 
 #include <cerrno>
@@ -112,6 +115,17 @@ void OutputDir::commit() {
                       ec.message());
   }
   tmp_->keep();
+}
+
+std::string fnv1a_hex(const std::string& text) {
+  std::uint64_t h = 1469598103934665603ULL;
+  for (unsigned char c : text) {
+    h ^= c;
+    h *= 1099511628211ULL;
+  }
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
 }
 
 }  // namespace hinfcon

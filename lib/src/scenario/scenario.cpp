@@ -1,19 +1,9 @@
 #include "hinfcon/scenario/scenario.h"
 
-#include <cstdint>
-#include <cstdio>
+#include "hinfcon/common/io.h"
 
 namespace hinfcon {
 
-std::string Scenario::hash() const {
-  std::uint64_t h = 1469598103934665603ULL;  // FNV-1a 64
-  for (unsigned char c : text) {
-    h ^= c;
-    h *= 1099511628211ULL;
-  }
-  char buf[17];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
-  return buf;
-}
+std::string Scenario::hash() const { return fnv1a_hex(text); }  // FNV-1a 64 of the text
 
 }  // namespace hinfcon

@@ -12,6 +12,10 @@ class TemporaryPath;
 // Writes `content` to `path` atomically (temporary file + rename). Throws ConfigError naming the
 // path when the directory is missing or not writable.
 void write_file_atomic(const std::string& path, const std::string& content);
+
+// FNV-1a (64 bit) of `text` as 16 lower-case hex digits: scenario hashes, campaign job keys and
+// journal checksums.
+std::string fnv1a_hex(const std::string& text);
 // Creates the directory (and parents) if missing; throws ConfigError when it cannot.
 void ensure_directory(const std::string& path);
 

@@ -8,6 +8,7 @@
 #include <string>
 #include <utility>
 
+#include "hinfcon/common/io.h"  // fnv1a_hex
 #include "hinfcon/sim/stop.h"
 
 namespace hinfcon::campaign {
@@ -58,9 +59,6 @@ struct PointResult {
 // "outcome,certified,<metrics…>" with format_number (shortest round trip); missing metrics empty.
 std::string table_fields(const PointResult& r);
 std::string table_header_fields();
-
-// FNV-1a 64-bit of text, as 16 hex digits.
-std::string fnv1a_hex(const std::string& text);
 
 // The journal line of a finished point (no newline): its key, the fields, the cost and a checksum.
 std::string encode_record(const std::string& key, const PointResult& r);
