@@ -91,3 +91,88 @@ if(HINFCON_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+
+# ---- Install and export: hinfcon as a library (README "Using hinfcon as a library") ----------
+# `cmake --install build --prefix P` installs libhinfcon, libhinfcon_analysis and
+# libhinfcon_reports (static, as built), their headers, the `hinfcon` program (and hinfcon-mpi when
+# built), copies of the built-in scenarios and the CMake package hinfcon (cmake/): targets
+# hinfcon::hinfcon, hinfcon::analysis and hinfcon::reports, the names of the ALIASes used in this
+# tree. The libraries are static, so every private dependency is part of their link interface
+# ($<LINK_ONLY:...>) and hinfconConfig.cmake finds each of them again (find_dependency).
+# The built-in scenarios are compiled into libhinfcon (lib/CMakeLists.txt), so an installed library
+# needs no data files to load them by name; share/hinfcon/scenarios holds the same files for users
+# to copy and edit. examples/ builds against the installed package (.ci/example).
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+set(HINFCON_INSTALL_CMAKEDIR "${CMAKE_INSTALL_LIBDIR}/cmake/hinfcon" CACHE STRING
+    "Where hinfconConfig.cmake is installed, relative to the prefix")
+
+set_target_properties(hinfcon_analysis PROPERTIES EXPORT_NAME analysis)
+set_target_properties(hinfcon_reports PROPERTIES EXPORT_NAME reports)
+foreach(t hinfcon hinfcon_analysis hinfcon_reports)
+  target_include_directories(${t} INTERFACE $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+endforeach()
+# Public headers of libhinfcon include Boost.Interval (common/interval.h, through sim/force_loop.h)
+# and toml++ (common/toml_reader.h); in the build tree these come with hinfcon's own private links.
+target_link_libraries(hinfcon INTERFACE $<INSTALL_INTERFACE:Boost::headers>
+                      $<INSTALL_INTERFACE:tomlplusplus::tomlplusplus>)
+if(HINFCON_SANITIZE)
+  message(STATUS "hinfcon: a sanitizer build; a program linking its installed libraries must add "
+                 "-fsanitize=address,undefined itself")
+endif()
+
+install(TARGETS hinfcon hinfcon_analysis hinfcon_reports EXPORT hinfconTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS hinfcon_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+if(TARGET hinfcon_mpi)
+  install(TARGETS hinfcon_mpi RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()
+install(DIRECTORY lib/include/ analysis/include/ reports/include/
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.h")
+get_directory_property(HINFCON_SCENARIO_FILES DIRECTORY lib DEFINITION HINFCON_BUILTIN_SCENARIOS)
+install(FILES ${HINFCON_SCENARIO_FILES} DESTINATION ${CMAKE_INSTALL_DATADIR}/hinfcon/scenarios)
+
+# SUNDIALS: the components the libraries link, read off their link lists (so a component added
+# beside cvodes is found by the package too). The -O3 build of .ci/build-sundials lives in this
+# source tree (.deps/), which an installed package must not point into: its static libraries,
+# headers and CMake files (3.5 MB) are installed with hinfcon, under
+# ${CMAKE_INSTALL_LIBDIR}/hinfcon/sundials-VERSION-O3, and the package finds SUNDIALS there and
+# nowhere else. With Debian's libsundials-dev the package finds that one, as this build did.
+set(HINFCON_SUNDIALS_COMPONENTS "")
+foreach(t hinfcon hinfcon_analysis hinfcon_reports)
+  get_target_property(libs ${t} LINK_LIBRARIES)
+  foreach(l IN LISTS libs)
+    if(l MATCHES "^SUNDIALS::([A-Za-z0-9_]+)$")
+      list(APPEND HINFCON_SUNDIALS_COMPONENTS ${CMAKE_MATCH_1})
+    endif()
+  endforeach()
+endforeach()
+list(REMOVE_DUPLICATES HINFCON_SUNDIALS_COMPONENTS)
+set(HINFCON_SUNDIALS_BUNDLED_DIR "")
+if(HINFCON_SUNDIALS_O3_PREFIX AND SUNDIALS_DIR STREQUAL "${HINFCON_SUNDIALS_O3_PREFIX}/lib/cmake/sundials")
+  set(HINFCON_SUNDIALS_BUNDLED_DIR "${CMAKE_INSTALL_LIBDIR}/hinfcon/sundials-${SUNDIALS_VERSION}-O3")
+  install(DIRECTORY "${HINFCON_SUNDIALS_O3_PREFIX}/include" "${HINFCON_SUNDIALS_O3_PREFIX}/lib"
+          DESTINATION "${HINFCON_SUNDIALS_BUNDLED_DIR}")
+  install(FILES "${HINFCON_SUNDIALS_O3_PREFIX}/hinfcon-sundials.stamp"
+          DESTINATION "${HINFCON_SUNDIALS_BUNDLED_DIR}")
+  # SUNDIALS is BSD-3-Clause: its notice goes with the binaries (Debian's copy of it).
+  if(EXISTS /usr/share/doc/libsundials-dev/copyright)
+    install(FILES /usr/share/doc/libsundials-dev/copyright DESTINATION "${HINFCON_SUNDIALS_BUNDLED_DIR}"
+            RENAME COPYRIGHT)
+  endif()
+endif()
+
+install(EXPORT hinfconTargets NAMESPACE hinfcon:: FILE hinfconTargets.cmake
+        DESTINATION ${HINFCON_INSTALL_CMAKEDIR})
+configure_package_config_file(cmake/hinfconConfig.cmake.in
+                              ${CMAKE_CURRENT_BINARY_DIR}/hinfconConfig.cmake
+                              INSTALL_DESTINATION ${HINFCON_INSTALL_CMAKEDIR}
+                              PATH_VARS CMAKE_INSTALL_INCLUDEDIR CMAKE_INSTALL_DATADIR)
+# 0.x: a minor version may change the API.
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/hinfconConfigVersion.cmake
+                                 VERSION ${PROJECT_VERSION} COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/hinfconConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/hinfconConfigVersion.cmake
+        DESTINATION ${HINFCON_INSTALL_CMAKEDIR})

@@ -37,8 +37,9 @@ add_library(hinfcon_analysis
   src/worstcase/report.cpp
   src/worstcase/search.cpp)
 add_library(hinfcon::analysis ALIAS hinfcon_analysis)
-target_include_directories(hinfcon_analysis PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(hinfcon_analysis PUBLIC hinfcon::hinfcon NLopt::nlopt PRIVATE hinfcon_warnings)
+target_include_directories(hinfcon_analysis PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+target_link_libraries(hinfcon_analysis PUBLIC hinfcon::hinfcon NLopt::nlopt
+                      PRIVATE $<BUILD_INTERFACE:hinfcon_warnings>)
 # fit/report.cpp: JSON, and figures through gnuplot-iostream.
 target_link_libraries(hinfcon_analysis PRIVATE nlohmann_json::nlohmann_json Boost::iostreams
                       Boost::filesystem)

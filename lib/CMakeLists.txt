@@ -51,11 +51,12 @@ add_library(hinfcon
   src/sim/trajectory.cpp
   src/sim/trajectory_io.cpp)
 add_library(hinfcon::hinfcon ALIAS hinfcon)
-target_include_directories(hinfcon PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(hinfcon PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_compile_definitions(hinfcon PUBLIC HINFCON_VERSION="${PROJECT_VERSION}")
 target_link_libraries(hinfcon
   PUBLIC Eigen3::Eigen Ceres::ceres
-  PRIVATE hinfcon_warnings SUNDIALS::cvodes tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
+  PRIVATE $<BUILD_INTERFACE:hinfcon_warnings> SUNDIALS::cvodes tomlplusplus::tomlplusplus
+          nlohmann_json::nlohmann_json)
 # src/sim/loop_enclosure.cpp: Boost.Interval needs the FPU's directed rounding honoured
 # (TOOLCHAIN.md); no other file of the library instantiates interval arithmetic.
 target_link_libraries(hinfcon PRIVATE Boost::headers)
