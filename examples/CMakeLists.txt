@@ -16,4 +16,4 @@ find_package(hinfcon 0.1 CONFIG REQUIRED)
 message(STATUS "hinfcon ${hinfcon_VERSION} from ${hinfcon_DIR} (SUNDIALS from ${hinfcon_SUNDIALS_DIR})")
 
 add_executable(wall_contact wall_contact.cpp)
-target_link_libraries(wall_contact PRIVATE hinfcon::hinfcon)
+target_link_libraries(wall_contact PRIVATE hinfcon::hinfcon hinfcon::analysis)

@@ -11,6 +11,9 @@
 //               adaptive law (35)–(37), ideal actuator, from Φ̂1(0) = 0.8 Φ1
 //
 // The program checks what it prints and exits 1 when a check fails (2 for an error of hinfcon):
+//   - the model at the start (hinfcon::analysis, as `hinfcon inspect`): M(θ) positive definite
+//     (Property 1), the regressor identity Ω1ᵀΦ1 = M a + C b + G of (8) and J L = 0 (15) at
+//     rounding level, and 6 base parameters (the planar two-link arm's, derived below);
 //   - neither run stopped early, and |Ψ| stays at the solver's round-off along both (the
 //     simulator keeps θ on Ψ = 0 by Newton to 1e-13 at every evaluation);
 //   - computed torque: λ = λ_d exactly and the error e = θ1 − θ1_d follows ë + kd ė + kp e = 0
@@ -19,11 +22,14 @@
 //   - Section III: the energy balance E(t) = S(t) − S(0) − ∫Ṡ, an identity (sim/accounting.h),
 //     stays at integration-error level, and the dissipation residual D(t) of (42) stays ≤ 0 up to
 //     that level.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <exception>
 #include <memory>
+#include <vector>
 
+#include "hinfcon/analysis/inspect/inspect.h"
 #include "hinfcon/common/error.h"
 #include "hinfcon/constraint/reduced_model.h"
 #include "hinfcon/constraint/surfaces.h"
@@ -45,7 +51,7 @@ constexpr double kAtol = 1e-10;
 // factor 100 for the recorded samples' re-evaluation.
 constexpr double kPsiTol = 1e-11;
 // Computed torque against its closed form: both are integration results at rtol 1e-8 on an error
-// of 0.05 rad, so 1e-6 rad is 2000 × rtol × |e(0)| (measured: about 1e-9).
+// of 0.05 rad, so 1e-6 rad is 2000 × rtol × |e(0)| (measured: 2e-9).
 constexpr double kTrackingTol = 1e-6;
 // λ − λ_d of computed torque: zero up to the loop's tolerance (SimOptions::loop_tol 1e-12,
 // scaled by 1 + |λ|); 1e-8 N.
@@ -53,6 +59,9 @@ constexpr double kForceTol = 1e-8;
 // The energy balance: the project's own rule (README, energy_balance_claim), max|E| ≤ 100 rtol
 // max(1, max S).
 constexpr double kBalanceFactor = 100.0;
+// Identities evaluated in double on O(1) numbers (the regressor residual is relative): 1e-12 is
+// about 5000 ε.
+constexpr double kIdentityTol = 1e-12;
 
 // A 1 m × w × w bar of mass m along the DH frame's x axis, its centre half a link back from the
 // frame (standard DH puts frame i at the far end of link i).
@@ -143,6 +152,23 @@ bool ran_to_end(const Trajectory& tr) {
   return !tr.stopped_early;
 }
 
+bool inspect_model(const Problem& p) {
+  std::printf("the model at the start (hinfcon::analysis):\n");
+  const inspect::InspectReport r = inspect::inspect(*p.robot, p.wall.get(), p.q0, p.qd0);
+  bool ok = check(r.M_eigenvalues.minCoeff() > 0.0, "smallest eigenvalue of M (kg m^2)",
+                  r.M_eigenvalues.minCoeff(), 0.0);
+  ok &= check(r.regressor_residual <= kIdentityTol, "|Omega1' Phi1 - (M a + C b + G)|, relative",
+              r.regressor_residual, kIdentityTol);
+  ok &= check(r.constraint && r.constraint->JL_norm <= kIdentityTol, "|J L|",
+              r.constraint ? r.constraint->JL_norm : NAN, kIdentityTol);
+  // A planar two-link arm with gravity in its plane has 6 base parameters of its 20: only m, m c_x,
+  // m c_y and I_zz of each link enter, and they group as ZZ1 + m2 l1², MX1 + m2 l1, MY1, ZZ2, MX2,
+  // MY2 (M11 = ZZ1 + m2 l1² + ZZ2 + 2 l1 (MX2 cos θ2 − MY2 sin θ2), M12 = ZZ2 + l1 (…), M22 = ZZ2;
+  // m2 and m1 alone enter nowhere else; Khalil & Dombre's grouping rules give the same six).
+  ok &= check(r.base.rank == 6, "number of base parameters (6 expected)", r.base.rank, 6.0);
+  return ok;
+}
+
 bool run_computed_torque(const Problem& p) {
   std::printf("computed torque (kp = 100, kd = 20, kf = 0.5):\n");
   ComputedTorqueGains gains;
@@ -205,7 +231,8 @@ int main() {
     std::printf("hinfcon %s, robot \"%s\": n = %d joints, %d parameters, constraint %s\n",
                 HINFCON_VERSION, p.robot->name().c_str(), p.robot->dof(),
                 static_cast<int>(p.robot->parameters().size()), p.wall->describe().c_str());
-    bool ok = run_computed_torque(p);
+    bool ok = inspect_model(p);
+    ok &= run_computed_torque(p);
     ok &= run_adaptive(p);
     std::printf(ok ? "all checks hold\n" : "a check FAILED\n");
     return ok ? 0 : 1;
