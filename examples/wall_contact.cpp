@@ -50,8 +50,9 @@ constexpr double kAtol = 1e-10;
 // |Ψ| along a run: the simulator solves θ² to |Ψ| ≤ 1e-13 (reduced_model.h); 1e-11 leaves a
 // factor 100 for the recorded samples' re-evaluation.
 constexpr double kPsiTol = 1e-11;
-// Computed torque against its closed form: both are integration results at rtol 1e-8 on an error
-// of 0.05 rad, so 1e-6 rad is 2000 × rtol × |e(0)| (measured: 2e-9).
+// Computed torque against its closed form: the run integrates an error of 0.05 rad at rtol 1e-8,
+// so 1e-6 rad is 2000 × rtol × |e(0)| (measured: 2e-9; a 10 % mass error in the law's model gives
+// 1e-2).
 constexpr double kTrackingTol = 1e-6;
 // λ − λ_d of computed torque: zero up to the loop's tolerance (SimOptions::loop_tol 1e-12,
 // scaled by 1 + |λ|); 1e-8 N.
