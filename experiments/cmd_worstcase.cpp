@@ -40,8 +40,8 @@ struct WorstCaseArgs {
   double fd_step = 1e-4;
   std::string algorithm = "bobyqa";
   std::string local_algorithm = "bobyqa";
-  std::string basis = "pwc";
-  int K = 40;
+  std::string basis;  // "": peak for --linear, pwc for --scenario
+  int K = 40;         // pwc, fourier; peak: kPeakTerms unless --K is given
   double horizon = 50.0;
   int first_harmonic = 0;
   long budget_evals = 0;
@@ -53,7 +53,7 @@ struct WorstCaseArgs {
   std::string out = "out/worst-case";
   CLI::Option* budget_evals_option = nullptr;
   CLI::Option* budget_seconds_option = nullptr;
-  bool T_given = false;
+  bool T_given = false, K_given = false, horizon_given = false;
 };
 
 std::string shell_quoted(const std::string& s) {
@@ -120,8 +120,12 @@ Subject make_system(const WorstCaseArgs& a, DisturbanceBasis basis) {
   const gain::LinearSystem sys = gain::read_linear_system(a.linear);
   basis.channels = sys.inputs();
   Subject s;
-  s.bound = gain::hinf_norm(sys).norm;
+  const gain::HinfNorm norm = gain::hinf_norm(sys);
+  s.bound = norm.norm;
   s.bound_name = "H-infinity norm (Hamiltonian bisection, rel. tol 1e-10)";
+  if (a.basis.empty() || a.basis == "peak")  // Fourier around the bisection's peak frequency
+    basis = peak_basis(sys, norm.peak_frequency, a.K_given ? a.K : kPeakTerms,
+                       a.horizon_given ? a.horizon : 0.0);
   s.system = std::make_unique<LinearResponse>(sys, basis, a.linear);
   s.reproduce = "--linear " + shell_quoted(std::filesystem::absolute(a.linear).string());
   return s;
@@ -131,9 +135,11 @@ std::string reproduction_command(const WorstCaseArgs& a, const Subject& subject,
                                  const SearchOptions& o) {
   std::string c = "hinfcon worst-case " + subject.reproduce + " --algorithm " + a.algorithm;
   if (o.algorithm == Algorithm::kMlsl) c += " --local-algorithm " + a.local_algorithm;
-  c += " --basis " + a.basis + " --K " + std::to_string(a.K);
-  if (!subject.closed_loop) c += " --horizon " + format_number(a.horizon);
-  if (a.first_harmonic != 0) c += " --first-harmonic " + std::to_string(a.first_harmonic);
+  // the basis searched (a peak basis as the Fourier basis it was placed as)
+  const DisturbanceBasis& b = subject.system->basis();
+  c += std::string(" --basis ") + basis_kind_name(b.kind) + " --K " + std::to_string(b.terms);
+  if (!subject.closed_loop) c += " --horizon " + format_number(b.horizon);
+  if (b.first_harmonic != 0) c += " --first-harmonic " + std::to_string(b.first_harmonic);
   c += " --energy " + format_number(a.energy) + " --starts " + std::to_string(a.starts) + " --seed " +
        std::to_string(a.seed);
   if (o.budget_evaluations) c += " --budget-evals " + std::to_string(*o.budget_evaluations);
@@ -148,12 +154,17 @@ void refuse_unused_options(const WorstCaseArgs& a, const CLI::App& cmd) {
     refuse_unused(cmd, o, closed, "with --scenario (the closed loop)");
   refuse_unused(cmd, "--horizon", !closed, "with --linear (the closed loop's horizon is --T)");
   refuse_unused(cmd, "--local-algorithm", a.algorithm == "mlsl", "with --algorithm mlsl");
-  refuse_unused(cmd, "--first-harmonic", a.basis == "fourier", "with --basis fourier");
+  refuse_unused(cmd, "--first-harmonic", a.basis == "fourier",
+                "with --basis fourier (--basis peak places the harmonics itself)");
+  if (closed && a.basis == "peak")
+    throw ConfigError("--basis peak: only used with --linear (it is placed at the H-infinity "
+                      "norm's peak frequency); the closed loop takes pwc or fourier");
 }
 
 void run_worstcase(const WorstCaseArgs& a) {
   DisturbanceBasis basis;
-  basis.kind = parse_basis_kind(a.basis);
+  // pwc or fourier as given; peak (the --linear default) is placed by make_system
+  basis.kind = parse_basis_kind(a.basis == "fourier" ? "fourier" : "pwc");
   basis.terms = a.K;
   basis.horizon = a.horizon;
   basis.first_harmonic = a.first_harmonic;
@@ -263,14 +274,21 @@ void register_worstcase(CLI::App& app) {
   cmd->add_option("--local-algorithm", args->local_algorithm,
                   "Local method inside mlsl (bobyqa, cobyla, nelder-mead, mma, slsqp)")
       ->capture_default_str();
-  cmd->add_option("--basis", args->basis, "Disturbance basis per channel: pwc | fourier")
-      ->capture_default_str()
-      ->check(CLI::IsMember({"pwc", "fourier"}));
-  cmd->add_option("--K", args->K, "Basis terms per channel")
+  cmd->add_option("--basis", args->basis,
+                  "Disturbance basis per channel: pwc | fourier | peak. peak (the default with "
+                  "--linear): Fourier harmonics around the frequency w_p of the H-infinity "
+                  "norm's peak (from the Hamiltonian bisection), on the horizon T = max(50/d, "
+                  "20 periods of w_p), d the distance from j w_p to the nearest pole of A (the "
+                  "peak's width), K = 16 terms (about 8 harmonics centred on w_p) unless --K or "
+                  "--horizon are given; a norm reached only as w -> inf falls back to pwc. "
+                  "Default with --scenario: pwc")
+      ->check(CLI::IsMember({"pwc", "fourier", "peak"}));
+  cmd->add_option("--K", args->K, "Basis terms per channel (--basis peak: 16)")
       ->capture_default_str()
       ->check(in_range(ValueRange{1.0, 10000.0, false, "", true}));
   cmd->add_option("--horizon", args->horizon,
-                  "Linear system: horizon T in s (many times its slowest time constant)")
+                  "Linear system: horizon T in s (many times its slowest time constant; "
+                  "--basis peak: placed from the poles unless given)")
       ->capture_default_str()
       ->check(in_range(limits::kHorizon));
   cmd->add_option("--first-harmonic", args->first_harmonic,
@@ -300,6 +318,8 @@ void register_worstcase(CLI::App& app) {
   cmd->callback([args, cmd]() {
     refuse_unused_options(*args, *cmd);
     args->T_given = cmd->count("--T") > 0;
+    args->K_given = cmd->count("--K") > 0;
+    args->horizon_given = cmd->count("--horizon") > 0;
     run_worstcase(*args);
   });
 }

@@ -172,3 +172,95 @@ BOOST_AUTO_TEST_CASE(incremental_gain_objective_matches_the_gain_of_two_runs) {
   two.channels = {ExoChannel::kTorque, ExoChannel::kForce};
   BOOST_CHECK_THROW(ClosedLoopResponse(two, basis()), ConfigError);
 }
+
+// Issue 17: a search run reuses its thread's set-up (closed loop, law, Simulator) and is reset by
+// every run, so its ρ is the ρ of a fresh set-up bit for bit whatever ran on the workspace before:
+// a stopping run (the 8 N m torque above, certified stop at 4/3 s), a plain run and the first
+// again. Were any state (the force loop's continuation, the law's states, the previous
+// disturbance's breakpoints) carried over, the repeat would differ in the last digits.
+BOOST_AUTO_TEST_CASE(a_reused_workspace_gives_the_fresh_set_ups_ratio) {
+  const ClosedLoopResponse sys(subject("hinf2"), basis());
+  Eigen::VectorXd stopping = Eigen::VectorXd::Zero(6), plain(6), other(6);
+  stopping[4] = 8.0 * std::sqrt(2.0 / 3.0);
+  plain << 0.5, -0.3, 0.8, 0.2, 0.6, -0.4;
+  other << -1.0, 0.4, 0.1, 0.9, -0.2, 0.7;
+  const auto ws = sys.make_workspace();
+  for (const Eigen::VectorXd* c : {&plain, &stopping, &other, &plain, &other}) {
+    const double reused = sys.ratio(*c, *ws);
+    const double fresh = sys.ratio(*c);
+    BOOST_TEST(reused > 0.0);
+    BOOST_TEST(reused == fresh);  // bit-identical
+  }
+}
+
+// The search's runs record at 10 Hz without root counts (closed_loop_response.h); its objective
+// reads the accounting integrals at the horizon, which recording does not change: the same
+// disturbance run with the scenario's own settings (100 Hz, a root count every 10th sample) scores
+// the same ρ to the integration tolerance. The recorded solves re-seed the force loop's Newton
+// start, so the two step sequences differ at round-off: rtol = 1e-8 leaves 1e-6 relative.
+BOOST_AUTO_TEST_CASE(search_recording_leaves_the_objective_unchanged) {
+  for (const char* c : {"hinf1", "hinf2"}) {
+    BOOST_TEST_CONTEXT(c) {
+      const ClosedLoopResponse sys(subject(c), basis());
+      BOOST_TEST(sys.run_options().root_count_every == 0);
+      BOOST_TEST(sys.run_options().output_rate == 10.0);
+      Eigen::VectorXd coeff(6);
+      coeff << 0.5, -0.3, 0.8, 0.2, 0.6, -0.4;
+      const double rho = sys.ratio(coeff);
+
+      const Scenario sc = load_scenario("planar2-wall");
+      ScenarioSetup full = build_setup(sc);
+      full.options.T = 2.0;
+      BOOST_REQUIRE(full.options.output_rate > 10.0);  // the scenario records more
+      BOOST_REQUIRE(full.options.root_count_every > 0);
+      const DisturbanceSpec d = sys.disturbance(coeff);
+      const ClosedLoopSpec loop = make_closed_loop(
+          sc, full, ControllerRequest{c, "deadzone", false, make_exogenous(d, full)});
+      Simulator sim(loop, full.options);
+      const Trajectory tr = sim.run(full.q0, full.qd0);
+      BOOST_REQUIRE(!tr.stopped_early);
+      BOOST_TEST(tr.rows.size() > 10 * 2 + 1);
+      const gain::ClosedLoopGain g =
+          gain::evaluate_gain(tr, loop.law->adaptive()->design(), d, nullptr);
+      BOOST_TEST(rho > 0.0);
+      BOOST_TEST(rho == g.scale * g.scale, boost::test_tools::tolerance(1e-6));
+    }
+  }
+}
+
+// With more threads than starts the finite-difference gradient's simulations are spread over the
+// evaluator's threads; each is a pure function of its c, so the gradient, and an MMA search that
+// uses it, are bit-identical on 1 and 2 threads. The gradient itself is checked against a
+// central difference of ratio() taken here (a second formulation of the same quotient).
+BOOST_AUTO_TEST_CASE(parallel_finite_difference_gradient_is_thread_independent) {
+  const ClosedLoopResponse sys(subject("hinf2"), basis());
+  Eigen::VectorXd c(6);
+  c << 0.5, -0.3, 0.8, 0.2, 0.6, -0.4;
+  const auto one = sys.make_evaluator(1);
+  const auto two = sys.make_evaluator(2);
+  Eigen::VectorXd g1(6), g2(6);
+  const Response r1 = one->evaluate(c, &g1);
+  const Response r2 = two->evaluate(c, &g2);
+  BOOST_TEST(r1.total() == r2.total());
+  BOOST_TEST((g1.array() == g2.array()).all());
+  const double h = sys.subject().fd_step * c.norm();
+  Eigen::VectorXd cp = c;
+  cp[2] += h;
+  const double fp = cp.squaredNorm() * sys.ratio(cp);
+  cp[2] = c[2] - h;
+  const double fm = cp.squaredNorm() * sys.ratio(cp);
+  BOOST_TEST(g1[2] == (fp - fm) / (2.0 * h));
+
+  SearchOptions o;
+  o.algorithm = Algorithm::kMma;
+  o.starts = 1;
+  o.budget_evaluations = 3;
+  o.seed = 7;
+  o.energy = 10.0;
+  o.threads = 1;
+  const SearchSummary s1 = search_worst_case(sys, o);
+  o.threads = 2;
+  const SearchSummary s2 = search_worst_case(sys, o);
+  BOOST_TEST(s1.ratio == s2.ratio);
+  BOOST_TEST((s1.coefficients.array() == s2.coefficients.array()).all());
+}

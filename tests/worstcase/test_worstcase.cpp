@@ -3,6 +3,7 @@
 #include <boost/test/unit_test.hpp>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -347,6 +348,59 @@ BOOST_AUTO_TEST_CASE(pwc_search_reaches_98_percent_of_the_norm_from_below) {
                                                 << " s");
   BOOST_TEST(r.gain() >= 0.98 * norm, r.gain() / norm);
   BOOST_TEST(r.gain() <= norm * (1 + kNoExcess));
+}
+
+// Issue 17: `hinfcon worst-case --linear FILE` with its default settings (the peak basis, BOBYQA,
+// 4 starts, seed 1: SearchOptions' defaults, which the command line shares) reaches 98 % of the
+// H∞ norm within 800 evaluations on lightly damped second-order systems with different peaks.
+// The norm held against is the closed form 1/(2ζ√(1−ζ²)) of the peak gain of
+// ω_n²/(s² + 2ζω_n s + ω_n²) for ζ < 1/√2 (independent of the bisection, which is checked
+// against it too), at ω_r = ω_n √(1 − 2ζ²).
+BOOST_AUTO_TEST_CASE(default_linear_search_reaches_98_percent_of_the_norm_in_800_evaluations) {
+  struct Case {
+    const char* name;
+    double zeta, wn;
+  };
+  for (const Case k : {Case{"zeta 0.05, wn 1 (experiments/linear/second_order_zeta005.toml)",
+                            0.05, 1.0},
+                       Case{"zeta 0.02, wn 7", 0.02, 7.0}}) {
+    BOOST_TEST_CONTEXT(k.name) {
+      const LinearSystem s = second_order(k.zeta, k.wn);
+      const double closed_form = 1.0 / (2.0 * k.zeta * std::sqrt(1.0 - k.zeta * k.zeta));
+      const gain::HinfNorm h = gain::hinf_norm(s);
+      // the bisection's relative tolerance is 1e-10 (hinf_norm.h)
+      BOOST_TEST(std::abs(h.norm - closed_form) <= 1e-9 * closed_form);
+      const DisturbanceBasis b = peak_basis(s, h.peak_frequency);
+      BOOST_TEST((b.kind == BasisKind::kFourier));
+      BOOST_TEST(b.terms == kPeakTerms);
+      // the basis is centred on the resonance: its harmonics span ω_r
+      const double w_r = k.wn * std::sqrt(1.0 - 2.0 * k.zeta * k.zeta);
+      int h_lo, h_hi, kind;
+      b.fourier_term(0, h_lo, kind);
+      b.fourier_term(b.terms - 1, h_hi, kind);
+      BOOST_TEST(h_lo * b.fundamental() < w_r);
+      BOOST_TEST(h_hi * b.fundamental() > w_r);
+      const LinearResponse system(s, b, k.name);
+      SearchOptions o;  // the defaults
+      o.budget_evaluations = 800;
+      const SearchSummary r = search_worst_case(system, o);
+      BOOST_TEST_MESSAGE(k.name << ": T = " << b.horizon << " s, harmonics " << h_lo << ".."
+                                << h_hi << ", gain " << r.gain() / closed_form
+                                << " of the norm after " << r.evaluations << " evaluations");
+      BOOST_TEST(r.evaluations <= 800);
+      BOOST_TEST(r.gain() >= 0.98 * closed_form, r.gain() / closed_form);
+      BOOST_TEST(r.gain() <= closed_form * (1 + kNoExcess));
+    }
+  }
+  // no frequency to place at (‖G‖∞ = σ_max(D) as ω → ∞): the pwc default
+  const DisturbanceBasis fallback =
+      peak_basis(second_order(0.5, 1.0), std::numeric_limits<double>::infinity());
+  BOOST_TEST((fallback.kind == BasisKind::kPiecewiseConstant));
+  BOOST_TEST(fallback.horizon == 50.0);
+  // a given horizon is kept, and the harmonics follow it
+  const DisturbanceBasis given = peak_basis(second_order(0.05, 1.0), 1.0, 8, 100.0 * M_PI);
+  BOOST_TEST(given.horizon == 100.0 * M_PI);
+  BOOST_TEST(given.first_harmonic == 50 - 2);  // h_p = ω_p T/2π = 50, minus ⌊K/4⌋
 }
 
 BOOST_AUTO_TEST_CASE(global_and_other_local_algorithms_run_and_stay_below_the_norm) {

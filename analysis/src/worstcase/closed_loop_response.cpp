@@ -1,6 +1,10 @@
 #include "hinfcon/analysis/worstcase/closed_loop_response.h"
 
+#include <algorithm>
 #include <cmath>
+#include <exception>
+#include <thread>
+#include <vector>
 
 #include "hinfcon/analysis/gain/closed_loop_gain.h"
 #include "hinfcon/common/error.h"
@@ -15,7 +19,51 @@ int channel_size(const ScenarioSetup& s, ExoChannel c) {
   return c == ExoChannel::kForce ? s.constraint->num_constraints() : s.robot->dof();
 }
 
+// The exogenous input of a workspace: a SpecExogenousInput that is replaced before each run. The
+// closed loop holds it for the workspace's lifetime; between runs only the disturbance changes,
+// never the channels it is on (every component of the chosen channels has a term whatever c), so
+// the sizes and active channels the closed loop checked and declared at construction stay right.
+class SwitchableInput final : public ExogenousInput {
+ public:
+  SwitchableInput(DisturbanceSpec spec, int n, int m) : n_(n), m_(m) { set(std::move(spec)); }
+  void set(DisturbanceSpec spec) {
+    current_ = std::make_unique<SpecExogenousInput>(std::move(spec), n_, m_);
+  }
+  int size(ExoChannel c) const override { return current_->size(c); }
+  bool active(ExoChannel c) const override { return current_->active(c); }
+  void value(ExoChannel c, double t, double input_time, double* w) const override {
+    current_->value(c, t, input_time, w);
+  }
+  std::vector<double> breakpoints(double T) const override { return current_->breakpoints(T); }
+  std::string describe() const override { return current_->describe(); }
+
+ private:
+  int n_, m_;
+  std::unique_ptr<SpecExogenousInput> current_;
+};
+
 }  // namespace
+
+class ClosedLoopResponse::Workspace {
+ public:
+  explicit Workspace(const ClosedLoopResponse& s)
+      : input_(std::make_shared<SwitchableInput>(
+            s.disturbance(Eigen::VectorXd::Zero(s.basis().size())), s.setup_.robot->dof(),
+            s.setup_.constraint->num_constraints())),
+        loop_(make_closed_loop(s.subject_.scenario, s.setup_,
+                               ControllerRequest{s.subject_.controller, s.subject_.actuator,
+                                                 false, input_})),
+        sim_(loop_, s.setup_.options) {}
+  Trajectory run(const DisturbanceSpec& spec, const ScenarioSetup& setup) {
+    input_->set(spec);
+    return sim_.run(setup.q0, setup.qd0);
+  }
+
+ private:
+  std::shared_ptr<SwitchableInput> input_;
+  ClosedLoopSpec loop_;
+  Simulator sim_;
+};
 
 DisturbanceBasis ClosedLoopResponse::with_channels(const ClosedLoopSubject& s,
                                                    DisturbanceBasis b) {
@@ -110,7 +158,20 @@ double ClosedLoopResponse::ratio(const Eigen::VectorXd& c) const {
                        ControllerRequest{subject_.controller, subject_.actuator, false,
                                          make_exogenous(spec, setup_)});
   Simulator sim(loop, setup_.options);
-  const Trajectory traj = sim.run(setup_.q0, setup_.qd0);
+  return score(sim.run(setup_.q0, setup_.qd0), spec);
+}
+
+std::shared_ptr<ClosedLoopResponse::Workspace> ClosedLoopResponse::make_workspace() const {
+  return std::make_shared<Workspace>(*this);
+}
+
+double ClosedLoopResponse::ratio(const Eigen::VectorXd& c, Workspace& ws) const {
+  ++runs_;
+  const DisturbanceSpec spec = disturbance(c);
+  return score(ws.run(spec, setup_), spec);
+}
+
+double ClosedLoopResponse::score(const Trajectory& traj, const DisturbanceSpec& spec) const {
   if (traj.stopped_early) {
     ++failed_;
     record_stop(traj, spec);
@@ -156,31 +217,55 @@ std::string ClosedLoopResponse::first_failure() const {
 }
 
 struct ClosedLoopResponse::Evaluator final : ResponseEvaluator {
-  explicit Evaluator(const ClosedLoopResponse& s) : ResponseEvaluator(s.basis().size()), sys(s) {}
+  Evaluator(const ClosedLoopResponse& s, int threads) : ResponseEvaluator(s.basis().size()), sys(s) {
+    for (int t = 0; t < threads; ++t) workspaces.push_back(s.make_workspace());
+  }
   const ClosedLoopResponse& sys;
-  double total(const Eigen::VectorXd& c) { return c.squaredNorm() * sys.ratio(c); }
+  std::vector<std::shared_ptr<Workspace>> workspaces;  // one per thread of an evaluation
+  double total(const Eigen::VectorXd& c, Workspace& ws) { return c.squaredNorm() * sys.ratio(c, ws); }
   Response DoEvaluate(const Eigen::VectorXd& c, Eigen::VectorXd* gradient) override {
     Response r;
-    r.output_energy = total(c);
+    r.output_energy = total(c, *workspaces[0]);
     if (gradient) {
-      // central differences of ‖c‖² ρ(c), h relative to the radius √‖c‖² (header)
+      // central differences of ‖c‖² ρ(c), h relative to the radius √‖c‖² (header); simulation
+      // 2j is c + h e_j, 2j + 1 is c − h e_j, thread t takes t, t + threads, …
       const double h = sys.subject().fd_step * std::max(std::sqrt(c.squaredNorm()), 1e-12);
-      Eigen::VectorXd cp = c;
-      for (Eigen::Index j = 0; j < c.size(); ++j) {
-        cp[j] = c[j] + h;
-        const double fp = total(cp);
-        cp[j] = c[j] - h;
-        const double fm = total(cp);
-        cp[j] = c[j];
-        (*gradient)[j] = (fp - fm) / (2.0 * h);
-      }
+      const int runs = 2 * static_cast<int>(c.size());
+      std::vector<double> f(runs);
+      const int threads = std::min(static_cast<int>(workspaces.size()), runs);
+      std::vector<std::exception_ptr> errors(threads);
+      const auto work = [&](int t) {
+        try {
+          Eigen::VectorXd cp = c;
+          for (int k = t; k < runs; k += threads) {
+            const Eigen::Index j = k / 2;
+            cp[j] = k % 2 == 0 ? c[j] + h : c[j] - h;
+            f[k] = total(cp, *workspaces[t]);
+            cp[j] = c[j];
+          }
+        } catch (...) {
+          errors[t] = std::current_exception();
+        }
+      };
+      std::vector<std::thread> pool;
+      for (int t = 1; t < threads; ++t) pool.emplace_back(work, t);
+      work(0);
+      for (std::thread& t : pool) t.join();
+      for (const std::exception_ptr& e : errors)
+        if (e) std::rethrow_exception(e);
+      for (Eigen::Index j = 0; j < c.size(); ++j)
+        (*gradient)[j] = (f[2 * j] - f[2 * j + 1]) / (2.0 * h);
     }
     return r;
   }
 };
 
 std::unique_ptr<ResponseEvaluator> ClosedLoopResponse::DoMakeEvaluator() const {
-  return std::make_unique<Evaluator>(*this);
+  return std::make_unique<Evaluator>(*this, 1);
+}
+
+std::unique_ptr<ResponseEvaluator> ClosedLoopResponse::DoMakeParallelEvaluator(int threads) const {
+  return std::make_unique<Evaluator>(*this, threads);
 }
 
 std::string ClosedLoopResponse::DoDescribe() const {

@@ -1,6 +1,7 @@
 #include "hinfcon/analysis/worstcase/disturbed_system.h"
 
 #include <limits>
+#include <string>
 
 #include "hinfcon/common/error.h"
 
@@ -19,8 +20,12 @@ DisturbedSystem::DisturbedSystem(const DisturbanceBasis& basis) : basis_(basis) 
   basis_.validate();
 }
 
-std::unique_ptr<ResponseEvaluator> DisturbedSystem::make_evaluator() const {
-  std::unique_ptr<ResponseEvaluator> e = DoMakeEvaluator();
+std::unique_ptr<ResponseEvaluator> DisturbedSystem::make_evaluator(int threads) const {
+  if (threads < 1)
+    throw ConfigError("disturbance response: threads per evaluator: expected at least 1, got " +
+                      std::to_string(threads));
+  std::unique_ptr<ResponseEvaluator> e =
+      threads > 1 ? DoMakeParallelEvaluator(threads) : DoMakeEvaluator();
   check_size("disturbance response: evaluator size", basis_.size(), e->size_);
   e->has_gradient_ = has_gradient();
   return e;

@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <complex>
+#include <limits>
+#include <Eigen/Eigenvalues>
 #include <unsupported/Eigen/MatrixFunctions>
 #include <utility>
 #include <vector>
@@ -200,6 +203,39 @@ void exp_and_gramian(const Mat& F, const Mat& M, double tau, Mat& exp_F, Mat& gr
     gramian = symmetric_part(gramian + exp_F.transpose() * gramian * exp_F);
     exp_F = exp_F * exp_F;
   }
+}
+
+DisturbanceBasis peak_basis(const gain::LinearSystem& system, double peak_frequency, int terms,
+                            double horizon) {
+  system.validate("peak basis");
+  DisturbanceBasis b;
+  b.channels = system.inputs();
+  b.terms = terms;
+  if (!std::isfinite(peak_frequency)) {  // ‖G‖∞ = σ_max(D), approached as ω → ∞ (header)
+    b.kind = BasisKind::kPiecewiseConstant;
+    b.horizon = horizon > 0.0 ? horizon : 50.0;
+    b.validate();
+    return b;
+  }
+  if (!(peak_frequency >= 0.0))
+    throw ConfigError("peak basis: peak frequency: expected a non-negative frequency, got " +
+                      std::to_string(peak_frequency));
+  const Eigen::VectorXcd poles = system.A.eigenvalues();
+  double d = std::numeric_limits<double>::infinity();
+  for (Eigen::Index i = 0; i < poles.size(); ++i)
+    d = std::min(d, std::abs(poles[i] - std::complex<double>(0.0, peak_frequency)));
+  if (!(d > 0.0))
+    throw ConfigError("peak basis: A has an eigenvalue at the peak j" +
+                      std::to_string(peak_frequency) + " (the norm is infinite)");
+  constexpr double kTwoPi = 6.28318530717958647692;
+  b.kind = BasisKind::kFourier;
+  b.horizon = horizon > 0.0 ? horizon : kPeakWidths / d;
+  if (!(horizon > 0.0) && peak_frequency > 0.0)
+    b.horizon = std::max(b.horizon, kPeakPeriods * kTwoPi / peak_frequency);
+  const long h_peak = std::lround(peak_frequency * b.horizon / kTwoPi);
+  b.first_harmonic = static_cast<int>(std::max(0L, h_peak - terms / 4));
+  b.validate();
+  return b;
 }
 
 LinearResponse::LinearResponse(gain::LinearSystem system, const DisturbanceBasis& basis,

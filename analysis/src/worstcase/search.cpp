@@ -384,7 +384,12 @@ SearchSummary search_worst_case(const DisturbedSystem& system, const SearchOptio
   std::vector<StartResult> results(options.starts);
   const int threads = std::min(options.threads, options.starts);
   std::vector<std::unique_ptr<ResponseEvaluator>> evaluators;
-  for (int t = 0; t < threads; ++t) evaluators.push_back(system.make_evaluator());
+  // More threads than starts: the spare ones go to the evaluators (the closed loop's
+  // finite-difference gradients), evaluator t getting ⌊threads/starts⌋ (+1 for the first
+  // threads mod starts); the result does not depend on it (disturbed_system.h).
+  for (int t = 0; t < threads; ++t)
+    evaluators.push_back(system.make_evaluator(options.threads / threads +
+                                               (t < options.threads % threads ? 1 : 0)));
   const auto worker = [&](ResponseEvaluator& evaluator) {
     for (int i = shared.next_start.fetch_add(1); i < options.starts;
          i = shared.next_start.fetch_add(1)) {

@@ -13,7 +13,9 @@
 // (96)/(107).
 //
 // Gradient (for MMA and SLSQP): central finite differences of ‖c‖² ρ(c), two simulations per
-// coefficient, step h = fd_step · √‖c‖² (relative to the sphere's radius; default 1e-4). Its
+// coefficient, spread over the evaluator's threads when the search has more threads than starts
+// (each simulation is a pure function of its c, so the gradient does not depend on the spread),
+// step h = fd_step · √‖c‖² (relative to the sphere's radius; default 1e-4). Its
 // error is O(h²) from the truncation plus O(rtol · Y / h) from the integrator's noise (rtol 1e-8:
 // ~1e-4 relative to the derivative's scale at the default step). CVODES sensitivities are not
 // used: the force loop is solved inside every right-hand side, which forward sensitivities
@@ -83,8 +85,27 @@ class ClosedLoopResponse final : public DisturbedSystem {
 
   // The exogenous input of coefficients c (what a reproduction run passes as --disturbance).
   DisturbanceSpec disturbance(const Eigen::VectorXd& c) const;
-  // ρ(c) and the run's details, for reports: one simulation.
+  // ρ(c) and the run's details, for reports: one simulation, on a set-up built for it.
   double ratio(const Eigen::VectorXd& c) const;
+
+  // One thread's simulation set-up, built once and reset by every run (the search's evaluators
+  // hold one each): the closed loop (plant, law, accounting) and the Simulator are constructed
+  // once, with an exogenous input whose disturbance is replaced before each run; Simulator::run
+  // restarts the force loop's continuation, the law's states and the output grid from scratch,
+  // so a run on a workspace gives the same ρ, bit for bit, as one on a fresh set-up whatever ran
+  // on it before (tests/worstcase/test_closed_loop_search.cpp), and the search's result stays
+  // independent of how its runs are spread over threads.
+  //
+  // What a run records: the objective reads only accounting integrals at the run's last sample
+  // (Y, W_i, Π, V3 at t_last; V3(0) at the first), so the search's runs record at 10 Hz (the
+  // existing horizon of a stopped run ends at most 0.1 s before its stop) and count no loop roots
+  // (SimOptions::root_count_every = 0); neither changes the integrated solution, only what is
+  // sampled from it (the test compares ρ with a fully recorded run at the scenario's settings).
+  class Workspace;
+  std::shared_ptr<Workspace> make_workspace() const;  // (shared: Workspace is opaque)
+  double ratio(const Eigen::VectorXd& c, Workspace& ws) const;
+  // The options of the search's runs (T = the basis' horizon, 10 Hz, no root counts).
+  const SimOptions& run_options() const { return setup_.options; }
   long failed_runs() const { return failed_.load(); }
   StopTally stops() const;
   long runs() const { return runs_.load(); }
@@ -101,6 +122,7 @@ class ClosedLoopResponse final : public DisturbedSystem {
   bool DoHasGradient() const override { return true; }
   std::string DoDescribe() const override;
   std::unique_ptr<ResponseEvaluator> DoMakeEvaluator() const override;
+  std::unique_ptr<ResponseEvaluator> DoMakeParallelEvaluator(int threads) const override;
   static DisturbanceBasis with_channels(const ClosedLoopSubject& s, DisturbanceBasis b);
 
   ClosedLoopSubject subject_;
@@ -113,6 +135,7 @@ class ClosedLoopResponse final : public DisturbedSystem {
   mutable StopTally tally_;  // guarded by failure_mutex_
   Trajectory reference_;     // kIncrementalGain: the undisturbed run (its output energy Y_ref)
   double incremental_ratio(const Trajectory& traj, const DisturbanceSpec& spec) const;
+  double score(const Trajectory& traj, const DisturbanceSpec& spec) const;
   void record_stop(const Trajectory& traj, const DisturbanceSpec& spec) const;
 };
 

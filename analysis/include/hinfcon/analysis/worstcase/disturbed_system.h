@@ -51,14 +51,21 @@ class DisturbedSystem {
   bool has_gradient() const { return DoHasGradient(); }
   // One-line description for reports, e.g. "linear system sys.toml (n = 2, m = 1, p = 1)".
   std::string describe() const { return DoDescribe(); }
-  // A fresh workspace; each thread uses its own.
-  std::unique_ptr<ResponseEvaluator> make_evaluator() const;
+  // A fresh workspace; each thread uses its own. `threads` > 1: the evaluator may spread the
+  // work of one evaluation over that many threads (the closed loop: the simulations of a
+  // finite-difference gradient), with the same result as on one.
+  std::unique_ptr<ResponseEvaluator> make_evaluator(int threads = 1) const;
 
  protected:
   explicit DisturbedSystem(const DisturbanceBasis& basis);
   virtual bool DoHasGradient() const = 0;
   virtual std::string DoDescribe() const = 0;
   virtual std::unique_ptr<ResponseEvaluator> DoMakeEvaluator() const = 0;
+  // An evaluator that uses `threads` (> 1) threads per evaluation; by default the one-thread one.
+  virtual std::unique_ptr<ResponseEvaluator> DoMakeParallelEvaluator(int threads) const {
+    (void)threads;
+    return DoMakeEvaluator();
+  }
 
  private:
   DisturbanceBasis basis_;

@@ -29,6 +29,27 @@ namespace hinfcon::worstcase {
 void exp_and_gramian(const Eigen::MatrixXd& F, const Eigen::MatrixXd& M, double tau,
                      Eigen::MatrixXd& exp_F, Eigen::MatrixXd& gramian);
 
+// The default basis of a linear system's search (`hinfcon worst-case --linear FILE` without
+// --basis): Fourier harmonics placed around the frequency ω_p of the H∞ norm's peak, which the
+// Hamiltonian bisection already returns (gain::HinfNorm::peak_frequency).
+//   horizon   T = max(kPeakWidths / d, kPeakPeriods · 2π/ω_p), d = min_i |λ_i(A) − jω_p| the
+//             distance from the peak to the nearest pole (for a resonance ≈ ζω_n, the half width
+//             of the peak). On [0, T] from x(0) = 0 an input concentrated within π/T of ω_p falls
+//             short of ‖G‖∞² by about (π/(T d))² (the peak's curvature): 0.4 % of the ratio at
+//             kPeakWidths = 50. `horizon` > 0 replaces the rule.
+//   terms     K per channel (default kPeakTerms), harmonics from h₀ = max(0, h_p − ⌊K/4⌋) on,
+//             h_p = round(ω_p T / 2π), i.e. about K/2 harmonics (cos and sin) centred on ω_p,
+//             ±K/4 harmonics = ±(K/4)(2π/T) rad/s, a few peak widths d.
+// A peak at ω_p = 0 starts the basis with the constant; a norm approached only as ω → ∞
+// (σ_max(D), peak_frequency = +inf) has no frequency to place a basis at: then the basis is
+// piecewise constant, K = 40 on T = 50 s (or `horizon`), the closed loop's default.
+// Throws ConfigError for an A with an eigenvalue on the peak (d = 0: the norm is infinite).
+inline constexpr double kPeakWidths = 50.0;
+inline constexpr double kPeakPeriods = 20.0;
+inline constexpr int kPeakTerms = 16;
+DisturbanceBasis peak_basis(const gain::LinearSystem& system, double peak_frequency,
+                            int terms = kPeakTerms, double horizon = 0.0);
+
 class LinearResponse final : public DisturbedSystem {
  public:
   // Throws ConfigError when the system is invalid or the basis does not have one channel per
