@@ -279,9 +279,10 @@ void register_worstcase(CLI::App& app) {
                   "--linear): Fourier harmonics around the frequency w_p of the H-infinity "
                   "norm's peak (from the Hamiltonian bisection), on the horizon T = max(50/d, "
                   "20 periods of w_p), d the distance from j w_p to the nearest pole of A (the "
-                  "peak's width), K = 16 terms (about 8 harmonics centred on w_p) unless --K or "
-                  "--horizon are given; a norm reached only as w -> inf falls back to pwc. "
-                  "Default with --scenario: pwc")
+                  "peak's width), with K = 16 terms (about 8 harmonics centred on w_p); --K and "
+                  "--horizon replace the 16 and the placed T; a norm reached only as w -> inf "
+                  "falls back to pwc (K = 40, T = 50 s). The reproduction command names the "
+                  "Fourier basis placed. Default with --scenario: pwc")
       ->check(CLI::IsMember({"pwc", "fourier", "peak"}));
   cmd->add_option("--K", args->K, "Basis terms per channel (--basis peak: 16)")
       ->capture_default_str()
@@ -295,7 +296,7 @@ void register_worstcase(CLI::App& app) {
                   "Fourier basis: first harmonic h of 2 pi/T (0 starts with the constant), to "
                   "place the K terms around a frequency of interest")
       ->capture_default_str()
-      ->check(in_range(ValueRange{0.0, 10000.0, false, "", true}));
+      ->check(in_range(ValueRange{0.0, 1e7, false, "", true}));  // a peak basis' h0 can be large
   args->budget_evals_option =
       cmd->add_option("--budget-evals", args->budget_evals, "Evaluations, over all starts")
           ->check(in_range(limits::kEvaluations));

@@ -183,7 +183,7 @@ BOOST_AUTO_TEST_CASE(a_reused_workspace_gives_the_fresh_set_ups_ratio) {
   Eigen::VectorXd stopping = Eigen::VectorXd::Zero(6), plain(6), other(6);
   stopping[4] = 8.0 * std::sqrt(2.0 / 3.0);
   plain << 0.5, -0.3, 0.8, 0.2, 0.6, -0.4;
-  other << -1.0, 0.4, 0.1, 0.9, -0.2, 0.7;
+  other << -0.4, 0.2, 0.1, 0.5, -0.2, 0.3;
   const auto ws = sys.make_workspace();
   for (const Eigen::VectorXd* c : {&plain, &stopping, &other, &plain, &other}) {
     const double reused = sys.ratio(*c, *ws);

@@ -19,6 +19,12 @@
 // starts ran one after another. The result is therefore bit-identical for any thread count. A
 // seconds budget stops starts at a wall-clock deadline and is not reproducible.
 //
+// Threads: min(threads, starts) workers take the starts in turn, each with its own evaluator
+// (DisturbedSystem::make_evaluator). Threads beyond the starts go to the evaluators, which may
+// spread one evaluation over them (the closed loop's finite-difference gradient); a derivative-free
+// start is sequential, so with fewer starts than threads a BOBYQA search leaves threads idle:
+// give at least as many starts as threads.
+//
 // Each start keeps the best point it evaluated, whatever NLopt returns: a forced stop (budget,
 // deadline), NLopt's round-off limit or its generic failure (e.g. SLSQP's subproblem) end the
 // start and are named in its termination; invalid arguments are an error.
