@@ -18,6 +18,8 @@ add_library(hinfcon_analysis
   src/conditions/expression_parser.cpp
   src/conditions/manifold_trace.cpp
   src/conditions/report.cpp
+  src/conditions/sampled_conditions.cpp
+  src/conditions/symbolic_kinematics.cpp
   src/conditions/theorem_conditions.cpp
   src/figure/figure.cpp
   src/fit/backlash_fit.cpp

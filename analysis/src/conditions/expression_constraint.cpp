@@ -2,6 +2,7 @@
 
 #include <ginac/ginac.h>
 
+#include <array>
 #include <cctype>
 #include <cmath>
 #include <cstdlib>
@@ -12,6 +13,7 @@
 
 #include "detail.h"
 #include "expression_parser.h"
+#include "symbolic_kinematics.h"
 #include "hinfcon/common/error.h"
 
 namespace hinfcon::conditions {
@@ -354,6 +356,7 @@ int equation_count(const std::string& text, int dof) {
 struct ExpressionConstraint::Impl {
   std::string text;
   std::vector<double> links;
+  std::string chain;  // the serial chain whose tool point is x, y, z (empty: none)
   std::vector<std::string> expressions, psi_text, jacobian_text;
   Program program;
   std::vector<int> psi, jac, hess;  // registers: Ψ_i, J_ik (row-major), ∂²Ψ_i/∂θ_k∂θ_j
@@ -398,6 +401,14 @@ struct ExpressionConstraint::Impl {
 
 ExpressionConstraint::ExpressionConstraint(const std::string& text, int dof,
                                            std::vector<double> planar_links)
+    : ExpressionConstraint(text, dof, std::move(planar_links), nullptr) {}
+
+ExpressionConstraint::ExpressionConstraint(const std::string& text, const SerialChain& chain)
+    : ExpressionConstraint(text, chain.dof(), {}, &chain) {}
+
+ExpressionConstraint::ExpressionConstraint(const std::string& text, int dof,
+                                           std::vector<double> planar_links,
+                                           const SerialChain* chain)
     : Constraint(dof, equation_count(text, dof)) {
   const int n = dof;
   if (!planar_links.empty() && static_cast<int>(planar_links.size()) != n)
@@ -425,12 +436,21 @@ ExpressionConstraint::ExpressionConstraint(const std::string& text, int dof,
     known.push_back("x");
     known.push_back("y");
   }
+  if (chain) {
+    const std::array<GiNaC::ex, 3> p = detail::tool_point(*chain, q);
+    for (int a = 0; a < 3; ++a) {
+      const std::string name(1, "xyz"[a]);
+      table[name] = p[a];
+      known.push_back(name);
+    }
+  }
   table["pi"] = table["Pi"] = GiNaC::Pi;
   known.push_back("pi");
 
   impl_ = std::make_unique<Impl>(q);
   impl_->text = text;
   impl_->links = std::move(planar_links);
+  if (chain) impl_->chain = chain->name();
   const Scanner scanner("constraint " + quoted(text), known);
   std::vector<GiNaC::ex> psi;
   for (const auto& [part, offset] : split_parts(text)) {
@@ -458,6 +478,7 @@ std::string ExpressionConstraint::describe() const {
     for (std::size_t k = 0; k < impl_->links.size(); ++k) l << (k ? ", " : "") << impl_->links[k];
     s += " and x, y of the planar chain with links [" + l.str() + "] m";
   }
+  if (!impl_->chain.empty()) s += " and x, y, z of the tool point of " + impl_->chain;
   return s + ")";
 }
 
@@ -493,9 +514,14 @@ void ExpressionConstraint::DoEvaluate(const Vec& q, const Vec& qd, ConstraintEva
 }
 
 std::shared_ptr<ExpressionConstraint> make_expression_constraint(const std::string& text,
-                                                                 const Planar2Arm& robot) {
-  return std::make_shared<ExpressionConstraint>(
-      text, robot.dof(), std::vector<double>{robot.params().l1, robot.params().l2});
+                                                                 const RobotModel& robot) {
+  if (const auto* arm = dynamic_cast<const Planar2Arm*>(&robot))
+    return std::make_shared<ExpressionConstraint>(
+        text, arm->dof(), std::vector<double>{arm->params().l1, arm->params().l2});
+  if (const auto* chain = dynamic_cast<const SerialChain*>(&robot))
+    return std::make_shared<ExpressionConstraint>(text, *chain);
+  throw ConfigError("constraint " + quoted(text) + ": x, y, z are defined for the planar2 arm and "
+                    "for serial chains; robot " + robot.name() + " is neither");
 }
 
 double parse_angle(const std::string& text, const std::string& what) {

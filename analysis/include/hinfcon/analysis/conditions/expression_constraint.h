@@ -3,10 +3,11 @@
 // "(x - 0.8)^2 + y^2 - 0.25", parsed and differentiated symbolically with GiNaC, so that
 // J = ∂Ψ/∂θ (5) and J̇ = Σ_k (∂J/∂θ_k) θ̇_k (paper/NOTES.md, correction of (33)) are exact.
 //
-// Symbols: the joint angles q1 … qn (or theta1 … thetan), pi, and, for a planar chain with link
-// lengths l1 … ln, the end-effector coordinates
-//   x = Σ_i l_i cos(q1 + … + q_i),   y = Σ_i l_i sin(q1 + … + q_i),
-// substituted symbolically. Functions: sin cos tan asin acos atan atan2 sinh cosh tanh exp log
+// Symbols: the joint angles q1 … qn (or theta1 … thetan), pi, and the end-effector coordinates,
+// substituted symbolically: for a planar chain with link lengths l1 … ln (the planar2 arm)
+//   x = Σ_i l_i cos(q1 + … + q_i),   y = Σ_i l_i sin(q1 + … + q_i);
+// for a serial chain (built-in, DH table or URDF: serial_chain.h) x, y, z of its tool point p(θ),
+// the chain's forward kinematics written out in the joint angles (symbolic_kinematics.h). Functions: sin cos tan asin acos atan atan2 sinh cosh tanh exp log
 // sqrt abs pow; operators + − * / ^ and parentheses. Several equations (m > 1) are separated by
 // ';'. Ψ and its first and second derivatives are compiled once into a straight-line program
 // with shared subexpressions, which is what an evaluation runs.
@@ -16,6 +17,7 @@
 
 #include "hinfcon/constraint/constraint.h"
 #include "hinfcon/robot/planar2.h"
+#include "hinfcon/robot/serial_chain.h"
 
 namespace hinfcon::conditions {
 
@@ -25,6 +27,8 @@ class ExpressionConstraint final : public Constraint {
   // x and y (empty: x and y are unknown symbols). Throws ConfigError naming the symbol, function
   // or column for an unknown symbol, a syntax error or an unsupported function, and for m ≥ n.
   ExpressionConstraint(const std::string& text, int dof, std::vector<double> planar_links);
+  // x, y, z: the tool point of `chain` (n = chain.dof() joints).
+  ExpressionConstraint(const std::string& text, const SerialChain& chain);
   ~ExpressionConstraint() override;
 
   std::string name() const override { return "expression"; }
@@ -41,13 +45,16 @@ class ExpressionConstraint final : public Constraint {
   void DoEvaluate(const Vec& q, const Vec& qd, ConstraintEval& out, bool with_dot) const override;
 
  private:
+  ExpressionConstraint(const std::string& text, int dof, std::vector<double> planar_links,
+                       const SerialChain* chain);
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
 
-// The expression constraint of a scenario's planar robot: x and y from its link lengths.
+// The expression constraint of a scenario's robot: x and y from the link lengths of the planar2
+// arm, x, y and z from the tool point of a serial chain. Throws ConfigError for another robot.
 std::shared_ptr<ExpressionConstraint> make_expression_constraint(const std::string& text,
-                                                                 const Planar2Arm& robot);
+                                                                 const RobotModel& robot);
 
 // Reads a number written as an expression in pi ("-pi/2", "1.5", "2*pi/3"); `what` names the
 // option in the ConfigError.
