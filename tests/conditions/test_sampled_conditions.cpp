@@ -56,11 +56,14 @@ ConditionsOptions options_of(const Scenario& sc, const ScenarioSetup& setup, con
 BOOST_AUTO_TEST_CASE(tool_point_symbols_are_the_chains_kinematics) {
   // x, y, z of the expression against the chain's own forward kinematics (a second formulation:
   // the Newton–Euler code's poses), for the planar arm and the spatial PUMA 560.
+  // The planar arm's z is constant (its p_z = 0), so there it enters with x.
   for (const std::string name : {"planar3", "puma560"}) {
     const auto robot = make_builtin_robot(name);
     const int n = robot->dof();
-    const auto c = make_expression_constraint("x - 0.1; y + 0.2; z - 0.3", *robot);
-    BOOST_TEST(c->num_constraints() == 3);
+    const bool planar = robot->task_dim() == 2;
+    const auto c = make_expression_constraint(
+        planar ? "x - 0.1; y + 0.2" : "x - 0.1; y + 0.2; z - 0.3", *robot);
+    const auto cz = make_expression_constraint("z + x", *robot);
     for (int trial = 0; trial < 10; ++trial) {
       Vec q(n), qd(n);
       for (int k = 0; k < n; ++k) {
@@ -71,11 +74,15 @@ BOOST_AUTO_TEST_CASE(tool_point_symbols_are_the_chains_kinematics) {
       robot->kinematics(q, qd, k);
       ConstraintEval e;
       c->evaluate(q, qd, e);
-      Eigen::Vector3d expected(k.p[0] - 0.1, k.p[1] + 0.2, k.p[2] - 0.3);
-      BOOST_TEST(matrices_near(e.psi, expected, kRoundoff));
-      // J = Jp and J̇ = J̇p row by row (Ψ is p minus constants).
-      BOOST_TEST(matrices_near(e.J, k.Jp.topRows(3), kRoundoff));
-      BOOST_TEST(matrices_near(e.J_dot, k.Jp_dot.topRows(3), 10 * kRoundoff));
+      const int rows = planar ? 2 : 3;
+      const Eigen::Vector3d expected(k.p[0] - 0.1, k.p[1] + 0.2, k.p[2] - 0.3);
+      BOOST_TEST(matrices_near(e.psi, expected.head(rows), kRoundoff));
+      // J = Jp and J̇ = J̇p row by row (Ψ is p minus constants); J̇ sums products of sines and
+      // cosines over the chain: 10× round-off.
+      BOOST_TEST(matrices_near(e.J, k.Jp.topRows(rows), kRoundoff));
+      BOOST_TEST(matrices_near(e.J_dot, k.Jp_dot.topRows(rows), 10 * kRoundoff));
+      cz->evaluate(q, qd, e);
+      BOOST_TEST(std::abs(e.psi[0] - (k.p[2] + k.p[0])) < kRoundoff);
     }
   }
   // The planar arm in closed form.
@@ -152,7 +159,7 @@ BOOST_AUTO_TEST_CASE(three_link_wall_singular_set_is_the_closed_form) {
   int solvable = 0;
   for (const Vec& t : man.unreached)
     solvable += std::abs(1.5 - std::cos(t[0]) - std::cos(t[0] + t[1])) <= 1.0;
-  BOOST_TEST_MESSAGE("unreached " << man.unreached.size() << ", of them solvable " << solvable);
+  BOOST_TEST(solvable == 0);  // and every solvable θ¹ of the box is reached (the branch's set)
   const SampledConditionsReport r =
       check_sampled_conditions(*setup.robot, *setup.constraint, man, options_of(sc, setup, P));
   for (std::size_t i = 0; i < man.samples.size(); ++i)
@@ -170,7 +177,7 @@ BOOST_AUTO_TEST_CASE(three_link_wall_singular_set_is_the_closed_form) {
   }
   BOOST_TEST(r.min_margin <= kSingular);
   BOOST_TEST(r.c1_holds);
-  BOOST_TEST(r.c1_max <= 1.0);
+  BOOST_TEST(r.c1_max <= 1.0 + 1e-12);  // ‖(LᵀL)⁻¹Lᵀ‖ = 1/σ_min(L) ≤ 1, to rounding
 }
 
 BOOST_AUTO_TEST_CASE(tool_on_a_point_singular_where_links_2_and_3_align) {

@@ -131,12 +131,6 @@ std::vector<Mat> mass_basis(const RobotModel& robot, const Vec& q) {
   return Mk;
 }
 
-Vec vertex_corner(const std::vector<bool>& upper) {
-  Vec v(static_cast<Eigen::Index>(upper.size()));
-  for (std::size_t k = 0; k < upper.size(); ++k) v[k] = upper[k] ? 1.0 : 0.0;
-  return v;
-}
-
 }  // namespace
 
 BoxMinimum condition3_over_box(const RobotModel& robot, const Vec& q, const ParamVec& lower,
@@ -643,7 +637,7 @@ namespace {
 
 using nlohmann::json;
 
-json vec_json(const Vec& v) {
+json vec_json(const Eigen::Ref<const Eigen::VectorXd>& v) {
   json a = json::array();
   for (Eigen::Index k = 0; k < v.size(); ++k) a.push_back(v[k]);
   return a;
