@@ -171,9 +171,13 @@ void register_check(CLI::App& app) {
   auto args = std::make_shared<ConditionsArgs>();
   CLI::App* cmd = check->add_subcommand(
       "conditions",
-      "Trace the constraint manifold Psi = 0 over a region of joint space and check Theorem 1's "
-      "conditions 1)-3) on it and along the desired path; writes DIR/conditions.json and "
-      "DIR/conditions.svg.");
+      "Cover the constraint manifold Psi = 0 and check Theorem 1's conditions 1)-3) on it and "
+      "along the desired path; writes DIR/conditions.json and DIR/conditions.svg. n = 2 joints, "
+      "m = 1 constraint: the manifold curve is traced exactly over a region of joint space. Any "
+      "other (n, m): Halton points of theta1 in a box, theta2 solved by Newton continued from the "
+      "nearest solved sample (one branch; a point no continuation reaches is counted as "
+      "unreached), the singular set of J2 located by minimising sigma_min(J2) over the manifold, "
+      "and condition 3 minimised over the whole Phi1 box.");
   add_scenario_option(*cmd, args->scenario);
   cmd->add_option("--constraint", args->constraint,
                   "Constraint Psi as an expression in the joint angles q1..qn (or theta1..thetan) "
