@@ -138,6 +138,42 @@ BOOST_AUTO_TEST_CASE(two_equations_give_J_and_L_with_JL_zero) {
   }
 }
 
+BOOST_AUTO_TEST_CASE(sphere_on_the_spatial_arm_gives_J_and_L_with_JL_zero) {
+  // The PUMA 560's tool point on a sphere of radius 0.6 m about the base origin (n = 6, m = 1),
+  // θ² = q2 (the shoulder; q6 turns the tool point about itself, J2 = 0 there): J against
+  // central differences and L (15) against JL = 0 (16).
+  const auto robot = make_builtin_robot("puma560");
+  const auto c = make_expression_constraint("x^2 + y^2 + z^2 - 0.36", *robot);
+  const Partition P = partition({0, 2, 3, 4, 5}, {1});
+  for (int trial = 0; trial < 10; ++trial) {
+    Vec q(6), qd(6);
+    for (int k = 0; k < 6; ++k) {
+      q[k] = uniform(-kPi, kPi);
+      qd[k] = uniform(-2, 2);
+    }
+    TaskKinematics k;
+    robot->kinematics(q, qd, k);
+    ConstraintEval e, ep, em;
+    c->evaluate(q, qd, e);
+    BOOST_TEST(std::abs(e.psi[0] - (k.p.squaredNorm() - 0.36)) < kRoundoff);
+    MatCN J_fd(1, 6);
+    for (int j = 0; j < 6; ++j) {
+      Vec dq = Vec::Zero(6);
+      dq[j] = kCentralStep;
+      c->evaluate(q + dq, qd, ep);
+      c->evaluate(q - dq, qd, em);
+      J_fd(0, j) = (ep.psi[0] - em.psi[0]) / (2 * kCentralStep);
+    }
+    BOOST_TEST(matrices_near(e.J, J_fd, kCentralTol));
+    BOOST_TEST(std::abs(e.J(0, 5)) < kRoundoff);  // the tool point lies on joint 6's axis
+    if (std::abs(e.J(0, 1)) < 1e-3) continue;     // J2 near singular: L is ill-conditioned
+    Mat L, L_dot;
+    lagrangian_basis(P, e, L, L_dot);
+    BOOST_TEST(L.cols() == 5);
+    BOOST_TEST((e.J * L).cwiseAbs().maxCoeff() < 1e-10 * (1.0 + L.norm()));  // (16)
+  }
+}
+
 BOOST_AUTO_TEST_CASE(three_link_wall_singular_set_is_the_closed_form) {
   // Ψ = x − 1.5 on the planar arm, θ¹ = (q1, q2), θ² = q3: J2 = ∂x/∂q3 = −sin φ, φ = q1 + q2 + q3,
   // so σ_min(J2) = |sin φ| and J2 is singular where link 3 is horizontal.

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <utility>
@@ -14,6 +15,7 @@
 #include "detail.h"
 #include "expression_parser.h"
 #include "symbolic_kinematics.h"
+#include "hinfcon/robot/maths_visitor.h"
 #include "hinfcon/common/error.h"
 
 namespace hinfcon::conditions {
@@ -401,14 +403,19 @@ struct ExpressionConstraint::Impl {
 
 ExpressionConstraint::ExpressionConstraint(const std::string& text, int dof,
                                            std::vector<double> planar_links)
-    : ExpressionConstraint(text, dof, std::move(planar_links), nullptr) {}
+    : ExpressionConstraint(text, dof, std::move(planar_links), nullptr, "") {}
 
 ExpressionConstraint::ExpressionConstraint(const std::string& text, const SerialChain& chain)
-    : ExpressionConstraint(text, chain.dof(), {}, &chain) {}
+    : ExpressionConstraint(text, chain.model(), chain.name()) {}
+
+ExpressionConstraint::ExpressionConstraint(const std::string& text,
+                                           const ChainModel<double>& chain, const std::string& name)
+    : ExpressionConstraint(text, chain.n, {}, &chain, name) {}
 
 ExpressionConstraint::ExpressionConstraint(const std::string& text, int dof,
                                            std::vector<double> planar_links,
-                                           const SerialChain* chain)
+                                           const ChainModel<double>* chain,
+                                           const std::string& chain_name)
     : Constraint(dof, equation_count(text, dof)) {
   const int n = dof;
   if (!planar_links.empty() && static_cast<int>(planar_links.size()) != n)
@@ -450,7 +457,7 @@ ExpressionConstraint::ExpressionConstraint(const std::string& text, int dof,
   impl_ = std::make_unique<Impl>(q);
   impl_->text = text;
   impl_->links = std::move(planar_links);
-  if (chain) impl_->chain = chain->name();
+  if (chain) impl_->chain = chain_name;
   const Scanner scanner("constraint " + quoted(text), known);
   std::vector<GiNaC::ex> psi;
   for (const auto& [part, offset] : split_parts(text)) {
@@ -515,13 +522,28 @@ void ExpressionConstraint::DoEvaluate(const Vec& q, const Vec& qd, ConstraintEva
 
 std::shared_ptr<ExpressionConstraint> make_expression_constraint(const std::string& text,
                                                                  const RobotModel& robot) {
-  if (const auto* arm = dynamic_cast<const Planar2Arm*>(&robot))
-    return std::make_shared<ExpressionConstraint>(
-        text, arm->dof(), std::vector<double>{arm->params().l1, arm->params().l2});
-  if (const auto* chain = dynamic_cast<const SerialChain*>(&robot))
-    return std::make_shared<ExpressionConstraint>(text, *chain);
-  throw ConfigError("constraint " + quoted(text) + ": x, y, z are defined for the planar2 arm and "
-                    "for serial chains; robot " + robot.name() + " is neither");
+  // The robot's maths through its visitor (maths_visitor.h): link lengths or the chain.
+  struct Kinematics final : RobotMathsVisitor {
+    std::vector<double> links;
+    std::optional<ChainModel<double>> chain;
+    bool supported = false;
+    void visit(const Planar2Maths& maths, const ParamVec&) override {
+      links = {maths.l1, maths.l2};
+      supported = true;
+    }
+    void visit(const ChainModel<double>& m, const ParamVec&) override {
+      chain = m;
+      supported = true;
+    }
+    void unsupported(const RobotModel&) override {}
+  } k;
+  robot.accept(k);
+  if (!k.supported)
+    throw ConfigError("constraint " + quoted(text) + ": x, y, z are defined for the planar2 arm and "
+                      "for serial chains; robot " + robot.name() + " is neither");
+  if (k.chain)
+    return std::make_shared<ExpressionConstraint>(text, *k.chain, robot.name());
+  return std::make_shared<ExpressionConstraint>(text, robot.dof(), k.links);
 }
 
 double parse_angle(const std::string& text, const std::string& what) {

@@ -440,20 +440,13 @@ double minimise_on_manifold(const Constraint& c, const SampledManifold& man, con
 
 }  // namespace
 
-SampledConditionsReport check_sampled_conditions(const RobotModel& robot, const Constraint& c,
-                                                 SampledManifold manifold,
-                                                 const ConditionsOptions& o, int minimisations) {
-  o.validate(robot, c);
-  if (manifold.samples.empty()) throw ConfigError("conditions: the manifold has no samples");
-  SampledConditionsReport r;
-  r.manifold = std::move(manifold);
-  r.options = o;
+namespace {
+
+// Conditions 1-3 at every sample (r.points), and their extremes over the samples.
+void evaluate_samples(const RobotModel& robot, const Constraint& c, const ConditionsOptions& o,
+                      SampledConditionsReport& r) {
   const SampledManifold& man = r.manifold;
-  const Partition& P = man.partition;
   const std::vector<Partition> partitions = all_partitions(c.dof(), c.num_constraints());
-  const auto box = [&](const Vec& q) {
-    return condition3_over_box(robot, q, o.box_lower, o.box_upper, o.alpha, o.kappa);
-  };
   r.min_margin = r.min_lambda = r.min_lower_bound = r.min_best_margin = kInf;
   std::vector<std::vector<bool>> vertices;
   VecC psi;
@@ -461,12 +454,12 @@ SampledConditionsReport check_sampled_conditions(const RobotModel& robot, const 
   for (const ManifoldSample& s : man.samples) {
     c.value_and_jacobian(s.q, psi, J);
     SampledPointConditions pc;
-    pc.c2 = condition2_at(J, P, o.singular_tol);
-    pc.c1 = condition1_at(J, P, o.singular_tol);
+    pc.c2 = condition2_at(J, man.partition, o.singular_tol);
+    pc.c1 = condition1_at(J, man.partition, o.singular_tol);
     pc.best_margin = 0.0;
     for (const Partition& Q : partitions)
       pc.best_margin = std::max(pc.best_margin, condition2_at(J, Q, 0.0).margin);
-    pc.c3 = box(s.q);
+    pc.c3 = condition3_over_box(robot, s.q, o.box_lower, o.box_upper, o.alpha, o.kappa);
     if (std::isfinite(pc.c1)) {
       r.c1_max = std::max(r.c1_max, pc.c1);
       ++r.c1_evaluated;
@@ -489,30 +482,43 @@ SampledConditionsReport check_sampled_conditions(const RobotModel& robot, const 
     r.points.push_back(pc);
   }
   r.distinct_vertices = static_cast<int>(vertices.size());
+}
 
-  // Starts: the samples with the smallest margin (resp. λ), at least kStartSpacing apart in θ¹.
-  const auto starts = [&](const auto& key) {
-    std::vector<std::size_t> idx(man.samples.size());
-    std::iota(idx.begin(), idx.end(), 0);
-    std::stable_sort(idx.begin(), idx.end(),
-                     [&](std::size_t a, std::size_t b) { return key(a) < key(b); });
-    std::vector<std::size_t> out;
-    for (std::size_t i : idx) {
-      if (static_cast<int>(out.size()) >= minimisations) break;
-      const Vec t = gather(man.samples[i].q, P.independent);
-      bool far = true;
-      for (std::size_t k : out)
-        far = far && (gather(man.samples[k].q, P.independent) - t).lpNorm<Eigen::Infinity>() >
-                         kStartSpacing;
-      if (far) out.push_back(i);
-    }
-    return out;
-  };
+// The samples with the smallest key, at least kStartSpacing apart in θ¹, at most `count`.
+template <class Key>
+std::vector<std::size_t> minimisation_starts(const SampledManifold& man, int count, const Key& key) {
+  const Partition& P = man.partition;
+  std::vector<std::size_t> idx(man.samples.size());
+  std::iota(idx.begin(), idx.end(), 0);
+  std::stable_sort(idx.begin(), idx.end(),
+                   [&](std::size_t a, std::size_t b) { return key(a) < key(b); });
+  std::vector<std::size_t> out;
+  for (std::size_t i : idx) {
+    if (static_cast<int>(out.size()) >= count) break;
+    const Vec t = gather(man.samples[i].q, P.independent);
+    bool far = true;
+    for (std::size_t k : out)
+      far = far && (gather(man.samples[k].q, P.independent) - t).lpNorm<Eigen::Infinity>() >
+                       kStartSpacing;
+    if (far) out.push_back(i);
+  }
+  return out;
+}
+
+// Condition 2's singular set: σ_min(J2) minimised over the manifold from the samples with the
+// smallest margin, each minimum polished onto rank J2 < m.
+void locate_singular_set(const Constraint& c, const ConditionsOptions& o, int minimisations,
+                         SampledConditionsReport& r) {
+  const SampledManifold& man = r.manifold;
+  const Partition& P = man.partition;
+  VecC psi;
+  MatCN J;
   const auto margin_at = [&](const Vec& q) {
     c.value_and_jacobian(q, psi, J);
     return sigma_min(J, P);
   };
-  for (std::size_t i : starts([&](std::size_t k) { return r.points[k].c2.margin; })) {
+  for (std::size_t i : minimisation_starts(man, minimisations,
+                                           [&](std::size_t k) { return r.points[k].c2.margin; })) {
     SingularPoint sp;
     sp.start = static_cast<int>(i);
     sp.margin = minimise_on_manifold(c, man, man.samples[i].q, o.singular_tol, margin_at, sp.q);
@@ -538,15 +544,22 @@ SampledConditionsReport check_sampled_conditions(const RobotModel& robot, const 
       known = known || (k.q - sp.q).lpNorm<Eigen::Infinity>() < kSamePoint;
     if (!known) r.singular.push_back(sp);
   }
-  r.c2_holds = r.min_margin > o.singular_tol;
+}
 
-  // Condition 3 refined over the manifold at the worst vertex, then over the box there.
-  for (std::size_t i : starts([&](std::size_t k) { return r.points[k].c3.value; })) {
+// Condition 3 refined over the manifold at the worst vertex of each start, then over the box
+// there; and the minima at the true Φ1 and at Φ̂1(0).
+void refine_condition3(const RobotModel& robot, const Constraint& c, const ConditionsOptions& o,
+                       int minimisations, SampledConditionsReport& r) {
+  const SampledManifold& man = r.manifold;
+  for (std::size_t i : minimisation_starts(man, minimisations,
+                                           [&](std::size_t k) { return r.points[k].c3.value; })) {
     const BoxVertex v = r.points[i].c3.vertex;
-    const auto lambda = [&](const Vec& q) { return condition3_at(robot, q, v.phi, o.alpha, o.kappa); };
+    const auto lambda = [&](const Vec& q) {
+      return condition3_at(robot, q, v.phi, o.alpha, o.kappa);
+    };
     Vec at;
     minimise_on_manifold(c, man, man.samples[i].q, o.singular_tol, lambda, at);
-    const BoxMinimum b = box(at);
+    const BoxMinimum b = condition3_over_box(robot, at, o.box_lower, o.box_upper, o.alpha, o.kappa);
     if (b.value < r.min_lambda) {
       r.min_lambda = b.value;
       r.at_min_lambda = at;
@@ -554,8 +567,6 @@ SampledConditionsReport check_sampled_conditions(const RobotModel& robot, const 
     }
     r.min_lower_bound = std::min(r.min_lower_bound, b.lower_bound);
   }
-  r.c3_holds = r.min_lambda > 0.0;
-  r.c3_proven = r.min_lower_bound > 0.0;
   const auto min_at = [&](const ParamVec& phi) {
     double v = kInf;
     for (const ManifoldSample& s : man.samples)
@@ -568,7 +579,25 @@ SampledConditionsReport check_sampled_conditions(const RobotModel& robot, const 
                        (o.phi_true.array() <= o.box_upper.array()).all();
   }
   if (o.phi_hat0.size() > 0) r.at_hat0 = min_at(o.phi_hat0);
+}
+
+}  // namespace
+
+SampledConditionsReport check_sampled_conditions(const RobotModel& robot, const Constraint& c,
+                                                 SampledManifold manifold,
+                                                 const ConditionsOptions& o, int minimisations) {
+  o.validate(robot, c);
+  if (manifold.samples.empty()) throw ConfigError("conditions: the manifold has no samples");
+  SampledConditionsReport r;
+  r.manifold = std::move(manifold);
+  r.options = o;
+  evaluate_samples(robot, c, o, r);
+  locate_singular_set(c, o, minimisations, r);
+  refine_condition3(robot, c, o, minimisations, r);
   r.c1_holds = r.c1_max <= 1.0 + 1e-12;
+  r.c2_holds = r.min_margin > o.singular_tol;
+  r.c3_holds = r.min_lambda > 0.0;
+  r.c3_proven = r.min_lower_bound > 0.0;
   return r;
 }
 
@@ -669,10 +698,10 @@ std::string box_text(const SampledManifold& m) {
 
 }  // namespace
 
-std::string sampled_conditions_json(const SampledConditionsReport& r,
-                                    const std::optional<SampledPath>& path,
-                                    const ConditionsProvenance& from) {
-  const ConditionsOptions& o = r.options;
+namespace {
+
+// The manifold's box, seed and samples, every sample with its conditions as one row.
+json manifold_json(const SampledConditionsReport& r) {
   const SampledManifold& man = r.manifold;
   json box = json::array();
   for (const JointRange& b : man.box)
@@ -681,8 +710,8 @@ std::string sampled_conditions_json(const SampledConditionsReport& r,
   for (std::size_t i = 0; i < man.samples.size(); ++i) {
     const SampledPointConditions& p = r.points[i];
     json row = vec_json(man.samples[i].q);
-    for (const double v : {p.c2.det_J2, p.c2.margin})
-      row.push_back(v);
+    row.push_back(p.c2.det_J2);
+    row.push_back(p.c2.margin);
     row.push_back(number(p.c2.norm_X));
     row.push_back(number(p.c1));
     row.push_back(p.best_margin);
@@ -698,29 +727,64 @@ std::string sampled_conditions_json(const SampledConditionsReport& r,
     columns.push_back(c);
   json unreached = json::array();
   for (const Vec& t : man.unreached) unreached.push_back(vec_json(t));
-  const auto singular_json = [](const std::vector<SingularPoint>& v) {
-    json a = json::array();
-    for (const SingularPoint& s : v)
-      a.push_back({{"q", vec_json(s.q)},
-                   {"margin", s.margin},
-                   {"polished", s.polished},
-                   {"start_sample", s.start}});
-    return a;
-  };
-  json path_j = nullptr;
-  if (path)
-    path_j = {{"T", path->T},
-              {"samples", path->samples},
-              {"on_constraint", path->on_constraint},
-              {"max_abs_psi", path->max_abs_psi},
-              {"condition2_min_margin", path->min_margin},
-              {"condition2_t", path->t_min_margin},
-              {"max_norm_J2inv_J1", number(path->max_norm_X)},
-              {"condition3_min_lambda", path->min_lambda},
-              {"condition3_t", path->t_min_lambda},
-              {"condition3_lower_bound", path->min_lower_bound},
-              {"condition3_vertex", corner_json(path->vertex)},
-              {"good", path->good}};
+  return {{"method", "Halton samples of theta1, theta2 by continued Newton"},
+          {"dimension", man.box.size()},
+          {"box", box},
+          {"seed", vec_json(man.seed)},
+          {"requested", man.requested},
+          {"reached", static_cast<int>(man.samples.size()) - 1},
+          {"unreached", unreached},
+          {"columns", columns},
+          {"samples", rows}};
+}
+
+json singular_json(const std::vector<SingularPoint>& v) {
+  json a = json::array();
+  for (const SingularPoint& s : v)
+    a.push_back({{"q", vec_json(s.q)},
+                 {"margin", s.margin},
+                 {"polished", s.polished},
+                 {"start_sample", s.start}});
+  return a;
+}
+
+json path_json(const std::optional<SampledPath>& path) {
+  if (!path) return nullptr;
+  return {{"T", path->T},
+          {"samples", path->samples},
+          {"on_constraint", path->on_constraint},
+          {"max_abs_psi", path->max_abs_psi},
+          {"condition2_min_margin", path->min_margin},
+          {"condition2_t", path->t_min_margin},
+          {"max_norm_J2inv_J1", number(path->max_norm_X)},
+          {"condition3_min_lambda", path->min_lambda},
+          {"condition3_t", path->t_min_lambda},
+          {"condition3_lower_bound", path->min_lower_bound},
+          {"condition3_vertex", corner_json(path->vertex)},
+          {"good", path->good}};
+}
+
+json condition3_json(const SampledConditionsReport& r) {
+  return {{"holds", r.c3_holds},
+          {"proven_by_lower_bound", r.c3_proven},
+          {"min_lambda", r.min_lambda},
+          {"min_lambda_q", vec_json(r.at_min_lambda)},
+          {"vertex", corner_json(r.worst_vertex)},
+          {"vertex_phi1", vec_json(r.worst_vertex.phi)},
+          {"min_lower_bound", r.min_lower_bound},
+          {"failing_samples", r.failing_samples},
+          {"distinct_vertices", r.distinct_vertices},
+          {"at_true_phi1", r.at_true ? json(*r.at_true) : json(nullptr)},
+          {"at_phi1_hat0", r.at_hat0 ? json(*r.at_hat0) : json(nullptr)},
+          {"box_holds_true_phi1", r.box_holds_true ? json(*r.box_holds_true) : json(nullptr)}};
+}
+
+}  // namespace
+
+std::string sampled_conditions_json(const SampledConditionsReport& r,
+                                    const std::optional<SampledPath>& path,
+                                    const ConditionsProvenance& from) {
+  const ConditionsOptions& o = r.options;
   json j = {
       {"hinfcon_version", HINFCON_VERSION},
       {"command", from.command},
@@ -739,16 +803,7 @@ std::string sampled_conditions_json(const SampledConditionsReport& r,
         {"phi1_box_lower", vec_json(o.box_lower)},
         {"phi1_box_upper", vec_json(o.box_upper)},
         {"singular_tol", o.singular_tol}}},
-      {"manifold",
-       {{"method", "Halton samples of theta1, theta2 by continued Newton"},
-        {"dimension", man.box.size()},
-        {"box", box},
-        {"seed", vec_json(man.seed)},
-        {"requested", man.requested},
-        {"reached", static_cast<int>(man.samples.size()) - 1},
-        {"unreached", unreached},
-        {"columns", columns},
-        {"samples", rows}}},
+      {"manifold", manifold_json(r)},
       {"condition1",
        {{"holds", r.c1_holds},
         {"max_norm_pinv_L", r.c1_max},
@@ -762,20 +817,8 @@ std::string sampled_conditions_json(const SampledConditionsReport& r,
         {"min_best_margin_samples", r.min_best_margin},
         {"singular_points", singular_json(r.singular)},
         {"minimisations", singular_json(r.minima)}}},
-      {"condition3",
-       {{"holds", r.c3_holds},
-        {"proven_by_lower_bound", r.c3_proven},
-        {"min_lambda", r.min_lambda},
-        {"min_lambda_q", vec_json(r.at_min_lambda)},
-        {"vertex", corner_json(r.worst_vertex)},
-        {"vertex_phi1", vec_json(r.worst_vertex.phi)},
-        {"min_lower_bound", r.min_lower_bound},
-        {"failing_samples", r.failing_samples},
-        {"distinct_vertices", r.distinct_vertices},
-        {"at_true_phi1", r.at_true ? json(*r.at_true) : json(nullptr)},
-        {"at_phi1_hat0", r.at_hat0 ? json(*r.at_hat0) : json(nullptr)},
-        {"box_holds_true_phi1", r.box_holds_true ? json(*r.box_holds_true) : json(nullptr)}}},
-      {"desired_path", path_j}};
+      {"condition3", condition3_json(r)},
+      {"desired_path", path_json(path)}};
   return j.dump(2) + "\n";
 }
 

@@ -28,8 +28,7 @@ V3 vector(const Eigen::Vector3d& a) { return {constant(a[0]), constant(a[1]), co
 
 }  // namespace
 
-std::array<GiNaC::ex, 3> tool_point(const SerialChain& chain, const std::vector<GiNaC::ex>& q) {
-  const ChainModel<double>& m = chain.model();
+std::array<GiNaC::ex, 3> tool_point(const ChainModel<double>& m, const std::vector<GiNaC::ex>& q) {
   M3 R;  // P.R, base frame ← link frame
   V3 p;  // P.p
   for (int i = 0; i < m.n; ++i) {

@@ -9,13 +9,13 @@
 #include <array>
 #include <vector>
 
-#include "hinfcon/robot/serial_chain.h"
+#include "hinfcon/robot/chain_dynamics.h"
 
 namespace hinfcon::conditions::detail {
 
-// [x, y, z] of the chain's tool point; `q` holds the n joint-angle symbols. Entries of the
+// [x, y, z] of the chain's tool point (m: SerialChain::model(), or a RobotMathsVisitor's visit); `q` holds the n joint-angle symbols. Entries of the
 // chain's constant matrices below 1e-15 in magnitude (the round-off of cos(pi/2) in a DH row)
 // are taken as exact zeros, so that they drop out of the expressions.
-std::array<GiNaC::ex, 3> tool_point(const SerialChain& chain, const std::vector<GiNaC::ex>& q);
+std::array<GiNaC::ex, 3> tool_point(const ChainModel<double>& m, const std::vector<GiNaC::ex>& q);
 
 }  // namespace hinfcon::conditions::detail

@@ -29,6 +29,9 @@ class ExpressionConstraint final : public Constraint {
   ExpressionConstraint(const std::string& text, int dof, std::vector<double> planar_links);
   // x, y, z: the tool point of `chain` (n = chain.dof() joints).
   ExpressionConstraint(const std::string& text, const SerialChain& chain);
+  // The same from the chain's maths (chain_dynamics.h; `name` for describe()).
+  ExpressionConstraint(const std::string& text, const ChainModel<double>& chain,
+                       const std::string& name);
   ~ExpressionConstraint() override;
 
   std::string name() const override { return "expression"; }
@@ -46,7 +49,7 @@ class ExpressionConstraint final : public Constraint {
 
  private:
   ExpressionConstraint(const std::string& text, int dof, std::vector<double> planar_links,
-                       const SerialChain* chain);
+                       const ChainModel<double>* chain, const std::string& chain_name);
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
