@@ -2,16 +2,20 @@
 
 #include <ginac/ginac.h>
 
+#include <array>
 #include <cctype>
 #include <cmath>
 #include <cstdlib>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <utility>
 
 #include "detail.h"
 #include "expression_parser.h"
+#include "symbolic_kinematics.h"
+#include "hinfcon/robot/maths_visitor.h"
 #include "hinfcon/common/error.h"
 
 namespace hinfcon::conditions {
@@ -354,6 +358,7 @@ int equation_count(const std::string& text, int dof) {
 struct ExpressionConstraint::Impl {
   std::string text;
   std::vector<double> links;
+  std::string chain;  // the serial chain whose tool point is x, y, z (empty: none)
   std::vector<std::string> expressions, psi_text, jacobian_text;
   Program program;
   std::vector<int> psi, jac, hess;  // registers: Ψ_i, J_ik (row-major), ∂²Ψ_i/∂θ_k∂θ_j
@@ -398,6 +403,19 @@ struct ExpressionConstraint::Impl {
 
 ExpressionConstraint::ExpressionConstraint(const std::string& text, int dof,
                                            std::vector<double> planar_links)
+    : ExpressionConstraint(text, dof, std::move(planar_links), nullptr, "") {}
+
+ExpressionConstraint::ExpressionConstraint(const std::string& text, const SerialChain& chain)
+    : ExpressionConstraint(text, chain.model(), chain.name()) {}
+
+ExpressionConstraint::ExpressionConstraint(const std::string& text,
+                                           const ChainModel<double>& chain, const std::string& name)
+    : ExpressionConstraint(text, chain.n, {}, &chain, name) {}
+
+ExpressionConstraint::ExpressionConstraint(const std::string& text, int dof,
+                                           std::vector<double> planar_links,
+                                           const ChainModel<double>* chain,
+                                           const std::string& chain_name)
     : Constraint(dof, equation_count(text, dof)) {
   const int n = dof;
   if (!planar_links.empty() && static_cast<int>(planar_links.size()) != n)
@@ -425,12 +443,21 @@ ExpressionConstraint::ExpressionConstraint(const std::string& text, int dof,
     known.push_back("x");
     known.push_back("y");
   }
+  if (chain) {
+    const std::array<GiNaC::ex, 3> p = detail::tool_point(*chain, q);
+    for (int a = 0; a < 3; ++a) {
+      const std::string name(1, "xyz"[a]);
+      table[name] = p[a];
+      known.push_back(name);
+    }
+  }
   table["pi"] = table["Pi"] = GiNaC::Pi;
   known.push_back("pi");
 
   impl_ = std::make_unique<Impl>(q);
   impl_->text = text;
   impl_->links = std::move(planar_links);
+  if (chain) impl_->chain = chain_name;
   const Scanner scanner("constraint " + quoted(text), known);
   std::vector<GiNaC::ex> psi;
   for (const auto& [part, offset] : split_parts(text)) {
@@ -458,6 +485,7 @@ std::string ExpressionConstraint::describe() const {
     for (std::size_t k = 0; k < impl_->links.size(); ++k) l << (k ? ", " : "") << impl_->links[k];
     s += " and x, y of the planar chain with links [" + l.str() + "] m";
   }
+  if (!impl_->chain.empty()) s += " and x, y, z of the tool point of " + impl_->chain;
   return s + ")";
 }
 
@@ -493,9 +521,29 @@ void ExpressionConstraint::DoEvaluate(const Vec& q, const Vec& qd, ConstraintEva
 }
 
 std::shared_ptr<ExpressionConstraint> make_expression_constraint(const std::string& text,
-                                                                 const Planar2Arm& robot) {
-  return std::make_shared<ExpressionConstraint>(
-      text, robot.dof(), std::vector<double>{robot.params().l1, robot.params().l2});
+                                                                 const RobotModel& robot) {
+  // The robot's maths through its visitor (maths_visitor.h): link lengths or the chain.
+  struct Kinematics final : RobotMathsVisitor {
+    std::vector<double> links;
+    std::optional<ChainModel<double>> chain;
+    bool supported = false;
+    void visit(const Planar2Maths& maths, const ParamVec&) override {
+      links = {maths.l1, maths.l2};
+      supported = true;
+    }
+    void visit(const ChainModel<double>& m, const ParamVec&) override {
+      chain = m;
+      supported = true;
+    }
+    void unsupported(const RobotModel&) override {}
+  } k;
+  robot.accept(k);
+  if (!k.supported)
+    throw ConfigError("constraint " + quoted(text) + ": x, y, z are defined for the planar2 arm and "
+                      "for serial chains; robot " + robot.name() + " is neither");
+  if (k.chain)
+    return std::make_shared<ExpressionConstraint>(text, *k.chain, robot.name());
+  return std::make_shared<ExpressionConstraint>(text, robot.dof(), k.links);
 }
 
 double parse_angle(const std::string& text, const std::string& what) {
