@@ -47,6 +47,7 @@ void run_conditions(const ConditionsArgs& a, const CLI::App& cmd) {
   refuse_blank("--region", a.region);
   const Scenario sc = load_scenario(a.scenario);
   const ScenarioSetup setup = build_setup(sc);
+  print_robot_warnings(*setup.robot);
   ConditionsProvenance from;
   from.command = command_line(a);
   from.scenario = sc.name;

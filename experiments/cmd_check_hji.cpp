@@ -96,6 +96,7 @@ void run_hji(const HjiArgs& a) {
   using namespace hinfcon::hji;
   const Scenario sc = load_scenario(a.scenario);
   const ScenarioSetup setup = build_setup(sc);
+  print_robot_warnings(*setup.robot);
   const HjiProblem pr =
       make_problem(sc, setup, parse_kind<ControllerKind>(a.controller, "--controller"));
   HjiReport r = settings(a, sc, pr);

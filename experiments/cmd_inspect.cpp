@@ -7,6 +7,7 @@
 #include <string>
 
 #include "commands.h"
+#include "common_options.h"
 #include "hinfcon/analysis/inspect/inspect.h"
 #include "hinfcon/common/error.h"
 #include "hinfcon/scenario/build.h"
@@ -61,6 +62,8 @@ void run_inspect(const InspectArgs& a) {
   inspect::InspectOptions o;
   o.seed = a.seed;
   const inspect::InspectReport r = inspect::inspect(*robot, constraint.get(), q, qd, o);
+  // After the checks, so that a refusal (M(q) not positive definite) stays one line on stderr.
+  print_robot_warnings(*robot);
   const std::string out = a.format == "json" ? inspect::inspect_json(r) : inspect::inspect_text(r);
   std::fwrite(out.data(), 1, out.size(), stdout);
 }
@@ -76,7 +79,9 @@ void register_inspect(CLI::App& app) {
       "Phi1 = M a + C b + G at random a, b, the skew symmetry of M_dot - 2C, the base "
       "parameters, and with a [constraint] its Psi, J, the best partition, J2's singular values "
       "and L of (15). The file needs only [robot] (and optionally [constraint]); a scenario file "
-      "or a built-in scenario name works too. Output on stdout.");
+      "or a built-in scenario name works too. Output on stdout. A massless or physically "
+      "inconsistent link (published tables hold them) is a warning, one line each on stderr and "
+      "in the output; the robot is refused only if M(q) is not positive definite at --q.");
   cmd->add_option("--robot", args->robot,
                   "A TOML file with [robot] (type planar2, builtin, dh or urdf, as in a scenario) "
                   "and optionally [constraint], or a built-in scenario name")

@@ -54,6 +54,7 @@ Scenario scenario_with_mode(const SimulateArgs& a, const CLI::App& cmd) {
 void run_simulate(const SimulateArgs& a, const CLI::App& cmd) {
   const Scenario sc = scenario_with_mode(a, cmd);
   ScenarioSetup setup = build_setup(sc);
+  print_robot_warnings(*setup.robot);
   if (cmd.count("--T") > 0) {
     setup.options.T = a.T;
     const std::string samples = samples_problem(a.T, setup.options.output_rate);

@@ -1,6 +1,7 @@
 #include "common_options.h"
 
 #include <algorithm>
+#include <cstdio>
 #include <cstdlib>
 #include <thread>
 
@@ -83,6 +84,10 @@ CLI::Option* add_disturbance_option(CLI::App& cmd, std::string& disturbance) {
       "error of the measured lambda), velocity (rad/s, error of the measured theta_dot); kinds "
       "const(a), sine(a,f_Hz[,phase]), step(a,t), pulse(a,t0,t1), pwc(t0,t1,v1,...), "
       "fourier(t0,t1,h0,c1,...). Example: 'torque1:sine(0.5,1);force1:step(2,5)'");
+}
+
+void print_robot_warnings(const RobotModel& robot) {
+  for (const std::string& w : robot.warnings()) std::fprintf(stderr, "warning: %s\n", w.c_str());
 }
 
 }  // namespace hinfcon::cli

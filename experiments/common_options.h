@@ -5,6 +5,7 @@
 #include <string>
 
 #include "hinfcon/common/limits.h"
+#include "hinfcon/robot/robot_model.h"
 
 namespace hinfcon::cli {
 
@@ -34,5 +35,9 @@ CLI::Option* add_out_option(CLI::App& cmd, std::string& out);
 // --disturbance: exogenous channels replacing the scenario's [disturbance]; the option's count()
 // tells whether it was given.
 CLI::Option* add_disturbance_option(CLI::App& cmd, std::string& disturbance);
+
+// The robot's warnings (RobotModel::warnings: massless or physically inconsistent links), one line
+// each on stderr, "warning: <text>".
+void print_robot_warnings(const RobotModel& robot);
 
 }  // namespace hinfcon::cli

@@ -8,6 +8,8 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <boost/test/unit_test.hpp>
+#include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <memory>
 
@@ -435,15 +437,37 @@ BOOST_AUTO_TEST_CASE(invalid_descriptions_are_config_errors) {
   t = good;
   t.rows.resize(8, good.rows[0]);
   expect_error(t, "expected 2 to 7 joints, got 8");
+  // Issue 20: a massless link and a physically inconsistent inertia were refused here; published
+  // tables hold them (lib/robots/puma560.toml), so they are accepted with a warning naming the
+  // link and what is violated. Negative and non-finite masses stay errors.
+  auto expect_warning = [](const DhTable& t, const char* fragment) {
+    BOOST_TEST_CONTEXT(fragment) {
+      const auto arm = make_serial_chain(t);
+      const std::vector<std::string>& w = arm->warnings();
+      for (const std::string& line : w) BOOST_TEST_MESSAGE(line);
+      BOOST_TEST(std::count_if(w.begin(), w.end(), [&](const std::string& line) {
+                   return line.find(fragment) != std::string::npos;
+                 }) == 1);
+    }
+  };
+  BOOST_TEST(make_serial_chain(good)->warnings().empty());
   t = good;
   t.rows[1].link.mass = 0.0;
-  expect_error(t, "joint 2 (joint2) link: mass must be positive");
+  expect_warning(t, "serial chain spatial3: joint 2 (joint2) link: massless link (mass 0 kg)");
+  expect_warning(t, "joint 2 (joint2) link: massless link with a non-zero inertia");
+  expect_warning(t, "joint 2 (joint2) link: centre of mass (");
+  t.rows[1].link.mass = -0.5;
+  expect_error(t, "joint 2 (joint2) link: mass must not be negative, got -0.5 kg");
+  t.rows[1].link.mass = NAN;
+  expect_error(t, "joint 2 (joint2) link: mass, centre of mass and inertia must be finite");
   t = good;
   t.rows[2].link.inertia(2, 2) = -0.1;
-  expect_error(t, "not positive definite");
+  expect_warning(t, "joint 3 (joint3) link: inertia about the centre of mass is not positive "
+                    "definite");
   t = good;
   t.rows[0].link.inertia = Vec3(0.1, 0.1, 0.3).asDiagonal();
-  expect_error(t, "triangle inequality");
+  expect_warning(t, "joint 1 (joint1) link: principal moments 0.1, 0.1, 0.3 kg m^2 break the "
+                    "triangle inequality (0.1 + 0.1 < 0.3)");
   t = good;
   t.rows[0].link.inertia(0, 1) += 0.01;
   expect_error(t, "not symmetric");
@@ -466,6 +490,20 @@ BOOST_AUTO_TEST_CASE(inertial_parameter_conversions_round_trip) {
   BOOST_TEST(std::abs(back.mass - l.mass) <= kRoundoff);
   BOOST_TEST(matrices_near(back.com, l.com, kRoundoff));
   BOOST_TEST(matrices_near(back.inertia, l.inertia, kRoundoff));
+  // A massless body (issue 20): m = 0 and m c = 0 come back as mass 0 at the origin with the same
+  // tensor; m = 0 with m c != 0 and a negative mass have no body.
+  LinkInertia massless;
+  massless.inertia = Vec3(0.0, 0.35, 0.0).asDiagonal();
+  const LinkInertia m0 = link_inertia_from_parameters(inertial_parameters(massless));
+  BOOST_TEST(m0.mass == 0.0);
+  BOOST_TEST(m0.com == Vec3::Zero());
+  BOOST_TEST(matrices_near(m0.inertia, massless.inertia, 0.0));
+  Eigen::Matrix<double, 10, 1> phi = inertial_parameters(massless);
+  phi[2] = 0.1;
+  BOOST_CHECK_THROW(link_inertia_from_parameters(phi), ConfigError);
+  phi = inertial_parameters(l);
+  phi[0] = -1.0;
+  BOOST_CHECK_THROW(link_inertia_from_parameters(phi), ConfigError);
   // A body rotated and moved keeps its mass; its centre of mass and tensor follow the frame.
   const Eigen::Isometry3d T =
       Eigen::Translation3d(0.3, -0.2, 0.1) * Eigen::AngleAxisd(0.7, Vec3(1, 2, 3).normalized());

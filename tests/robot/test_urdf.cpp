@@ -271,20 +271,42 @@ BOOST_AUTO_TEST_CASE(anything_but_a_revolute_chain_is_a_config_error) {
   expect_error(robot(link("a") + link("b", I) + link("c") + joint("j1", "revolute", "a", "b", T) +
                      joint("j2", "revolute", "b", "c", T)),
                "link 'c' (turned by joint 'j2') has no <inertial>");
+  // Issue 20: a massless or physically inconsistent <inertial> was refused here; published tables
+  // hold such bodies, so it is a warning of the chain naming the URDF link (a link fixed to a
+  // moving one: of the description, as the chain only sees the merged body). A negative mass
+  // stays an error.
+  auto expect_warning = [](const std::string& xml, const std::string& fragment) {
+    BOOST_TEST_CONTEXT(fragment) {
+      const SerialChainDescription d = load_urdf_string(xml, "test.urdf");
+      const SerialChain chain(d);
+      const std::vector<std::string>& w = chain.warnings();
+      for (const std::string& line : w) BOOST_TEST_MESSAGE(line);
+      BOOST_TEST(std::count_if(w.begin(), w.end(), [&](const std::string& line) {
+                   return line.find(fragment) != std::string::npos;
+                 }) == 1);
+    }
+  };
   LinkInertia bad = good;
   bad.inertia(2, 2) = -0.05;
-  expect_error(robot(two_links + link("d", inertial(bad, Eigen::Matrix3d::Identity())) +
-                     joint("j2", "revolute", "b", "c", T) + joint("j3", "revolute", "c", "d", T)),
-               "link 'd': inertia about the centre of mass is not positive definite");
+  expect_warning(robot(two_links + link("d", inertial(bad, Eigen::Matrix3d::Identity())) +
+                       joint("j2", "revolute", "b", "c", T) + joint("j3", "revolute", "c", "d", T)),
+                 "joint 3 (j3) link 'd': inertia about the centre of mass is not positive definite");
   bad.inertia = Vec3(0.1, 0.1, 0.25).asDiagonal();
-  expect_error(robot(two_links + link("d", inertial(bad, random_rotation())) +
-                     joint("j2", "revolute", "b", "c", T) + joint("j3", "revolute", "c", "d", T)),
-               "link 'd': principal moments");
+  expect_warning(robot(two_links + link("d", inertial(bad, random_rotation())) +
+                       joint("j2", "revolute", "b", "c", T) + joint("j3", "revolute", "c", "d", T)),
+                 "link 'd': principal moments 0.1, 0.1, 0.25 kg m^2 break the triangle inequality");
+  expect_warning(robot(two_links + link("d", inertial(bad, random_rotation())) +
+                       joint("j2", "revolute", "b", "c", T) + joint("j3", "fixed", "c", "d", T)),
+                 "urdf test.urdf: link 'd' (fixed to link 'c'): principal moments 0.1, 0.1, 0.25");
   bad = good;
   bad.mass = 0.0;
+  expect_warning(robot(two_links + link("d", inertial(bad, Eigen::Matrix3d::Identity())) +
+                       joint("j2", "revolute", "b", "c", T) + joint("j3", "revolute", "c", "d", T)),
+                 "link 'd': massless link (mass 0 kg)");
+  bad.mass = -1.0;
   expect_error(robot(two_links + link("d", inertial(bad, Eigen::Matrix3d::Identity())) +
                      joint("j2", "revolute", "b", "c", T) + joint("j3", "revolute", "c", "d", T)),
-               "link 'd': mass must be positive");
+               "link 'd': mass must not be negative");
   expect_error(robot(two_links + joint("j2", "revolute", "b", "c", T, Vec3::Zero())),
                "joint 'j2' has a zero <axis>");
   // Issue 18: urdfdom reads "nan" as 0 kg; the number is refused with its line instead.

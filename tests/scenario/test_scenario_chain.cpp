@@ -352,21 +352,49 @@ BOOST_AUTO_TEST_CASE(missing_dh_inertia) {
                "missing required value");
 }
 
+// Issue 20: a physically inconsistent inertia and a massless link were refused here; published
+// tables hold them (lib/robots/puma560.toml), so the scenario loads and the robot carries a
+// warning naming the link and what is violated. Refused is a start where M(θ) is not positive
+// definite, a negative mass and a non-finite number.
+int warnings_with(const Scenario& sc, const std::string& fragment) {
+  const std::vector<std::string>& w = build_robot(sc.robot)->warnings();
+  for (const std::string& line : w) BOOST_TEST_MESSAGE(line);
+  return static_cast<int>(std::count_if(w.begin(), w.end(), [&](const std::string& line) {
+    return line.find(fragment) != std::string::npos;
+  }));
+}
+
 BOOST_AUTO_TEST_CASE(inertia_not_positive_definite) {
+  // I_zz = −0.05: M22 = m2 lc2² + I_zz = 0.013 and det M = 0.0140 − 0.0441 cos² q2 > 0 near the
+  // start (q2 ≈ 1.6), so M(θ) is positive definite there.
   const std::string text = dh_with("[1e-4, 0.0, 0.0, 0.05, 0.0, 0.05]", "[1e-4, 0.0, 0.0, 0.05, 0.0, -0.05]");
-  expect_error(text, line_of(text, "-0.05]"), "robot.links[2].inertia",
-               "is not positive definite");
+  BOOST_TEST(warnings_with(parse(text), "joint 2 (joint2) link: inertia about the centre of mass "
+                                        "is not positive definite") == 1);
+}
+
+BOOST_AUTO_TEST_CASE(start_where_M_is_not_positive_definite) {
+  // I_zz = −0.07: M22 = 0.063 − 0.07 < 0 for every θ.
+  const std::string text = dh_with("[1e-4, 0.0, 0.0, 0.05, 0.0, 0.05]", "[1e-4, 0.0, 0.0, 0.05, 0.0, -0.07]");
+  expect_error(text, line_of(text, "desired = true"), "start.desired",
+               "the start configuration: M(theta) of robot dh is not positive definite at theta = [");
+  expect_error(text, line_of(text, "desired = true"), "start.desired", "smallest eigenvalue -");
 }
 
 BOOST_AUTO_TEST_CASE(inertia_breaks_the_triangle_inequality) {
   const std::string text = dh_with("[1e-4, 0.0, 0.0, 0.05, 0.0, 0.05]", "[0.01, 0.0, 0.0, 0.01, 0.0, 0.05]");
-  expect_error(text, line_of(text, "[0.01, 0.0"), "robot.links[2].inertia",
-               "triangle inequality");
+  BOOST_TEST(warnings_with(parse(text), "joint 2 (joint2) link: principal moments 0.01, 0.01, "
+                                        "0.05 kg m^2 break the triangle inequality") == 1);
 }
 
-BOOST_AUTO_TEST_CASE(non_positive_mass) {
-  const std::string text = dh_with("mass = 0.7", "mass = 0.0");
-  expect_error(text, line_of(text, "mass = 0.0"), "robot.links[2].mass", "must be positive");
+BOOST_AUTO_TEST_CASE(massless_and_negative_mass) {
+  std::string text = dh_with("mass = 0.7", "mass = 0.0");
+  const Scenario sc = parse(text);
+  BOOST_TEST(warnings_with(sc, "joint 2 (joint2) link: massless link (mass 0 kg)") == 1);
+  BOOST_TEST(warnings_with(sc, "joint 2 (joint2) link: massless link with a non-zero inertia") == 1);
+  BOOST_TEST(warnings_with(sc, "joint 2 (joint2) link: centre of mass (-0.5, 0, 0) m of a massless "
+                               "link") == 1);
+  text = dh_with("mass = 0.7", "mass = -0.7");
+  expect_error(text, line_of(text, "mass = -0.7"), "robot.links[2].mass", "must not be negative");
 }
 
 BOOST_AUTO_TEST_CASE(wrong_sizes) {

@@ -58,8 +58,10 @@ InspectReport inspect(const RobotModel& robot, const Constraint* constraint, con
   const int n = robot.dof();
   check_state("--q", q, n);
   check_state("--qd", qd, n);
+  check_mass_matrix(robot, q, "inspect: --q");
   InspectReport r;
   r.robot = robot.name();
+  r.warnings = robot.warnings();
   r.dof = n;
   r.num_params = robot.num_params();
   r.q = q;
@@ -141,6 +143,7 @@ std::string inspect_text(const InspectReport& r) {
   os << std::setprecision(3);
   os << "robot " << r.robot << ": n = " << r.dof << " joints, p = " << r.num_params
      << " parameters\n";
+  for (const std::string& w : r.warnings) os << "warning: " << w << "\n";
   os << "theta (rad)\n" << vector_text(r.q) << "theta_dot (rad/s)\n" << vector_text(r.qd);
   os << "M(theta) (kg m^2), eigenvalues " << r.M_eigenvalues.transpose()
      << (r.M_eigenvalues.minCoeff() > 0.0 ? " (positive definite)\n" : " (NOT positive definite)\n")
@@ -173,6 +176,7 @@ std::string inspect_json(const InspectReport& r) {
   nlohmann::json j;
   j["robot"] = r.robot;
   j["dof"] = r.dof;
+  j["warnings"] = r.warnings;
   j["theta"] = vector_json(r.q);
   j["theta_dot"] = vector_json(r.qd);
   j["M"] = matrix_json(r.M);

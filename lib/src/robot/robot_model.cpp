@@ -1,5 +1,9 @@
 #include "hinfcon/robot/robot_model.h"
 
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+
 #include "hinfcon/common/error.h"
 #include "hinfcon/robot/maths_visitor.h"
 
@@ -69,5 +73,20 @@ void RobotModel::kinematics(const Vec& q, const Vec& qd, TaskKinematics& out) co
 }
 
 void RobotModel::DoAccept(RobotMathsVisitor& visitor) const { visitor.unsupported(*this); }
+
+void check_mass_matrix(const RobotModel& robot, const Vec& q, const std::string& where) {
+  Mat M;
+  robot.mass_matrix(q, M);
+  const Eigen::VectorXd l =
+      Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(Eigen::MatrixXd(M), Eigen::EigenvaluesOnly)
+          .eigenvalues();  // ascending
+  const double lmin = l[0], lmax = l[l.size() - 1];
+  if (std::isfinite(lmin) && lmin > kMassMatrixRelativeFloor * std::max(lmax, 0.0) && lmin > 0.0)
+    return;
+  throw ConfigError(where + ": M(theta) of robot " + robot.name() +
+                    " is not positive definite at theta = " + format_vector(q) +
+                    ": smallest eigenvalue " + format_approx(lmin) + " kg m^2 (largest " +
+                    format_approx(lmax) + " kg m^2)");
+}
 
 }  // namespace hinfcon

@@ -34,6 +34,13 @@ void check_rotation(const Eigen::Isometry3d& T, const std::string& where) {
     throw ConfigError(where + ": the rotation is not a proper orthonormal matrix");
 }
 
+// "serial chain <name>: joint i (<joint name>) link ['<link name>']", naming a link in messages.
+std::string link_where(const SerialChainDescription& d, int i) {
+  const RevoluteJoint& j = d.joints[i];
+  return "serial chain " + d.name + ": joint " + std::to_string(i + 1) + " (" + j.name + ") link" +
+         (j.link_name.empty() ? "" : " '" + j.link_name + "'");
+}
+
 ChainModel<double> build_model(const SerialChainDescription& d) {
   const std::string chain = "serial chain " + d.name;
   const int n = static_cast<int>(d.joints.size());
@@ -54,7 +61,7 @@ ChainModel<double> build_model(const SerialChainDescription& d) {
     const double len = j.axis.norm();
     if (!std::isfinite(len) || !(len > 1e-12))
       throw ConfigError(where + ": the joint axis must be a non-zero vector");
-    check_link_inertia(j.link, where + " link");
+    check_link_inertia(j.link, link_where(d, i));  // the warnings: SerialChain's constructor
     const Vec3 k = j.axis / len;
     const Eigen::Matrix3d K = spatial::skew<double>(k), K2 = K * K;
     const Eigen::Matrix3d RP = j.before.linear(), RQ = j.after.linear();
@@ -112,11 +119,14 @@ Eigen::Matrix<double, 10, 1> inertial_parameters(const LinkInertia& link) {
 }
 
 LinkInertia link_inertia_from_parameters(const Eigen::Matrix<double, 10, 1>& phi) {
-  if (!(phi[0] > 0.0))
-    throw ConfigError(fmt("link inertia: mass must be positive, got %.17g kg", phi[0]));
+  const bool massless = phi[0] == 0.0 && phi.segment<3>(1) == Vec3::Zero();
+  if (!(phi[0] > 0.0) && !massless)
+    throw ConfigError(fmt("link inertia: mass must be positive (or 0 with m c = 0), got %.17g kg "
+                          "and m c = (%g, %g, %g) kg m",
+                          phi[0], phi[1], phi[2], phi[3]));
   LinkInertia link;
   link.mass = phi[0];
-  link.com = phi.segment<3>(1) / phi[0];
+  link.com = massless ? Vec3::Zero() : Vec3(phi.segment<3>(1) / phi[0]);
   Eigen::Matrix3d I;
   I << phi[4], phi[5], phi[6], phi[5], phi[7], phi[8], phi[6], phi[8], phi[9];
   link.inertia = I - link.mass * parallel_axis(link.com);
@@ -132,30 +142,41 @@ LinkInertia transform_inertia(const LinkInertia& link, const Eigen::Isometry3d& 
   return out;
 }
 
-void check_link_inertia(const LinkInertia& link, const std::string& where) {
+std::vector<std::string> check_link_inertia(const LinkInertia& link, const std::string& where) {
   if (!std::isfinite(link.mass) || !link.com.allFinite() || !link.inertia.allFinite())
     throw ConfigError(where + ": mass, centre of mass and inertia must be finite");
-  if (!(link.mass > 0.0))
-    throw ConfigError(where + fmt(": mass must be positive, got %g kg", link.mass));
-  if (!range_problem(limits::kLinkMass, link.mass).empty())
+  if (link.mass < 0.0)
+    throw ConfigError(where + fmt(": mass must not be negative, got %g kg", link.mass));
+  if (link.mass > 0.0 && !range_problem(limits::kLinkMass, link.mass).empty())
     throw ConfigError(where + ": mass " + range_problem(limits::kLinkMass, link.mass));
   const Eigen::Matrix3d& I = link.inertia;
   const double scale = I.cwiseAbs().maxCoeff();
   if ((I - I.transpose()).cwiseAbs().maxCoeff() > 1e-9 * scale)
     throw ConfigError(where + fmt(": inertia tensor is not symmetric (Ixy %g vs Iyx %g kg m^2)",
                                   I(0, 1), I(1, 0)));
+  std::vector<std::string> warnings;
+  const auto warn = [&](const std::string& what) { warnings.push_back(where + ": " + what); };
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(0.5 * (I + I.transpose()),
                                                            Eigen::EigenvaluesOnly);
   const Vec3 l = eig.eigenvalues();  // ascending
+  if (link.mass == 0.0) {
+    warn("massless link (mass 0 kg)");
+    if (scale > 0.0)
+      warn(fmt("massless link with a non-zero inertia (principal moments %g, %g, %g kg m^2 about "
+               "the frame origin)",
+               l[0], l[1], l[2]));
+    if (link.com != Vec3::Zero())
+      warn(fmt("centre of mass (%g, %g, %g) m of a massless link (it has no effect: m c = 0)",
+               link.com.x(), link.com.y(), link.com.z()));
+  }
   if (!(l[0] > 0.0))
-    throw ConfigError(where +
-                      fmt(": inertia about the centre of mass is not positive definite (principal "
-                          "moments %g, %g, %g kg m^2)",
-                          l[0], l[1], l[2]));
+    warn(fmt("inertia about the centre of mass is not positive definite (principal moments %g, "
+             "%g, %g kg m^2)",
+             l[0], l[1], l[2]));
   if (l[0] + l[1] < l[2] * (1.0 - 1e-9))
-    throw ConfigError(where + fmt(": principal moments %g, %g, %g kg m^2 break the triangle "
-                                  "inequality (%g + %g < %g)",
-                                  l[0], l[1], l[2], l[0], l[1], l[2]));
+    warn(fmt("principal moments %g, %g, %g kg m^2 break the triangle inequality (%g + %g < %g)",
+             l[0], l[1], l[2], l[0], l[1], l[2]));
+  return warnings;
 }
 
 SerialChainDescription describe_dh(const DhTable& table) {
@@ -192,7 +213,12 @@ SerialChain::SerialChain(SerialChainDescription description, const ChainModel<do
     : RobotModel(model.n, task_dim_of(model), parameters_of(model), names_of(model.n)),
       description_(std::move(description)),
       model_(model),
-      model_dual_(model.cast<Jet1>()) {}
+      model_dual_(model.cast<Jet1>()) {
+  for (const std::string& w : description_.warnings) add_warning(w);
+  for (int i = 0; i < dof(); ++i)
+    for (std::string& w : check_link_inertia(description_.joints[i].link, link_where(description_, i)))
+      add_warning(std::move(w));
+}
 
 void SerialChain::DoMassMatrix(const Vec& q, Mat& M) const {
   PoseArray<double> X;

@@ -133,15 +133,18 @@ SerialChainDescription from_model(const urdf::ModelInterface& model, const std::
       r.axis = Vec3(joint.axis.x, joint.axis.y, joint.axis.z);
       if (!(r.axis.norm() > 1e-12))
         throw ConfigError(where + ": joint '" + joint.name + "' has a zero <axis>");
+      r.link_name = child->name;
       r.link = to_link_inertia(*child->inertial);
-      check_link_inertia(r.link, link_where);
+      check_link_inertia(r.link, link_where);  // its warnings: the chain's, on the merged body
       d.joints.push_back(r);
       carried = Eigen::Isometry3d::Identity();
     } else if (joint.type == urdf::Joint::FIXED) {
       carried = carried * origin;
       if (!d.joints.empty() && child->inertial && !is_massless(*child->inertial)) {
         LinkInertia l = to_link_inertia(*child->inertial);
-        check_link_inertia(l, link_where);
+        for (std::string& w : check_link_inertia(l, link_where + " (fixed to link '" +
+                                                        d.joints.back().link_name + "')"))
+          d.warnings.push_back(std::move(w));
         d.joints.back().link = merged(d.joints.back().link, transform_inertia(l, carried));
       }
     } else {

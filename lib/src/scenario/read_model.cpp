@@ -74,7 +74,13 @@ DhRow read_dh_row(const TomlTable& t) {
   r.alpha = t.number("alpha");
   r.d = t.number("d");
   t.number("theta_offset", r.theta_offset);
-  r.link.mass = t.positive("mass");
+  // A massless or physically inconsistent body is accepted (published tables hold them); the
+  // chain lists the warnings (SerialChain::warnings) and M(θ) is checked where θ is known.
+  r.link.mass = t.number("mass");
+  if (r.link.mass < 0.0)
+    t.fail("mass", "must not be negative (0 is a massless link), got " + format_number(r.link.mass));
+  if (r.link.mass > 0.0 && !range_problem(limits::kLinkMass, r.link.mass).empty())
+    t.fail("mass", range_problem(limits::kLinkMass, r.link.mass));
   r.link.com = read_vec3(t, "com");
   const std::vector<double> I = t.numbers("inertia", 6);
   r.link.inertia << I[0], I[1], I[2], I[1], I[3], I[4], I[2], I[4], I[5];
@@ -87,9 +93,9 @@ DhRow read_dh_row(const TomlTable& t) {
 }
 
 void read_dh(const TomlTable& t, RobotSpec& out) {
-  t.allow({"type", "convention", "gravity", "links"});
+  t.allow({"type", "name", "convention", "gravity", "links"});
   DhTable& dh = out.dh;
-  dh.name = "dh";
+  dh.name = t.find("name") ? t.string("name") : "dh";
   const std::string convention = t.string("convention");
   if (convention == "standard")
     dh.convention = DhConvention::kStandard;

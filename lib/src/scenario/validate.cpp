@@ -135,6 +135,13 @@ void check_motion(const TomlTable& top, const Scenario& sc) {
   const char* start_key = sc.start.path_parameter ? "path_parameter"
                           : sc.start.theta        ? "theta"
                                                   : "desired";
+  // A physically inconsistent link is accepted (robot/serial_chain.h) while M(θ) is positive
+  // definite where the run starts.
+  try {
+    check_mass_matrix(*robot, q, "the start configuration");
+  } catch (const ConfigError& e) {
+    start.fail(start_key, e.what());
+  }
   VecC psi;
   MatCN J;
   c->value_and_jacobian(q, psi, J);

@@ -32,6 +32,9 @@ class RobotModel {
   // The true rigid-body parameters Φ1 of (8), and a short name for each.
   const ParamVec& parameters() const { return parameters_; }
   const std::vector<std::string>& parameter_names() const { return parameter_names_; }
+  // What the model accepted but is physically inconsistent (a massless link, an inertia breaking
+  // the triangle inequality, ...), one line each, for callers to print; empty when consistent.
+  const std::vector<std::string>& warnings() const { return warnings_; }
 
   // M(θ), symmetric positive definite (Property 1).
   void mass_matrix(const Vec& q, Mat& M) const;
@@ -57,12 +60,24 @@ class RobotModel {
                            Regressor& Omega1) const = 0;
   virtual void DoKinematics(const Vec& q, const Vec& qd, TaskKinematics& out) const = 0;
   virtual void DoAccept(RobotMathsVisitor& visitor) const;
+  void add_warning(std::string warning) { warnings_.push_back(std::move(warning)); }
 
  private:
   int dof_;
   int task_dim_;
   ParamVec parameters_;
   std::vector<std::string> parameter_names_;
+  std::vector<std::string> warnings_;
 };
+
+// M(θ) counts as positive definite when λ_min > kMassMatrixRelativeFloor · λ_max: below it the
+// smallest eigenvalue is within a few hundred roundings of λ_max (ε = 2.2e-16 per entry, summed
+// over at most 7 × 7 terms), so M θ̈ = … has no trustworthy solution along that direction.
+inline constexpr double kMassMatrixRelativeFloor = 1e-13;
+// Throws ConfigError "<where>: M(theta) is not positive definite at theta = [...]: smallest
+// eigenvalue x kg m^2 (largest y kg m^2)" unless M(q) is positive definite (Property 1) by the
+// floor above. Physically inconsistent links (check_link_inertia) are refused only here, at the
+// configurations a command uses.
+void check_mass_matrix(const RobotModel& robot, const Vec& q, const std::string& where);
 
 }  // namespace hinfcon

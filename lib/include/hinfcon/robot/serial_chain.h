@@ -29,20 +29,30 @@ struct LinkInertia {
 
 // The ten parameters [m, m c, I about the frame origin] of the file comment.
 Eigen::Matrix<double, 10, 1> inertial_parameters(const LinkInertia& link);
-// The inverse of inertial_parameters (mass must be positive).
+// The inverse of inertial_parameters. A mass of 0 gives a massless body (centre of mass 0) when
+// the first moment m c is 0 too; a negative mass, or m = 0 with m c != 0, is a ConfigError.
 LinkInertia link_inertia_from_parameters(const Eigen::Matrix<double, 10, 1>& phi);
 // The same body described in frame a instead of its own frame b, a_T_b being the pose of b in a.
 LinkInertia transform_inertia(const LinkInertia& link, const Eigen::Isometry3d& a_T_b);
 
-// Throws ConfigError naming `where` unless the body is physically consistent: finite values,
-// m > 0, I_c symmetric and positive definite, and its principal moments satisfy the triangle
-// inequality λ_a + λ_b ≥ λ_c.
-void check_link_inertia(const LinkInertia& link, const std::string& where);
+// Checks one body. Throws ConfigError naming `where` for what no table can mean: a value that is
+// not finite, a negative mass, a mass beyond limits::kLinkMass, an inertia tensor that is not
+// symmetric. Returns one warning per physical inconsistency, each "<where>: <what is violated>":
+//   - a massless link (m = 0);
+//   - a massless link with a non-zero inertia, or with a centre of mass (it has no effect: m c = 0);
+//   - an inertia about the centre of mass that is not positive definite (a principal moment <= 0);
+//   - principal moments that break the triangle inequality λ_a + λ_b ≥ λ_c.
+// Published tables hold such bodies and the robotics toolboxes load them as printed (the PUMA 560
+// of Corke & Armstrong-Hélouvry, lib/robots/puma560.toml: link 1 is massless with I_yy = 0.35 kg m²,
+// link 3's moments break the triangle inequality, 0.0125 + 0.066 < 0.086 kg m²): what must hold is
+// that M(θ) is positive definite where it is used (check_mass_matrix, robot_model.h).
+std::vector<std::string> check_link_inertia(const LinkInertia& link, const std::string& where);
 
 // Revolute joint i and the link it turns: link frame i sits at before · Rot(axis, θ_i) · after in
 // frame i−1 (the base frame for i = 0).
 struct RevoluteJoint {
   std::string name;
+  std::string link_name;  // for messages (a URDF link's name); empty: the link is named by index
   Eigen::Isometry3d before = Eigen::Isometry3d::Identity();
   Vec3 axis = Vec3::UnitZ();  // direction in the joint frame, any non-zero length
   Eigen::Isometry3d after = Eigen::Isometry3d::Identity();
@@ -54,6 +64,9 @@ struct SerialChainDescription {
   std::vector<RevoluteJoint> joints;
   Vec3 gravity = Vec3(0.0, 0.0, -9.81);  // gravitational acceleration in the base frame, m/s²
   Vec3 tool = Vec3::Zero();              // end-effector point in the last link frame, m
+  // Warnings of the reader about bodies the chain no longer sees one by one (a URDF link merged
+  // into the moving link before it); SerialChain::warnings() lists them first.
+  std::vector<std::string> warnings;
 };
 
 // Standard DH (Denavit & Hartenberg 1955, as in Spong–Hutchinson–Vidyasagar and Corke's
@@ -85,8 +98,10 @@ SerialChainDescription describe_dh(const DhTable& table);
 
 class SerialChain final : public RobotModel {
  public:
-  // Checks every joint and link (ConfigError naming the joint); 2 to kMaxDof joints. The task space
-  // is planar (task_dim 2, p = [x, y, 0]) when every joint axis is parallel to the base z axis.
+  // Checks every joint and link (ConfigError naming the joint); 2 to kMaxDof joints. A physically
+  // inconsistent or massless link is accepted with a warning (check_link_inertia; warnings()). The
+  // task space is planar (task_dim 2, p = [x, y, 0]) when every joint axis is parallel to the base
+  // z axis.
   explicit SerialChain(SerialChainDescription description);
 
   std::string name() const override { return description_.name; }

@@ -11,10 +11,12 @@
 // (0, 0, −9.81) m/s² in the root link frame. Each <inertial> gives the mass, the centre of mass
 // (origin xyz), and the inertia tensor about it in the axes of origin rpy.
 //
-// ConfigError, naming the file and the joint or link, for: a file that does not parse, a
-// prismatic, floating or planar joint, a branch (a link with two or more child joints), a link
-// turned by a revolute joint without <inertial>, a non-positive mass, an inertia that is not
-// positive definite or breaks the triangle inequality, and a zero axis.
+// ConfigError, naming the file and the joint or link, for: a file that does not parse, a number
+// that is not finite (with its line), a prismatic, floating or planar joint, a branch (a link with
+// two or more child joints), a link turned by a revolute joint without <inertial>, a negative
+// mass, and a zero axis. A massless or physically inconsistent <inertial> (check_link_inertia) is
+// a warning: a link attached by a fixed joint in SerialChainDescription::warnings, a moving link
+// (with the links fixed to it merged) in SerialChain::warnings(), named by its URDF link.
 #include <string>
 
 #include "hinfcon/robot/serial_chain.h"

@@ -1,7 +1,9 @@
 #pragma once
 // `hinfcon inspect` (issue 20): what a robot model (and a constraint on it) computes at one state,
 // with the identities that check it:
-//   M(θ), its eigenvalues (Property 1: positive definite), C(θ, θ̇), G(θ);
+//   the robot's warnings (RobotModel::warnings: massless or physically inconsistent links);
+//   M(θ), its eigenvalues (Property 1: positive definite; a robot whose M(θ) is not is refused at
+//     that θ, check_mass_matrix), C(θ, θ̇), G(θ);
 //   the regressor Ω1(θ, θ̇, a, b) of (8) at random a, b and the residual
 //     ‖Ω1ᵀΦ1 − (M a + C b + G)‖ relative to ‖M a‖ + ‖C b‖ + ‖G‖ (an identity: rounding level);
 //   Ṁ − 2C skew-symmetric (Property 2): Ṁ by central differences along θ̇, the residual
@@ -39,6 +41,7 @@ struct ConstraintView {
 
 struct InspectReport {
   std::string robot;
+  std::vector<std::string> warnings;  // the robot's, one line each
   int dof = 0, num_params = 0;
   Eigen::VectorXd q, qd, a, b;
   Eigen::MatrixXd M, C;
@@ -52,7 +55,8 @@ struct InspectReport {
   std::optional<ConstraintView> constraint;
 };
 
-// Throws ConfigError when q, qd have the wrong size or are not finite.
+// Throws ConfigError when q, qd have the wrong size or are not finite, and when M(q) is not positive
+// definite (naming q and the smallest eigenvalue).
 InspectReport inspect(const RobotModel& robot, const Constraint* constraint, const Vec& q,
                       const Vec& qd, const InspectOptions& options = {});
 
