@@ -357,7 +357,8 @@ BOOST_AUTO_TEST_CASE(missing_dh_inertia) {
 // warning naming the link and what is violated. Refused is a start where M(θ) is not positive
 // definite, a negative mass and a non-finite number.
 int warnings_with(const Scenario& sc, const std::string& fragment) {
-  const std::vector<std::string>& w = build_robot(sc.robot)->warnings();
+  const std::shared_ptr<const RobotModel> robot = build_robot(sc.robot);
+  const std::vector<std::string>& w = robot->warnings();
   for (const std::string& line : w) BOOST_TEST_MESSAGE(line);
   return static_cast<int>(std::count_if(w.begin(), w.end(), [&](const std::string& line) {
     return line.find(fragment) != std::string::npos;
@@ -365,19 +366,28 @@ int warnings_with(const Scenario& sc, const std::string& fragment) {
 }
 
 BOOST_AUTO_TEST_CASE(inertia_not_positive_definite) {
-  // I_zz = −0.05: M22 = m2 lc2² + I_zz = 0.013 and det M = 0.0140 − 0.0441 cos² q2 > 0 near the
-  // start (q2 ≈ 1.6), so M(θ) is positive definite there.
-  const std::string text = dh_with("[1e-4, 0.0, 0.0, 0.05, 0.0, 0.05]", "[1e-4, 0.0, 0.0, 0.05, 0.0, -0.05]");
+  // I_zz = −0.04: M22 = m2 lc2² + I_zz = ε = 0.023 and, with A = I1 + m1 lc1² + m2 l1² = 1.07325
+  // and b = m2 l1 lc2 = 0.21, det M = ε A − b² cos² q2 = 0.0247 − 0.0441 cos² q2 > 0 at the start
+  // (q2 = 0.96), so M(θ) is positive definite there. (With −0.05 it is not: the next case.)
+  const std::string text = dh_with("[1e-4, 0.0, 0.0, 0.05, 0.0, 0.05]", "[1e-4, 0.0, 0.0, 0.05, 0.0, -0.04]");
   BOOST_TEST(warnings_with(parse(text), "joint 2 (joint2) link: inertia about the centre of mass "
                                         "is not positive definite") == 1);
 }
 
 BOOST_AUTO_TEST_CASE(start_where_M_is_not_positive_definite) {
-  // I_zz = −0.07: M22 = 0.063 − 0.07 < 0 for every θ.
-  const std::string text = dh_with("[1e-4, 0.0, 0.0, 0.05, 0.0, 0.05]", "[1e-4, 0.0, 0.0, 0.05, 0.0, -0.07]");
-  expect_error(text, line_of(text, "desired = true"), "start.desired",
-               "the start configuration: M(theta) of robot dh is not positive definite at theta = [");
-  expect_error(text, line_of(text, "desired = true"), "start.desired", "smallest eigenvalue -");
+  // I_zz = −0.07: M22 = 0.063 − 0.07 < 0 for every θ. I_zz = −0.05: ε = 0.013 and
+  // det M = 0.01395 − 0.0441 cos² q2 < 0 at the start q2 = 0.96 (cos² = 0.329), though M is
+  // positive definite elsewhere (|cos q2| < 0.562): refused because of where the run starts.
+  for (const char* izz : {"-0.07]", "-0.05]"}) {
+    const std::string text =
+        dh_with("[1e-4, 0.0, 0.0, 0.05, 0.0, 0.05]", std::string("[1e-4, 0.0, 0.0, 0.05, 0.0, ") + izz);
+    BOOST_TEST_CONTEXT(izz) {
+      expect_error(text, line_of(text, "desired = true"), "start.desired",
+                   "the start configuration: M(theta) of robot dh is not positive definite at "
+                   "theta = [");
+      expect_error(text, line_of(text, "desired = true"), "start.desired", "smallest eigenvalue -");
+    }
+  }
 }
 
 BOOST_AUTO_TEST_CASE(inertia_breaks_the_triangle_inequality) {
