@@ -146,7 +146,7 @@ std::string inspect_text(const InspectReport& r) {
   for (const std::string& w : r.warnings) os << "warning: " << w << "\n";
   os << "theta (rad)\n" << vector_text(r.q) << "theta_dot (rad/s)\n" << vector_text(r.qd);
   os << "M(theta) (kg m^2), eigenvalues " << r.M_eigenvalues.transpose()
-     << (r.M_eigenvalues.minCoeff() > 0.0 ? " (positive definite)\n" : " (NOT positive definite)\n")
+     << " (positive definite: inspect refuses a q where it is not)\n"
      << matrix_text(r.M);
   os << "C(theta, theta_dot) (kg m^2/s)\n" << matrix_text(r.C);
   os << "G(theta) (N m)\n" << vector_text(r.G);
