@@ -133,6 +133,10 @@ install(DIRECTORY lib/include/ analysis/include/ reports/include/
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.h")
 get_directory_property(HINFCON_SCENARIO_FILES DIRECTORY lib DEFINITION HINFCON_BUILTIN_SCENARIOS)
 install(FILES ${HINFCON_SCENARIO_FILES} DESTINATION ${CMAKE_INSTALL_DATADIR}/hinfcon/scenarios)
+# The published robot tables (lib/robots/: the PUMA 560, the Slotine-Li arm), files for
+# `hinfcon inspect --robot FILE` and scenarios' [robot] sections; not compiled in.
+file(GLOB HINFCON_ROBOT_FILES ${CMAKE_CURRENT_SOURCE_DIR}/lib/robots/*.toml)
+install(FILES ${HINFCON_ROBOT_FILES} DESTINATION ${CMAKE_INSTALL_DATADIR}/hinfcon/robots)
 
 # SUNDIALS: the components the libraries link, read off their link lists (so a component added
 # beside cvodes is found by the package too). The -O3 build of .ci/build-sundials lives in this
