@@ -24,16 +24,22 @@ endif()
 option(HINFCON_EIGEN_NAN_INIT "Initialise Eigen matrices to NaN (debug aid)" OFF)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-# SUNDIALS: the -O3 build of cvodes and idas that .ci/build-sundials installs (static, from
-# Debian's source package) when it is there, else Debian's libsundials-dev, which is built without
-# optimisation (shared/TOOLCHAIN.md). Only SUNDIALS::cvodes and SUNDIALS::idas are linked, all
-# from one of the two, so no program holds two copies of a SUNDIALS library.
+# SUNDIALS: the -O3 build of cvodes, idas and arkode that .ci/build-sundials installs (static,
+# from Debian's source package) when it is there, else Debian's libsundials-dev (which ships
+# libsundials_arkode too), built without optimisation (shared/TOOLCHAIN.md). Only SUNDIALS::cvodes,
+# SUNDIALS::idas and SUNDIALS::arkode are linked, all from one of the two, so no program holds two
+# builds of a SUNDIALS library (the serial N_Vector the three solver libraries each contain is
+# then one and the same code).
 set(HINFCON_SUNDIALS_O3_PREFIX "${PROJECT_SOURCE_DIR}/.deps/sundials-6.4.1-O3" CACHE PATH
     "Install prefix of the -O3 SUNDIALS build (.ci/build-sundials); used when its stamp file exists")
 if(HINFCON_SUNDIALS_O3_PREFIX AND EXISTS "${HINFCON_SUNDIALS_O3_PREFIX}/hinfcon-sundials.stamp")
+  if(NOT EXISTS "${HINFCON_SUNDIALS_O3_PREFIX}/lib/libsundials_arkode.a")
+    message(FATAL_ERROR "hinfcon: the -O3 SUNDIALS in ${HINFCON_SUNDIALS_O3_PREFIX} has no "
+            "ARKODE (an older recipe of .ci/build-sundials): run .ci/build-sundials again")
+  endif()
   set(SUNDIALS_DIR "${HINFCON_SUNDIALS_O3_PREFIX}/lib/cmake/sundials" CACHE PATH
       "The directory containing SUNDIALSConfig.cmake" FORCE)
-  find_package(SUNDIALS 6.4.1 EXACT REQUIRED COMPONENTS cvodes idas CONFIG NO_DEFAULT_PATH
+  find_package(SUNDIALS 6.4.1 EXACT REQUIRED COMPONENTS cvodes idas arkode CONFIG NO_DEFAULT_PATH
                PATHS "${SUNDIALS_DIR}")
   set(HINFCON_SUNDIALS_KIND "-O3 build from .ci/build-sundials, static")
 else()
@@ -42,7 +48,7 @@ else()
                        OR SUNDIALS_DIR MATCHES "/\\.deps/sundials-[^/]*-O3/"))
     unset(SUNDIALS_DIR CACHE)
   endif()
-  find_package(SUNDIALS 6.4 REQUIRED COMPONENTS cvodes idas)
+  find_package(SUNDIALS 6.4 REQUIRED COMPONENTS cvodes idas arkode)
   if(SUNDIALS_DIR MATCHES "^/usr/lib/")
     set(HINFCON_SUNDIALS_KIND "Debian's libsundials-dev, unoptimised (-O0); run .ci/build-sundials for the -O3 build")
   else()

@@ -34,6 +34,7 @@ struct GainArgs {
   double T = 0.0;
   bool T_given = false;
   bool no_reference = false;
+  std::string method;  // empty: the scenario's numerics.method or the mode's default
   std::string out = "out/gain";
 };
 
@@ -274,7 +275,8 @@ void run_sweep(const Scenario& sc, const GainArgs& a, const DisturbanceSpec& dis
 }
 
 void run_gain(const GainArgs& a) {
-  const Scenario sc = load_scenario(a.scenario);
+  Scenario sc = load_scenario(a.scenario);
+  apply_method_option(a.method, sc);
   // refuses controllers without a γ
   gain::inequality_channels(
       *make_design(sc.controller, parse_kind<ControllerKind>(a.controller, "--controller")));
@@ -313,6 +315,7 @@ void register_gain(CLI::App& app) {
                       "; gammas in the design's own numbering, K_R as a multiple of I) and draw "
                       "the gain plot");
   add_horizon_option(*cmd, args->T);
+  add_method_option(*cmd, args->method);
   cmd->add_flag("--no-reference", args->no_reference,
                 "Skip the reference run without exogenous input (no incremental gain)");
   add_out_option(*cmd, args->out);

@@ -26,7 +26,7 @@ struct SimulateArgs {
   int root_count_every = 10;
   std::string out = "out/simulate";
   double T = 0.0;  // used when --T was given
-  std::string method = "adams";
+  std::string method;        // empty: the scenario's numerics.method or the mode's default
   std::string disturbance;  // empty: the scenario's [disturbance]
   std::string mode;               // empty: the scenario's numerics.mode
   double Ts = 0.0;                // used when --Ts was given
@@ -38,6 +38,7 @@ struct SimulateArgs {
 Scenario scenario_with_mode(const SimulateArgs& a, const CLI::App& cmd) {
   Scenario sc = load_scenario(a.scenario);
   if (!a.mode.empty()) sc.numerics.mode = parse_kind<TimeModeKind>(a.mode, "--mode");
+  apply_method_option(a.method, sc);
   const std::string mode = std::string("(the mode is ") + name_of(sc.numerics.mode) + ")";
   const bool sampled = sc.numerics.mode == TimeModeKind::kSampled;
   refuse_unused(cmd, "--Ts", sampled, "with --mode sampled " + mode);
@@ -62,7 +63,6 @@ void run_simulate(const SimulateArgs& a, const CLI::App& cmd) {
   const std::string controller_samples = controller_samples_problem(setup.options.T, sc.numerics.Ts);
   if (sc.numerics.mode == TimeModeKind::kSampled && !controller_samples.empty())
     throw ConfigError((cmd.count("--Ts") > 0 ? "--Ts: " : "--T: ") + controller_samples);
-  setup.options.method = parse_kind<IntegratorMethod>(a.method, "--method");
   setup.options.root_count_every = a.root_count_every;
   const DisturbanceSpec dist =
       cmd.count("--disturbance") > 0 ? parse_disturbance_spec(a.disturbance) : sc.disturbance;
@@ -128,10 +128,7 @@ void register_simulate(CLI::App& app) {
                   "numerics.sensor_bandwidth, 2 pi 100)")
       ->type_name("RAD_PER_S")
       ->check(in_range(limits::kSensorBandwidth));
-  cmd->add_option("--method", args->method,
-                  "Integrator: adams (CVODES Adams, fixed-point) or bdf (CVODES BDF, Newton)")
-      ->capture_default_str()
-      ->check(CLI::IsMember({"adams", "bdf"}));
+  add_method_option(*cmd, args->method);
   add_disturbance_option(*cmd, args->disturbance);
   cmd->callback([args, cmd]() { run_simulate(*args, *cmd); });
 }

@@ -37,6 +37,7 @@ struct WorstCaseArgs {
   std::string linear;
   std::string scenario, controller = "hinf2", actuator = "deadzone", channels = "torque";
   double T = 0.0;  // closed loop: horizon (default: the scenario's)
+  std::string method;  // closed loop: the integrator (empty: the scenario's or the mode's default)
   double fd_step = 1e-4;
   std::string algorithm = "bobyqa";
   std::string local_algorithm = "bobyqa";
@@ -95,6 +96,7 @@ Subject make_system(const WorstCaseArgs& a, DisturbanceBasis basis) {
   if (!a.scenario.empty()) {
     ClosedLoopSubject cl;
     cl.scenario = load_scenario(a.scenario);
+    apply_method_option(a.method, cl.scenario);
     cl.controller = parse_kind<ControllerKind>(a.controller, "--controller");
     cl.actuator = parse_kind<ActuatorKind>(a.actuator, "--actuator");
     cl.channels = parse_channels(a.channels);
@@ -110,7 +112,8 @@ Subject make_system(const WorstCaseArgs& a, DisturbanceBasis basis) {
                    ": gain = common scale c on the gammas, at most 1";
     s.reproduce = "--scenario " + shell_quoted(a.scenario) + " --controller " + a.controller +
                   " --actuator " + a.actuator + " --channels " + a.channels + " --T " +
-                  format_number(basis.horizon) + " --fd-step " + format_number(a.fd_step);
+                  format_number(basis.horizon) + " --fd-step " + format_number(a.fd_step) +
+                  (a.method.empty() ? "" : " --method " + a.method);
     return s;
   }
   if (a.linear.empty())
@@ -144,7 +147,7 @@ std::string reproduction_command(const WorstCaseArgs& a, const Subject& subject,
 // The options of the other system, method or basis than the one chosen are refused.
 void refuse_unused_options(const WorstCaseArgs& a, const CLI::App& cmd) {
   const bool closed = !a.scenario.empty();
-  for (const char* o : {"--controller", "--actuator", "--channels", "--T", "--fd-step"})
+  for (const char* o : {"--controller", "--actuator", "--channels", "--T", "--fd-step", "--method"})
     refuse_unused(cmd, o, closed, "with --scenario (the closed loop)");
   refuse_unused(cmd, "--horizon", !closed, "with --linear (the closed loop's horizon is --T)");
   refuse_unused(cmd, "--local-algorithm", a.algorithm == "mlsl", "with --algorithm mlsl");
@@ -252,6 +255,7 @@ void register_worstcase(CLI::App& app) {
       ->capture_default_str()
       ->group("System");
   add_horizon_option(*cmd, args->T)->group("System");
+  add_method_option(*cmd, args->method)->group("System");
   cmd->add_option("--fd-step", args->fd_step,
                   "Closed loop, mma/slsqp: central-difference step relative to the disturbance's "
                   "norm (2 simulations per coefficient per gradient)")

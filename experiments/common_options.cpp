@@ -7,6 +7,7 @@
 #include "hinfcon/common/error.h"
 #include "hinfcon/common/kinds.h"
 #include "hinfcon/scenario/scenario_file.h"
+#include "hinfcon/sim/integrator.h"
 
 namespace hinfcon::cli {
 
@@ -58,6 +59,20 @@ CLI::Validator in_range(const ValueRange& r) {
 CLI::Option* add_horizon_option(CLI::App& cmd, double& T) {
   return cmd.add_option("--T", T, "Horizon in s (default: the scenario's numerics.T)")
       ->check(in_range(limits::kHorizon));
+}
+
+CLI::Option* add_method_option(CLI::App& cmd, std::string& method) {
+  return cmd
+      .add_option("--method", method,
+                  "Integrator: adams (CVODES Adams-Moulton, fixed-point iteration), bdf (CVODES "
+                  "BDF, Newton with a dense solver), dopri5 (ARKODE ERKStep Dormand-Prince "
+                  "5(4)) or verner6 (ARKODE ERKStep Verner 6(5)); default: the scenario's "
+                  "numerics.method, else " + default_integrator_text())
+      ->check(CLI::IsMember(names_of<IntegratorMethod>()));
+}
+
+void apply_method_option(const std::string& method, Scenario& sc) {
+  if (!method.empty()) sc.numerics.method = parse_kind<IntegratorMethod>(method, "--method");
 }
 
 void refuse_unused(const CLI::App& cmd, const std::string& option, bool used,

@@ -6,6 +6,10 @@
 
 #include "hinfcon/common/limits.h"
 
+namespace hinfcon {
+struct Scenario;
+}
+
 namespace hinfcon::cli {
 
 // --scenario: a built-in scenario (the names of builtin_scenario_names()) or a TOML file.
@@ -22,6 +26,12 @@ CLI::Validator in_range(const ValueRange& r);
 // --T: the horizon in s, within limits::kHorizon; the option's count() tells whether it was given
 // (otherwise the scenario's numerics.T).
 CLI::Option* add_horizon_option(CLI::App& cmd, double& T);
+
+// --method: the integrator (adams, bdf, dopri5, verner6), replacing the scenario's
+// numerics.method; empty (not given): the scenario's, else the time mode's default.
+CLI::Option* add_method_option(CLI::App& cmd, std::string& method);
+// The scenario with --method applied when it was given.
+void apply_method_option(const std::string& method, Scenario& sc);
 // An option given where it has no effect is an error, not a warning: a run that silently ignores
 // what was typed (--Ts in the continuous mode) would be read as a run with it. Throws
 // ConfigError("<option>: only used <when>") when `option` was given and `used` is false.

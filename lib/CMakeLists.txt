@@ -42,7 +42,9 @@ add_library(hinfcon
   src/sim/accounting.cpp
   src/sim/closed_loop.cpp
   src/sim/cvodes.cpp
+  src/sim/erkstep.cpp
   src/sim/force_loop.cpp
+  src/sim/integrator.cpp
   src/sim/loop_enclosure.cpp
   src/sim/loop_roots.cpp
   src/sim/run.cpp
@@ -55,7 +57,7 @@ target_include_directories(hinfcon PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_definitions(hinfcon PUBLIC HINFCON_VERSION="${PROJECT_VERSION}")
 target_link_libraries(hinfcon
   PUBLIC Eigen3::Eigen Ceres::ceres
-  PRIVATE hinfcon_warnings SUNDIALS::cvodes tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
+  PRIVATE hinfcon_warnings SUNDIALS::cvodes SUNDIALS::arkode tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
 # src/sim/loop_enclosure.cpp: Boost.Interval needs the FPU's directed rounding honoured
 # (TOOLCHAIN.md); no other file of the library instantiates interval arithmetic.
 target_link_libraries(hinfcon PRIVATE Boost::headers)

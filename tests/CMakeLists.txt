@@ -46,6 +46,7 @@ set(HINFCON_TEST_SOURCES
   shape/test_check.cpp
   sim/test_dae_crosscheck.cpp
   sim/test_force_loop.cpp
+  sim/test_integrators.cpp
   sim/test_simulator.cpp
   sim/test_time_modes.cpp
   worstcase/test_closed_loop_search.cpp

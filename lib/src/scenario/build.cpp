@@ -2,6 +2,7 @@
 
 #include "hinfcon/common/error.h"
 #include "hinfcon/constraint/surfaces.h"
+#include "hinfcon/sim/integrator.h"
 
 namespace hinfcon {
 
@@ -90,6 +91,7 @@ ScenarioSetup build_setup(const Scenario& s) {
   out.options.rtol = s.numerics.rtol;
   out.options.atol = s.numerics.atol;
   out.options.output_rate = s.numerics.output_rate;
+  out.options.method = s.numerics.method.value_or(default_integrator(s.numerics.mode));
   out.options.project_start = s.start.project;
   return out;
 }

@@ -81,7 +81,8 @@ void in_range(const TomlTable& t, const char* key, const ValueRange& r, double& 
 }  // namespace
 
 void read_numerics(const TomlTable& t, NumericsSpec& out) {
-  t.allow({"T", "rtol", "atol", "output_rate", "mode", "Ts", "sample_force", "sensor_bandwidth"});
+  t.allow({"T", "rtol", "atol", "output_rate", "mode", "Ts", "sample_force", "sensor_bandwidth",
+           "method"});
   in_range(t, "T", limits::kHorizon, out.T);
   in_range(t, "rtol", limits::kRtol, out.rtol);
   in_range(t, "atol", limits::kAtol, out.atol);
@@ -101,6 +102,14 @@ void read_numerics(const TomlTable& t, NumericsSpec& out) {
       t.fail("sample_force", "expected solved or held, got '" + force + "'");
   }
   in_range(t, "sensor_bandwidth", limits::kSensorBandwidth, out.sensor_bandwidth);
+  if (t.find("method")) {
+    const std::string method = t.string("method");
+    IntegratorMethod m{};
+    if (!lookup_kind(method, m))
+      t.fail("method", "unknown integrator method '" + method + "' (known: " +
+                           join_names(names_of<IntegratorMethod>()) + ")");
+    out.method = m;
+  }
   const std::string controller_samples = controller_samples_problem(out.T, out.Ts);
   if (out.mode == TimeModeKind::kSampled && !controller_samples.empty())
     t.fail(t.find("Ts") ? "Ts" : "T", controller_samples);

@@ -111,13 +111,14 @@ Cvodes::Cvodes(int size, double t0, const double* y0, const Settings& s, Callbac
 
 Cvodes::~Cvodes() = default;
 
-int Cvodes::step(double tstop, double& t) {
+Integrator::Outcome Cvodes::step(double tstop, double& t) {
   check_flag(CVodeSetStopTime(impl_->mem, tstop), "CVodeSetStopTime", t);
-  return CVode(impl_->mem, tstop, impl_->y, &t, CV_ONE_STEP);
+  last_flag_ = CVode(impl_->mem, tstop, impl_->y, &t, CV_ONE_STEP);
+  if (last_flag_ < 0) return Outcome::kFailed;
+  if (last_flag_ == CV_TSTOP_RETURN) return Outcome::kStop;
+  if (last_flag_ == CV_ROOT_RETURN) return Outcome::kRoot;
+  return Outcome::kStep;
 }
-
-bool Cvodes::reached_stop(int flag) { return flag == CV_TSTOP_RETURN; }
-bool Cvodes::found_root(int flag) { return flag == CV_ROOT_RETURN; }
 
 void Cvodes::dense_output(double t, double* y) {
   check_flag(CVodeGetDky(impl_->mem, t, 0, impl_->ytmp), "CVodeGetDky", t);

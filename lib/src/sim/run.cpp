@@ -1,4 +1,5 @@
-// Simulator::run: the integration of one closed-loop run on CVODES (simulator.h).
+// Simulator::run: the integration of one closed-loop run (simulator.h) on the integrator of
+// SimOptions::method (sim/integrator.h: CVODES or ARKODE ERKStep).
 #include "hinfcon/sim/simulator.h"
 
 #include <algorithm>
@@ -8,7 +9,7 @@
 
 #include "hinfcon/common/error.h"
 #include "hinfcon/common/interrupt.h"
-#include "hinfcon/sim/cvodes.h"
+#include "hinfcon/sim/integrator.h"
 #include "instant_loop.h"
 
 namespace hinfcon {
@@ -47,8 +48,8 @@ void declare_plant_columns(int n, int m, Columns& c) {
   c.add(Signal::kLoopRoots);
 }
 
-void add_stats(const Cvodes& cv, SolverStats& s) {
-  const Cvodes::Stats c = cv.stats();
+void add_stats(const Integrator& cv, SolverStats& s) {
+  const Integrator::Stats c = cv.stats();
   s.steps += c.steps;
   s.rhs_evals += c.rhs_evals;
   s.error_test_failures += c.error_test_failures;
@@ -90,14 +91,14 @@ void start_on_manifold(const Plant& plant, const SimOptions& opt, Vec& q0, Vec& 
 
 }  // namespace
 
-// One run: the CVODES callbacks, the recorder, and the stepping between the stops (the law's
+// One run: the integrator's callbacks, the recorder, and the stepping between the stops (the law's
 // input jumps and T) with the outputs on their grid.
-struct Simulator::Run final : Cvodes::Callbacks {
+struct Simulator::Run final : Integrator::Callbacks {
   Simulator& sim;
   Trajectory& traj;
   Instant scratch, rec;
   long n_recorded = 0;
-  std::exception_ptr pending;  // a recoverable failure, rethrown if CVODES gives up
+  std::exception_ptr pending;  // a recoverable failure, rethrown if the integrator gives up
 
   Run(Simulator& s, Trajectory& t)
       : sim(s), traj(t), scratch(s.make_instant()), rec(s.make_instant()) {}
@@ -107,7 +108,7 @@ struct Simulator::Run final : Cvodes::Callbacks {
       sim.solve(t, y, scratch, LoopPurpose::kStage, false);
     } catch (const NumericalError& e) {
       // A loop without a physical root (or a diverged state) at a trial stage of a step need not
-      // lie on the solution: recoverable, so CVODE retries with a smaller step. Only when the
+      // lie on the solution: recoverable, so the integrator retries with a smaller step. Only when the
       // retries fail (the fold is on the trajectory) does CVode return an error, and the loop's
       // exception is rethrown.
       if (e.flag() == kLoopSolveFlag || e.flag() == kDivergenceFlag) {
@@ -129,9 +130,9 @@ struct Simulator::Run final : Cvodes::Callbacks {
   // The initial state y0 = [θ¹, θ̇¹, z(0)] (and the first sample of a sampled law solving its loop).
   Eigen::VectorXd initial_state(const Vec& q0, const Vec& qd0);
   void integrate(const Eigen::VectorXd& y0);
-  [[noreturn]] void step_failed(const Cvodes& cv, int flag, double t);
+  [[noreturn]] void step_failed(const Integrator& cv, double t);
   // After a step that reached a stop (or a root): events, a sample instant, the restart.
-  void restart(Cvodes& cv, bool root, bool stopped, double t);
+  void restart(Integrator& cv, bool root, bool stopped, double t);
 };
 
 void Simulator::Run::record(double t, const double* y) {
@@ -187,7 +188,7 @@ Eigen::VectorXd Simulator::Run::initial_state(const Vec& q0, const Vec& qd0) {
   return y0;
 }
 
-void Simulator::Run::step_failed(const Cvodes& cv, int flag, double t) {
+void Simulator::Run::step_failed(const Integrator& cv, double t) {
   if (pending) std::rethrow_exception(pending);
   if (cv.pending) std::rethrow_exception(cv.pending);
   // The loop slope falling towards 0 (a fold ahead) makes λ̇ grow without bound, so the error
@@ -201,12 +202,12 @@ void Simulator::Run::step_failed(const Cvodes& cv, int flag, double t) {
                  format_number(sim.opt_.t0) +
                  " s: a slope falling to 0 is a fold of the loop (Theorem 1, condition 3)";
   const int N = sim.state_size();
-  throw NumericalError("CVODES CVode failed (" + cv.last_message() + ")" + slope_note, t,
+  throw NumericalError(cv.failed_call() + " failed (" + cv.last_message() + ")" + slope_note, t,
                        "y = " + format_vector(Eigen::Map<const Eigen::VectorXd>(cv.y(), N)),
-                       "flag " + Cvodes::flag_name(flag));
+                       "flag " + cv.failure_flag());
 }
 
-void Simulator::Run::restart(Cvodes& cv, bool root, bool stopped, double t) {
+void Simulator::Run::restart(Integrator& cv, bool root, bool stopped, double t) {
   if (root) {
     ++traj.stats.events;
     cv.flip_root_directions();
@@ -227,7 +228,7 @@ void Simulator::Run::restart(Cvodes& cv, bool root, bool stopped, double t) {
 
 void Simulator::Run::integrate(const Eigen::VectorXd& y0) {
   const SimOptions& o = sim.opt_;
-  Cvodes::Settings cs;
+  Integrator::Settings cs;
   cs.method = o.method;
   cs.rtol = o.rtol;
   cs.atol = o.atol;
@@ -236,7 +237,9 @@ void Simulator::Run::integrate(const Eigen::VectorXd& y0) {
                     ? o.min_step
                     : 10.0 * std::numeric_limits<double>::epsilon() * std::max(1.0, std::abs(o.T));
   cs.num_roots = sim.loop_.num_events();
-  Cvodes cv(static_cast<int>(y0.size()), o.t0, y0.data(), cs, *this);
+  const std::unique_ptr<Integrator> integrator =
+      make_integrator(static_cast<int>(y0.size()), o.t0, y0.data(), cs, *this);
+  Integrator& cv = *integrator;
   traj.stats.method = cv.method_name();
   std::vector<double> stops = sim.loop_.breakpoints(o.T);
   stops.push_back(o.T);
@@ -251,14 +254,15 @@ void Simulator::Run::integrate(const Eigen::VectorXd& y0) {
     while (next <= out.last) {
       while (istop < stops.size() && stops[istop] <= t + 1e-14) ++istop;
       throw_if_interrupted();
-      const int flag = cv.step(stops[std::min(istop, stops.size() - 1)], t);
-      if (flag < 0) step_failed(cv, flag, t);
+      const Integrator::Outcome outcome = cv.step(stops[std::min(istop, stops.size() - 1)], t);
+      if (outcome == Integrator::Outcome::kFailed) step_failed(cv, t);
       pending = nullptr;  // a failed trial stage that the step-size control recovered from
       // At a jump of the law's inputs (λ_d) the loop equation itself jumps: its root is not
       // continued in time across it but started afresh from the law's guess, as at t = 0. The
       // inputs are right-continuous: samples of the step that ends at the jump and lie before it
       // see the old inputs, a sample at the jump sees the new ones.
-      const bool stopped = Cvodes::reached_stop(flag), root = Cvodes::found_root(flag);
+      const bool stopped = outcome == Integrator::Outcome::kStop,
+                 root = outcome == Integrator::Outcome::kRoot;
       bool switched = !stopped;
       auto switch_segment = [&]() {
         sim.force_loop_.restart_segment();

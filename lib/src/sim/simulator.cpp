@@ -7,7 +7,6 @@
 
 #include "hinfcon/common/error.h"
 #include "hinfcon/common/limits.h"
-#include "hinfcon/sim/cvodes.h"
 #include "instant_loop.h"
 
 namespace hinfcon {

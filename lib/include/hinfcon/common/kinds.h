@@ -17,8 +17,9 @@ enum class ActuatorKind { kIdeal, kDeadzone, kBacklash };
 enum class TimeModeKind { kContinuous, kSampled, kSensor };
 // Sampled mode: the force a sample measures (modes/sampled.h).
 enum class SampleForce { kSolved, kHeld };
-// The integrator of a run (sim/simulator.h).
-enum class IntegratorMethod { kAdams, kBdf };
+// The integrator of a run (sim/integrator.h): CVODES Adams or BDF, or an explicit embedded
+// Runge–Kutta pair of ARKODE's ERKStep (Dormand–Prince 5(4), Verner 6(5)).
+enum class IntegratorMethod { kAdams, kBdf, kDormandPrince, kVerner };
 
 // The name table of an enum E: Kinds<E>::table lists every value with its name, Kinds<E>::what
 // says what the values are ("controller", …) for messages.
@@ -44,8 +45,9 @@ HINFCON_DEFINE_KINDS(TimeModeKind, "time mode", 3, {TimeModeKind::kContinuous, "
               {TimeModeKind::kSampled, "sampled"}, {TimeModeKind::kSensor, "sensor"});
 HINFCON_DEFINE_KINDS(SampleForce, "sample force", 2, {SampleForce::kSolved, "solved"},
               {SampleForce::kHeld, "held"});
-HINFCON_DEFINE_KINDS(IntegratorMethod, "integrator method", 2, {IntegratorMethod::kAdams, "adams"},
-              {IntegratorMethod::kBdf, "bdf"});
+HINFCON_DEFINE_KINDS(IntegratorMethod, "integrator method", 4, {IntegratorMethod::kAdams, "adams"},
+              {IntegratorMethod::kBdf, "bdf"}, {IntegratorMethod::kDormandPrince, "dopri5"},
+              {IntegratorMethod::kVerner, "verner6"});
 #undef HINFCON_KINDS
 
 // The name of a value ("hinf2").

@@ -135,6 +135,9 @@ struct NumericsSpec {
   double Ts = 1e-3;                                      // s, sampled-data period
   SampleForce sample_force = SampleForce::kSolved;       // sampled: the force a sample sees
   double sensor_bandwidth = 2.0 * 3.14159265358979323846 * 100.0;  // rad/s, force sensor ω_s
+  // The integrator (adams | bdf | dopri5 | verner6); empty: the mode's default
+  // (default_integrator in sim/integrator.h).
+  std::optional<IntegratorMethod> method;
 };
 
 struct Scenario {

@@ -1,5 +1,6 @@
 #pragma once
-// Exact simulation of the constrained manipulator (1)–(5) under a closed-loop law, on CVODES.
+// Exact simulation of the constrained manipulator (1)–(5) under a closed-loop law, on CVODES or
+// ARKODE's ERKStep (sim/integrator.h; SimOptions::method).
 //
 // Formulation: coordinate partitioning. The integrated state is y = [θ¹, θ̇¹, z]; at every
 // evaluation θ² is solved from Ψ(θ¹, θ²) = 0 by Newton (to 1e-13) and θ̇² = −J2⁻¹J1θ̇¹ (13), so the
@@ -41,10 +42,13 @@ struct SimOptions {
   double t0 = 0.0, T = 20.0;
   double rtol = 1e-8, atol = 1e-10;
   double output_rate = 100.0;  // samples per second (t0 and T always included)
-  // Adams (fixed-point iteration) or BDF (Newton, dense direct solver).
+  // CVODES Adams (fixed-point iteration) or BDF (Newton, dense direct solver), or an explicit
+  // embedded Runge–Kutta pair of ARKODE ERKStep (dopri5, verner6). The actuator's kinks are
+  // located by the integrator's root finding with each of them. A scenario's runs take
+  // numerics.method, else default_integrator(mode) (build_setup).
   IntegratorMethod method = IntegratorMethod::kAdams;
   long max_steps = 500000;  // per interval between restarts
-  // CVODE's smallest step (s). Approaching a fold of the force loop, every trial stage beyond it
+  // The integrator's smallest step (s). Approaching a fold of the force loop, every trial stage beyond it
   // fails (recoverably) and the accepted steps shrink towards the fold without reaching it; below
   // this step the run stops with the fold's message, its time and state. 0: 10 ε max(1, |T|),
   // a tenth of the lower bound CVODE puts on its own initial step (100 ε |t|), so it never limits
