@@ -34,6 +34,9 @@ std::unique_ptr<Integrator> make_integrator(int size, double t0, const double* y
 //   sampled (Ts = 1 ms, 19,999 restarts), the four laws on ideal and dead-zone: 377,892–379,522
 //     RHS with adams, 429,418–453,316 with dopri5.
 //   sensor, hinf2/deadzone: 13,639 RHS with bdf, 189,927 with adams, 270,096 with dopri5.
+//   Simulator::run over T = 2 s (callgrind as above, hinf2): backlash 874 M adams / 905 M dopri5;
+//     sampled dead-zone 823 M adams / 889 M dopri5; sensor dead-zone 87 M bdf / 833 M adams /
+//     839 M dopri5. Continuous hinf2/deadzone with bdf, T = 20 s: 672 M (9,183 RHS).
 //
 // Every right-hand side solves the force loop (about 21 k instructions at this code's state), so
 // the evaluation count decides: CVODES Adams, with 4–7 times fewer evaluations than the explicit
