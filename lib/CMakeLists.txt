@@ -45,6 +45,7 @@ add_library(hinfcon
   src/sim/force_loop.cpp
   src/sim/loop_enclosure.cpp
   src/sim/loop_roots.cpp
+  src/sim/loop_scan.cpp
   src/sim/run.cpp
   src/sim/simulator.cpp
   src/sim/stop.cpp

@@ -46,7 +46,9 @@ set(HINFCON_TEST_SOURCES
   shape/test_check.cpp
   sim/test_dae_crosscheck.cpp
   sim/test_force_loop.cpp
+  sim/test_root_count.cpp
   sim/test_simulator.cpp
+  sim/test_step_extras.cpp
   sim/test_time_modes.cpp
   worstcase/test_closed_loop_search.cpp
   worstcase/test_worstcase.cpp)

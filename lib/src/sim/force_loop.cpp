@@ -15,11 +15,13 @@ void ForceLoop::reset() {
   have_sample_ = false;
   history_.clear();
   rescues_ = 0;
+  ++segments_;
 }
 
 void ForceLoop::restart_segment() {
   have_last_ = false;
   pred_count_ = 0;
+  ++segments_;
 }
 
 double ForceLoop::tolerance(const LoopFunction& G, const VecC& lambda) const {
@@ -78,6 +80,20 @@ bool ForceLoop::local(LoopFunction& G, double t, LoopPurpose purpose, LoopSoluti
   // on a falling root within the tolerance by chance; recorded samples re-solve with Newton and
   // check the slope there.)
   bool fast = false;
+  // A recorded sample (or another instant asking for the slope) lies behind the last step's end:
+  // its root is interpolated in time through the last three roots the integration solved, which
+  // brackets it, so Newton from there takes one step and then evaluates the slope at the root.
+  // When that does not end on a positive-slope root the solve is done as before, from the last
+  // root: the interpolation only chooses a closer start.
+  if (purpose == LoopPurpose::kAtRoot && continued && predict_at(t, lam)) {
+    prediction_ = lam;
+    seen_.clear();
+    have_bracket_ = false;
+    if (newton(G, false, lam, out, res) == NewtonEnd::kPhysical) {
+      local_end_ = NewtonEnd::kPhysical;
+      return true;
+    }
+  }
   if (purpose == LoopPurpose::kSample && continued) {
     lam = sample_last_;
     from_continuation = true;
@@ -85,7 +101,7 @@ bool ForceLoop::local(LoopFunction& G, double t, LoopPurpose purpose, LoopSoluti
     lam = last_;
     fast = purpose == LoopPurpose::kStage;
     // not extrapolated beyond twice the secant's own span
-    if (fast && pred_count_ == 2 && t != pred_last_t_) {
+    if (fast && pred_count_ >= 2 && t != pred_last_t_) {
       const double ratio = (t - pred_last_t_) / (pred_last_t_ - pred_prev_t_);
       if (std::abs(ratio) <= 2.0) lam = pred_last_ + ratio * (pred_last_ - pred_prev_);
     }
@@ -210,6 +226,23 @@ ForceLoop::NewtonEnd ForceLoop::newton(LoopFunction& G, bool chord, VecC& lam, L
   return out.slope > 0.0 ? NewtonEnd::kPhysical : NewtonEnd::kNonPositive;
 }
 
+bool ForceLoop::predict_at(double t, VecC& lambda) const {
+  if (pred_count_ < 2 || pred_last_t_ == pred_prev_t_) return false;
+  const double t2 = pred_last_t_, t1 = pred_prev_t_;
+  // not extrapolated beyond twice the span of the last two roots
+  if (!(std::abs(t - t2) <= 2.0 * std::abs(t2 - t1))) return false;
+  if (pred_count_ == 3 && pred_prev2_t_ != t1 && pred_prev2_t_ != t2) {
+    const double t0 = pred_prev2_t_;  // Lagrange's quadratic through the three roots
+    const double w0 = (t - t1) * (t - t2) / ((t0 - t1) * (t0 - t2));
+    const double w1 = (t - t0) * (t - t2) / ((t1 - t0) * (t1 - t2));
+    const double w2 = (t - t0) * (t - t1) / ((t2 - t0) * (t2 - t1));
+    lambda = w0 * pred_prev2_ + w1 * pred_prev_ + w2 * pred_last_;
+  } else {
+    lambda = pred_last_ + ((t - t2) / (t2 - t1)) * (pred_last_ - pred_prev_);
+  }
+  return lambda.allFinite();
+}
+
 void ForceLoop::note_iterate(double l, double g, bool start) {
   for (const Iterate& k : seen_) {
     if (!start && !k.start) continue;
@@ -285,25 +318,36 @@ void ForceLoop::accept(const LoopSolution& root, double t, LoopPurpose purpose) 
   }
   if (purpose != LoopPurpose::kStage) return;
   if (pred_count_ > 0 && t != pred_last_t_) {
+    pred_prev2_ = pred_prev_;
+    pred_prev2_t_ = pred_prev_t_;
     pred_prev_ = pred_last_;
     pred_prev_t_ = pred_last_t_;
-    pred_count_ = 2;
+    pred_count_ = std::min(pred_count_ + 1, 3);
   }
   if (pred_count_ == 0) pred_count_ = 1;
   pred_last_ = root.lambda;
   pred_last_t_ = t;
 }
 
-int ForceLoop::count_roots(LoopFunction& G, double root) const {
+int ForceLoop::count_roots(LoopFunction& G, double root, bool through_law,
+                           bool* used_scan) const {
+  const double W = 20.0 + 2.0 * std::abs(root);
+  // the same G and G', without the law's command at every point where the loop function has a
+  // cheaper evaluation (a paper law: loop_scan.cpp)
+  const bool fast = !through_law && G.prepare_scan(root - W, root + W);
+  if (used_scan) *used_scan = fast;
   VecC ls(1), g(1);
   MatC D(1, 1);
   auto g_and_slope = [&](double l, double& gl, double& dg) {
+    if (fast) {
+      G.scan_point(l, gl, dg);
+      return;
+    }
     ls[0] = l;
     G.residual_and_slope(ls, g, D);
     dg = D(0, 0);
     gl = g[0];
   };
-  const double W = 20.0 + 2.0 * std::abs(root);
   double l_prev = 0.0, g_prev = 0.0, dg_prev = 0.0;
   int roots = 0;
   for (int k = 0; k <= opt_.root_grid; ++k) {
@@ -331,6 +375,20 @@ int ForceLoop::count_roots(LoopFunction& G, double root) const {
     dg_prev = dg;
   }
   return roots;
+}
+
+int ForceLoop::count_sign_changes(LoopFunction& G, double root, int points) const {
+  const double W = 20.0 + 2.0 * std::abs(root);
+  VecC l(1), g(1);
+  int changes = 0;
+  double g_prev = 0.0;
+  for (int k = 0; k <= points; ++k) {
+    l[0] = root - W + 2.0 * W * k / points;
+    G.residual(l, g);
+    if (k > 0 && (g[0] > 0.0) != (g_prev > 0.0)) ++changes;
+    g_prev = g[0];
+  }
+  return changes;
 }
 
 }  // namespace hinfcon

@@ -18,6 +18,27 @@ inline constexpr const char* kDivergenceFlag = "divergence";
 bool enclose_loop(const ClosedLoop& cl, const ClosedLoop::Instant& in, bool sample, double a,
                   double b, Range& g, Range& dg);
 
+// G and dG/dλ of a paper law's single-constraint loop at one instant as a function of λ alone, for
+// the root count's scan (loop_scan.cpp): the λ-independent part folded into the coefficients of
+// τ_d's quadratic in Δλ once, a point then costs two exponentials per joint. prepare() is false
+// where the chain does not apply (the scan then evaluates G through the law).
+class ScanChain {
+ public:
+  bool prepare(const ClosedLoop& cl, const ClosedLoop::Instant& in, bool sample, double lo,
+               double hi);
+  bool ready() const { return ok_; }
+  void eval(double lambda, double& g, double& dg) const;
+
+ private:
+  bool ok_ = false, inverse_ = false;
+  int n_ = 0;
+  double xc_ = 0.0, w_force_ = 0.0, lambda_d_ = 0.0, lambda_free_ = 0.0, e0_ = 0.0;
+  double c0_[kMaxDof] = {}, c1_[kMaxDof] = {}, c2_[kMaxDof] = {}, B_[kMaxDof] = {},
+         w_tau_[kMaxDof] = {};
+  Eigen::Vector4d phi2_[kMaxDof];
+  const DeadzoneParams* deadzone_ = nullptr;
+};
+
 // G(λ) = λ − λ_plant(τ(λ)) at one instant of the closed loop, D = I + B ∂τ/∂λ with the law's
 // own ∂τ/∂λ where it has one, else forward differences of τ.
 class InstantLoop final : public LoopFunction {
@@ -51,6 +72,10 @@ class InstantLoop final : public LoopFunction {
   bool enclose(double a, double b, Range& g, Range& dg) override {
     return enclose_loop(cl_, in_, sample_, a, b, g, dg);
   }
+  bool prepare_scan(double lo, double hi) override {
+    return scan_.prepare(cl_, in_, sample_, lo, hi);
+  }
+  void scan_point(double l, double& g, double& dg) override { scan_.eval(l, g, dg); }
   int kinks(const VecC& l, std::vector<double>& g) override {
     const Actuator& act = cl_.plant().actuator;
     const int k = act.num_events();
@@ -85,6 +110,7 @@ class InstantLoop final : public LoopFunction {
   Vec tau_, tau_h_;
   MatNC dtau_;
   VecC l_, lp_;
+  ScanChain scan_;
 };
 
 }  // namespace hinfcon::sim_detail

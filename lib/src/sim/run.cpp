@@ -302,8 +302,11 @@ Trajectory Simulator::run(const Vec& q0_in, const Vec& qd0_in) {
   check_size("simulate: theta_dot(0)", P.dof(), qd0_in.size());
   Trajectory traj;
   force_loop_.reset();
-  loop_solves_ = loop_iterations_ = 0;
+  loop_solves_ = loop_iterations_ = stage_reuses_ = 0;
+  stage_key_.out = nullptr;
   loop_solve_s_ = root_count_s_ = 0.0;
+  root_counts_ = root_counts_fast_ = root_counts_law_differs_ = root_counts_dense_differs_ = 0;
+  root_count_max_ = 0;
   Vec q0 = q0_in, qd0 = qd0_in;
   start_on_manifold(P, opt_, q0, qd0, traj.start_note);
   q_guess_ = q0;
@@ -318,8 +321,14 @@ Trajectory Simulator::run(const Vec& q0_in, const Vec& qd0_in) {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   traj.stats.loop_solves = loop_solves_;
   traj.stats.loop_iterations = loop_iterations_;
+  traj.stats.stage_reuses = stage_reuses_;
   traj.stats.loop_solve_s = loop_solve_s_;
   traj.stats.root_count_s = root_count_s_;
+  traj.stats.root_counts = root_counts_;
+  traj.stats.root_counts_fast = root_counts_fast_;
+  traj.stats.root_counts_law_differs = root_counts_law_differs_;
+  traj.stats.root_counts_dense_differs = root_counts_dense_differs_;
+  traj.stats.root_count_max = root_count_max_;
   return traj;
 }
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 #include "hinfcon/common/error.h"
@@ -40,6 +41,7 @@ void Simulator::set_continuation(const Vec& q) {
   check_size("simulator: continuation theta", plant().dof(), q.size());
   q_guess_ = q;
   force_loop_.restart_segment();
+  stage_key_.out = nullptr;
 }
 
 void Simulator::solve_instant(double t, const double* y, Instant& out) {
@@ -51,6 +53,24 @@ void Simulator::solve(double t, const double* y, Instant& out, LoopPurpose purpo
   if (q_guess_.size() != plant().dof())
     throw ConfigError("simulator: solve_instant needs set_continuation(theta) or run() first");
   if (!out.law) out = loop_.make_instant();
+  // A stage at the (t, y) whose instant `out` already holds (the integrator's event function at a
+  // state its right-hand side solved, or the reverse: the first stage of an explicit method's step
+  // is the state at which the last step's events were evaluated): the instant is that solve's,
+  // bit for bit, so it is kept. A repeated solve would do the same arithmetic: from the root it
+  // accepted, G is within the tolerance at the first evaluation, and the continuation's state is
+  // the same (the root was accepted at this t). The key has the segment (a jump of the law's
+  // inputs restarts the continuation and changes the input time), and any other solve into `out`
+  // clears it.
+  const int N = loop_.state_size();
+  const bool stage = purpose == LoopPurpose::kStage && !count_roots;
+  if (stage && stage_key_.out == &out && stage_key_.t == t &&
+      stage_key_.segment_start == segment_start_ &&
+      stage_key_.segment == force_loop_.segments() &&
+      std::memcmp(stage_key_.y.data(), y, sizeof(double) * static_cast<size_t>(N)) == 0) {
+    ++stage_reuses_;
+    return;
+  }
+  if (stage_key_.out == &out) stage_key_.out = nullptr;
   loop_.measure(t, segment_start_, y, opt_.singular_tol, q_guess_, out);
   const auto loop_t0 = std::chrono::steady_clock::now();
   const int n = plant().dof(), r = loop_.independent();
@@ -105,12 +125,30 @@ void Simulator::solve(double t, const double* y, Instant& out, LoopPurpose purpo
   out.loop_roots = 1;
   if (count_roots && plant().num_constraints() == 1 && depends) {
     InstantLoop G(loop_, out, sampling);
-    out.loop_roots = force_loop_.count_roots(G, out.lambda[0]);
+    bool fast = false;
+    out.loop_roots = force_loop_.count_roots(G, out.lambda[0], false, &fast);
+    ++root_counts_;
+    if (fast) ++root_counts_fast_;
+    root_count_max_ = std::max(root_count_max_, out.loop_roots);
+    if (opt_.root_count_audit > 0) {
+      if (force_loop_.count_roots(G, out.lambda[0], true) != out.loop_roots)
+        ++root_counts_law_differs_;
+      if (force_loop_.count_sign_changes(G, out.lambda[0], opt_.root_count_audit) !=
+          out.loop_roots)
+        ++root_counts_dense_differs_;
+    }
     loop_.torque(out, out.lambda, out.tau, nullptr, sampling);  // back at the root
     root_count_s_ +=
         std::chrono::duration<double>(std::chrono::steady_clock::now() - loop_t1).count();
   }
   (void)n;
+  if (stage) {
+    stage_key_.out = &out;
+    stage_key_.t = t;
+    stage_key_.segment_start = segment_start_;
+    stage_key_.segment = force_loop_.segments();
+    stage_key_.y.assign(y, y + N);
+  }
   ++loop_solves_;
   loop_iterations_ += out.loop_iterations;
 }

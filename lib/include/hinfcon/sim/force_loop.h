@@ -11,7 +11,10 @@
 // ForceLoop, a local stage and a global one:
 //   local   Newton from the last root (continuation); inside the integration's callbacks first
 //           chord steps (D kept from the start) from the root extrapolated in time by the secant
-//           through the last two roots, full Newton from the last root as the fallback; where
+//           through the last two roots, full Newton from the last root as the fallback; at a
+//           recorded sample (kAtRoot) Newton from the root interpolated in time through the
+//           last three (one step, then the slope at the root), from the last root if that
+//           does not end on a positive-slope root; where
 //           Newton cycles at the kinks of G, false position inside the closest upward bracket
 //           among Newton's own iterates (one constraint). Converged when |G| ≤ tol, with tol the
 //           larger of loop_tol (1 + |λ|) and G's rounding level (kRoundingFactor ε times the size
@@ -69,6 +72,11 @@ class LoopFunction {
   // Single constraint: enclosures of G and of its generalised derivative over [a, b]. False when
   // the loop has none (the global stage then scans, uncertified).
   virtual bool enclose(double /*a*/, double /*b*/, Range& /*g*/, Range& /*dg*/) { return false; }
+  // Single constraint: a cheaper evaluation of the same G and dG/dλ for λ in [lo, hi] (the root
+  // count's scan), prepared once for the instant: scan_point is valid after prepare_scan returned
+  // true. False: none (the scan calls residual_and_slope).
+  virtual bool prepare_scan(double /*lo*/, double /*hi*/) { return false; }
+  virtual void scan_point(double /*lambda*/, double& /*g*/, double& /*dg*/) {}
   // The kinks of G: event functions of the plant's non-smooth points at λ (a kink where one
   // changes sign), written into g; returns how many (0: G is smooth). `names` of each.
   virtual int kinks(const VecC& /*lambda*/, std::vector<double>& /*g*/) { return 0; }
@@ -182,7 +190,14 @@ class ForceLoop {
   // interval but its slope changes sign, G has an extremum (or a dead-zone kink) inside, located
   // by bisection on the sign of G'; if G changes sign there, the interval holds two roots. Exact
   // for every interval with at most one extremum of G (three roots in one interval need two).
-  int count_roots(LoopFunction& G, double root) const;
+  // G and G' come from the loop function's scan evaluation where it has one (prepare_scan) unless
+  // `through_law`, else from residual_and_slope; used_scan says which.
+  int count_roots(LoopFunction& G, double root, bool through_law = false,
+                  bool* used_scan = nullptr) const;
+  // An independent count for checks (SimOptions::root_count_audit): the sign changes of G
+  // (residual, through the law) on `points` equal cells of count_roots's window. It misses pairs
+  // of roots closer than a cell and double roots; it shares nothing with the scan but G itself.
+  int count_sign_changes(LoopFunction& G, double root, int points) const;
   // Every root of a single-constraint loop on [center − radius, center + radius] (file comment).
   LoopRoots isolate(LoopFunction& G, double center, double radius) const;
   // The last accepted roots of the branch (at most kHistory, oldest first).
@@ -190,12 +205,18 @@ class ForceLoop {
   const std::vector<BranchPoint>& history() const { return history_; }
   // How often the global stage found the root the local one missed.
   long rescues() const { return rescues_; }
+  // How many times the continuation was restarted (reset, restart_segment): a solved instant is
+  // reusable only within one segment.
+  long segments() const { return segments_; }
 
  private:
   enum class NewtonEnd { kNotConverged, kPhysical, kNonPositive };
   NewtonEnd newton(LoopFunction& G, bool chord, VecC& lambda, LoopSolution& out, double& res);
   bool false_position(LoopFunction& G, VecC& lambda, LoopSolution& out, double& res);
   void note_iterate(double l, double g, bool start);
+  // The root at t interpolated through the predictor's history (a recorded sample), false when
+  // there is none close enough.
+  bool predict_at(double t, VecC& lambda) const;
   // |G| ≤ this at λ is a root (loop_tol or G's rounding level, the file comment).
   double tolerance(const LoopFunction& G, const VecC& lambda) const;
   bool converged(const LoopFunction& G, const VecC& lambda, double res) const;
@@ -216,16 +237,17 @@ class ForceLoop {
   VecC last_, prediction_;  // prediction_: where the current solve's local stage started
   double last_t_ = 0.0;
   bool have_last_ = false;
-  // the secant predictor's history: the last two roots at distinct times solved inside the
+  // the secant predictor's history: the last three roots at distinct times solved inside the
   // integration's callbacks since the last restart (recorded samples lie behind the last step,
   // sample instants change the held inputs: neither enters it)
-  VecC pred_last_, pred_prev_;
-  double pred_last_t_ = 0.0, pred_prev_t_ = 0.0;
+  VecC pred_last_, pred_prev_, pred_prev2_;
+  double pred_last_t_ = 0.0, pred_prev_t_ = 0.0, pred_prev2_t_ = 0.0;
   int pred_count_ = 0;
   VecC sample_last_;  // the last root solved at a sample instant (sampled-data laws)
   bool have_sample_ = false;
   std::vector<BranchPoint> history_;
   long rescues_ = 0;
+  long segments_ = 0;
   // One constraint: Newton's iterates of the current solve and the closest pair a < b with
   // G(a) < 0 < G(b) among them, an interval in which G crosses zero upwards, as it does on the
   // physical branch. Only pairs with the start of a Newton attempt count: the bracket's root is

@@ -60,6 +60,10 @@ struct SimOptions {
   // Every k-th recorded sample (0: never), count the roots of a single-constraint loop
   // (ForceLoop::count_roots).
   int root_count_every = 10;
+  // A check of the counts (tests): at every count, the scan is repeated with G evaluated through
+  // the law (residual_and_slope) and the sign changes of G are counted on this many cells of the
+  // window (ForceLoop::count_sign_changes); disagreements are counted in SolverStats. 0: none.
+  int root_count_audit = 0;
   // A plant state (θ¹, θ̇¹), multiplier or acceleration beyond this magnitude (or not finite)
   // stops the run: the closed loop diverged. A recoverable failure at a trial stage, like a fold.
   double divergence_limit = 1e10;
@@ -74,10 +78,19 @@ struct SolverStats {
        nonlinear_failures = 0;
   long events = 0, restarts = 0;
   long loop_solves = 0, loop_iterations = 0;
+  // Stage solves skipped because the instant at the same (t, y) was already solved (the event
+  // function at a state the right-hand side solved, or the reverse).
+  long stage_reuses = 0;
   // Wall time inside the force-loop solve (Newton, slope check; the closed form when τ does not
   // depend on λ) and inside the root counting scans, both part of wall_time_s.
   double loop_solve_s = 0.0, root_count_s = 0.0;
   double last_step = 0.0;
+  // The root counts (loop_roots column) and, with SimOptions::root_count_audit, how many of them
+  // the law-evaluated scan or the dense sign-change count gave differently; the largest count.
+  // root_counts_fast: those whose scan used the loop function's folded chain (prepare_scan).
+  long root_counts = 0, root_counts_fast = 0, root_counts_law_differs = 0,
+       root_counts_dense_differs = 0;
+  int root_count_max = 0;
 };
 
 struct Trajectory {
@@ -141,6 +154,18 @@ class Simulator {
   double segment_start_ = 0.0;
   long loop_solves_ = 0, loop_iterations_ = 0;
   double loop_solve_s_ = 0.0, root_count_s_ = 0.0;
+  // The (t, y) of the last stage solve and the instant it went into (Simulator::solve: a stage at
+  // the same (t, y) reuses it); stage_reuses_: how often.
+  struct StageKey {
+    const Instant* out = nullptr;
+    double t = 0.0, segment_start = 0.0;
+    long segment = 0;
+    std::vector<double> y;
+  } stage_key_;
+  long stage_reuses_ = 0;
+  long root_counts_ = 0, root_counts_fast_ = 0, root_counts_law_differs_ = 0,
+       root_counts_dense_differs_ = 0;
+  int root_count_max_ = 0;
 };
 
 }  // namespace hinfcon
