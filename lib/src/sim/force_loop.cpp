@@ -308,9 +308,14 @@ void ForceLoop::accept(const LoopSolution& root, double t, LoopPurpose purpose) 
     have_sample_ = true;
     return;
   }
-  last_ = root.lambda;
-  last_t_ = t;
-  have_last_ = true;
+  // A root solved outside the integration's callbacks (a recorded sample, behind the last step)
+  // continues the branch only where there is none yet (a segment's first instant): the stages'
+  // starts then do not depend on where, or how often, samples are recorded.
+  if (purpose == LoopPurpose::kStage || !have_last_) {
+    last_ = root.lambda;
+    last_t_ = t;
+    have_last_ = true;
+  }
   if (root.lambda.size() == 1) {  // one entry per time (CVODE retries a stage at one t)
     if (!history_.empty() && history_.back().t == t) history_.pop_back();
     if (history_.size() >= static_cast<size_t>(kHistory)) history_.erase(history_.begin());
