@@ -45,11 +45,14 @@ BOOST_AUTO_TEST_CASE(a_recorded_sample_takes_one_newton_step_and_keeps_the_value
     // the slope column is det dG/dλ at the root: positive on the physical branch
     BOOST_TEST(r[sl] > 0.0);
   }
+  BOOST_TEST_MESSAGE("stage solves reused: " << tr.stats.stage_reuses << " of "
+                     << tr.stats.loop_solves + tr.stats.stage_reuses);
   std::sort(iterations.begin(), iterations.end());
   const double median = iterations[iterations.size() / 2];
   BOOST_TEST_MESSAGE("Newton steps at recorded samples: median " << median << ", "
                      << one_step << " of " << iterations.size() << " with at most one");
-  // From the last root (the step's end), Newton took 4–5 steps at a sample before the predictor.
+  // From the last root (the step's end), as before the predictor, Newton took a median of 2 steps
+  // at a sample and at most one at 134 of the 2,000 (measured with the predictor switched off).
   BOOST_TEST(median <= 1.0);
   BOOST_TEST(one_step >= static_cast<long>(0.9 * static_cast<double>(iterations.size())));
 }
