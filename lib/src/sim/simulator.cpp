@@ -44,23 +44,51 @@ void Simulator::set_continuation(const Vec& q) {
   stage_key_.out = nullptr;
 }
 
+namespace {
+
+// Divergence guard on the plant's states θ¹, θ̇¹, the multiplier and θ̈ (not on the law's states:
+// its running integrals may grow large on long disturbed runs).
+void check_divergence(double t, const double* y, int size, const Simulator::Instant& out,
+                      double limit) {
+  const Eigen::Map<const Eigen::VectorXd> plant_states(y, size);
+  const bool finite = plant_states.allFinite() && out.lambda.allFinite() && out.qdd.allFinite();
+  const double big = finite ? std::max({plant_states.lpNorm<Eigen::Infinity>(),
+                                        out.lambda.lpNorm<Eigen::Infinity>(),
+                                        out.qdd.lpNorm<Eigen::Infinity>()})
+                            : std::numeric_limits<double>::infinity();
+  if (!(big <= limit))
+    throw NumericalError(
+        std::string("the closed loop diverged: ") +
+            (finite ? "the state, the multiplier or the acceleration reached " +
+                          format_number(big) + " (limit " +
+                          format_number(limit) + ")"
+                    : std::string("the state, the multiplier or the acceleration is not "
+                                  "finite")),
+        t,
+        "theta = " + format_vector(out.m.q) + ", theta_dot = " + format_vector(out.m.qd) +
+            ", lambda = " + format_vector(out.lambda),
+        kDivergenceFlag);
+}
+
+}  // namespace
+
 void Simulator::solve_instant(double t, const double* y, Instant& out) {
   solve(t, y, out, LoopPurpose::kAtRoot, false);
 }
 
+// A stage at the (t, y) whose instant `out` already holds (the integrator's event function at a
+// state its right-hand side solved, or the reverse: the first stage of an explicit method's step
+// is the state at which the last step's events were evaluated): the instant is that solve's,
+// bit for bit, so it is kept. A repeated solve would do the same arithmetic: from the root it
+// accepted, G is within the tolerance at the first evaluation, and the continuation's state is
+// the same (the root was accepted at this t). The key has the segment (a jump of the law's
+// inputs restarts the continuation and changes the input time), and any other solve into `out`
+// clears it.
 void Simulator::solve(double t, const double* y, Instant& out, LoopPurpose purpose,
                       bool count_roots) {
   if (q_guess_.size() != plant().dof())
     throw ConfigError("simulator: solve_instant needs set_continuation(theta) or run() first");
   if (!out.law) out = loop_.make_instant();
-  // A stage at the (t, y) whose instant `out` already holds (the integrator's event function at a
-  // state its right-hand side solved, or the reverse: the first stage of an explicit method's step
-  // is the state at which the last step's events were evaluated): the instant is that solve's,
-  // bit for bit, so it is kept. A repeated solve would do the same arithmetic: from the root it
-  // accepted, G is within the tolerance at the first evaluation, and the continuation's state is
-  // the same (the root was accepted at this t). The key has the segment (a jump of the law's
-  // inputs restarts the continuation and changes the input time), and any other solve into `out`
-  // clears it.
   const int N = loop_.state_size();
   const bool stage = purpose == LoopPurpose::kStage && !count_roots;
   if (stage && stage_key_.out == &out && stage_key_.t == t &&
@@ -94,28 +122,7 @@ void Simulator::solve(double t, const double* y, Instant& out, LoopPurpose purpo
     loop_.torque(out, out.lambda, out.tau, nullptr, sampling);
   }
   out.qdd = out.plant.acceleration(out.tau, out.lambda);
-  {
-    // Divergence guard on the plant's states θ¹, θ̇¹, the multiplier and θ̈ (not on the law's
-    // states: its running integrals may grow large on long disturbed runs).
-    const Eigen::Map<const Eigen::VectorXd> plant_states(y, 2 * r);
-    const bool finite = plant_states.allFinite() && out.lambda.allFinite() && out.qdd.allFinite();
-    const double big = finite ? std::max({plant_states.lpNorm<Eigen::Infinity>(),
-                                          out.lambda.lpNorm<Eigen::Infinity>(),
-                                          out.qdd.lpNorm<Eigen::Infinity>()})
-                              : std::numeric_limits<double>::infinity();
-    if (!(big <= opt_.divergence_limit))
-      throw NumericalError(
-          std::string("the closed loop diverged: ") +
-              (finite ? "the state, the multiplier or the acceleration reached " +
-                            format_number(big) + " (limit " +
-                            format_number(opt_.divergence_limit) + ")"
-                      : std::string("the state, the multiplier or the acceleration is not "
-                                    "finite")),
-          t,
-          "theta = " + format_vector(out.m.q) + ", theta_dot = " + format_vector(out.m.qd) +
-              ", lambda = " + format_vector(out.lambda),
-          kDivergenceFlag);
-  }
+  check_divergence(t, y, 2 * r, out, opt_.divergence_limit);
   // continued by the next solve (only past the guard: a diverged trial stage must not become the
   // next start)
   if (depends) force_loop_.accept(root, t, purpose);
