@@ -25,6 +25,7 @@ set(HINFCON_TEST_SOURCES
   constraint/test_constraint.cpp
   constraint/test_spatial_surfaces.cpp
   control/test_controllers.cpp
+  control/test_physical_consistency.cpp
   control/test_two_constraints.cpp
   fit/test_fit.cpp
   gain/test_channels.cpp

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "common/test_utils.h"
+#include "hinfcon/actuator/projection.h"
 #include "hinfcon/common/error.h"
 #include "hinfcon/control/factory.h"
 #include "hinfcon/robot/builtin_robots.h"
@@ -546,11 +547,29 @@ BOOST_AUTO_TEST_CASE(planar3_wall_runs_on_the_wall) {
     }
 }
 
+// planar3-wall's controller before issue 20: the law on the 30 chain parameters with the box
+// projection and Γ1 = 2 I unscaled, started at rest.
+Scenario planar3_wall_as_before() {
+  Scenario sc = load_scenario("planar3-wall");
+  sc.controller.parameters = Phi1Coordinates::kFull;
+  sc.controller.phi1_projection = Phi1Projection::kBox;
+  sc.controller.Gamma1_nominal_scaling = false;
+  sc.controller.Gamma1 = 2.0 * Eigen::MatrixXd::Identity(30, 30);
+  sc.start.theta_dot.setZero();
+  return sc;
+}
+
 BOOST_AUTO_TEST_CASE(planar3_wall_folds_under_the_adaptive_law_and_the_stop_says_so) {
-  // Section III's law from rest on planar3-wall: the loop slope det(dF/dλ) falls from about 29
-  // at t = 0 towards 0 within 0.3 ms, λ̇ grows without bound and CVODES's error test fails at
-  // the smallest step before any loop solve does. The stop message must carry both slopes.
-  const Trajectory traj = run_planar3_wall("adaptive", "deadzone", 0.01);
+  // Section III's law from rest on planar3-wall as it was before issue 20: the loop slope
+  // det(dF/dλ) falls from about 29 at t = 0 towards 0 within 0.3 ms, λ̇ grows without bound and
+  // CVODES's error test fails at the smallest step before any loop solve does. The stop message
+  // must carry both slopes.
+  const Scenario sc = planar3_wall_as_before();
+  ScenarioSetup s = build_setup(sc);
+  s.options.T = 0.01;
+  Simulator sim(make_closed_loop(sc, s, ControllerRequest{"adaptive", "deadzone", false}),
+                s.options);
+  const Trajectory traj = sim.run(s.q0, s.qd0);
   BOOST_REQUIRE(traj.stopped_early);
   BOOST_TEST(traj.stop_time < 1e-3);
   const std::string& msg = traj.stop_message;
@@ -562,6 +581,41 @@ BOOST_AUTO_TEST_CASE(planar3_wall_folds_under_the_adaptive_law_and_the_stop_says
   BOOST_TEST(slope_start > 10.0);
   BOOST_TEST(msg.find(format_number(slope_start)) != std::string::npos, msg);
   BOOST_TEST(std::abs(slope_last) < 1e-2 * slope_start, msg);  // the slope collapsed
+}
+
+// The energy balance E(t) = S(t) − S(0) − ∫Ṡ_pred is an identity (sim/accounting.h), so E is
+// integration error, which scales with the storage S: here S reaches about 8 (Φ̃2ᵀΓ2⁻¹Φ̃2 of the
+// dead-zone estimates and Φ̃1ᵀΓ1⁻¹Φ̃1 with the per-parameter Γ1). The bound is planar2's 2e-8 at
+// rtol 1e-8 (tests/control/test_controllers.cpp) taken relative to max S.
+constexpr double kRelativeEnergyBalanceTol = 2e-8;
+
+BOOST_AUTO_TEST_CASE(planar3_wall_runs_the_four_laws_for_20_s) {
+  // The shipped gains (the file's header says how they were chosen): each of the paper's laws
+  // runs the whole horizon on the dead-zone plant, the constraint holds, the force loop keeps a
+  // positive slope (condition 3 along the run, recorded for n = 3) and the energy balances.
+  for (const char* c : {"adaptive", "adaptive-inverse", "hinf1", "hinf2"}) {
+    const Trajectory traj = run_planar3_wall(c, "deadzone", 20.0);
+    BOOST_TEST_CONTEXT(c) {
+      BOOST_TEST(!traj.stopped_early, traj.stop_message);
+      BOOST_TEST(traj.rows.back()[traj.column("t")] == 20.0);
+      BOOST_TEST(traj.max_abs("psi1") <= kLoopPsi);
+      double slope_min = INFINITY;
+      for (double v : traj.series("loop_slope")) slope_min = std::min(slope_min, v);
+      BOOST_TEST(slope_min > 0.0);
+      const double S = std::max(1.0, traj.max_abs("storage"));
+      BOOST_TEST(traj.max_abs("energy_balance") <= kRelativeEnergyBalanceTol * S);
+      // Φ̂1 stayed physically consistent: every link's pseudo-inertia ⪰ 0 at every sample, to the
+      // integration error of the estimate (rtol 1e-8 of O(1) entries).
+      const int c0 = traj.column("phi1_hat1");
+      double lam_min = INFINITY;
+      for (const auto& row : traj.rows) {
+        Eigen::VectorXd phi(30);
+        for (int k = 0; k < 30; ++k) phi[k] = row[c0 + k];
+        lam_min = std::min(lam_min, pseudo_inertia_min_eigenvalues(phi, 3).minCoeff());
+      }
+      BOOST_TEST(lam_min >= -1e-8);
+    }
+  }
 }
 
 BOOST_AUTO_TEST_SUITE_END()

@@ -1,5 +1,6 @@
 #include "hinfcon/actuator/projection.h"
 
+#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <string>
 
@@ -75,6 +76,119 @@ Box detail::per_joint_box(const char* where, int joints, double slope_lower,
   Box box{lower.replicate(joints, 1), upper.replicate(joints, 1)};
   box.validate(where);
   return box;
+}
+
+}  // namespace hinfcon
+
+namespace hinfcon {
+
+namespace {
+
+// Σ = ½tr(Ī)𝟙 − Ī from Ī = [[Ixx, Ixy, Ixz], [Ixy, Iyy, Iyz], [Ixz, Iyz, Izz]] (serial_chain.h's
+// entries 4..9), and the inverse map.
+Eigen::Matrix3d inertia_tensor(const Eigen::Ref<const Eigen::VectorXd>& phi) {
+  Eigen::Matrix3d I;
+  I << phi[4], phi[5], phi[6], phi[5], phi[7], phi[8], phi[6], phi[8], phi[9];
+  return I;
+}
+
+// ∇λ_min of a link's pseudo-inertia along its ten parameters, with v the unit eigenvector:
+// vᵀJv = ½tr(Ī)‖v_s‖² − v_sᵀĪv_s + 2 v₄ hᵀv_s + m v₄².
+Eigen::Matrix<double, 10, 1> min_eigenvalue_gradient(const Eigen::Vector4d& v) {
+  const double a = v[0], b = v[1], c = v[2], w = v[3];
+  const double half = 0.5 * (a * a + b * b + c * c);
+  Eigen::Matrix<double, 10, 1> n;
+  n << w * w, 2.0 * w * a, 2.0 * w * b, 2.0 * w * c,  // m, h
+      half - a * a, -2.0 * a * b, -2.0 * a * c,        // Ixx, Ixy, Ixz
+      half - b * b, -2.0 * b * c,                      // Iyy, Iyz
+      half - c * c;                                    // Izz
+  return n;
+}
+
+}  // namespace
+
+Eigen::Matrix4d pseudo_inertia(const Eigen::Ref<const Eigen::VectorXd>& phi) {
+  check_size("pseudo_inertia: link parameters", 10, phi.size());
+  const Eigen::Matrix3d I = inertia_tensor(phi);
+  Eigen::Matrix4d J;
+  J.topLeftCorner<3, 3>() = 0.5 * I.trace() * Eigen::Matrix3d::Identity() - I;
+  J.topRightCorner<3, 1>() = phi.segment<3>(1);
+  J.bottomLeftCorner<1, 3>() = phi.segment<3>(1).transpose();
+  J(3, 3) = phi[0];
+  return J;
+}
+
+Eigen::VectorXd pseudo_inertia_min_eigenvalues(const Eigen::Ref<const Eigen::VectorXd>& phi,
+                                               int links) {
+  check_size("pseudo_inertia_min_eigenvalues: parameters", 10 * links, phi.size());
+  Eigen::VectorXd out(links);
+  for (int i = 0; i < links; ++i) {
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> es(pseudo_inertia(phi.segment<10>(10 * i)),
+                                                      Eigen::EigenvaluesOnly);
+    out[i] = es.eigenvalues()[0];
+  }
+  return out;
+}
+
+void validate(const ConsistencyProjection& c, const char* where) {
+  if (c.links < 1)
+    throw ConfigError(std::string(where) + ": the consistency projection needs at least one link");
+  check_size((std::string(where) + ": consistency layers (one per link)").c_str(), c.links,
+             c.layer.size());
+  for (int i = 0; i < c.links; ++i)
+    if (!(std::isfinite(c.layer[i]) && c.layer[i] > 0.0))
+      throw ConfigError(std::string(where) + ": the consistency layer of link " +
+                        std::to_string(i + 1) + " must be finite and positive, got " +
+                        format_number(c.layer[i]));
+}
+
+void project_consistent(const ConsistencyProjection& c,
+                        const Eigen::Ref<const Eigen::VectorXd>& theta_hat,
+                        const Eigen::Ref<const Eigen::VectorXd>& gamma,
+                        const Eigen::Ref<const Eigen::VectorXd>& rate,
+                        Eigen::Ref<Eigen::VectorXd> out) {
+  const long p = 10L * c.links;
+  check_size("project_consistent: theta_hat size", p, theta_hat.size());
+  check_size("project_consistent: gamma size", p, gamma.size());
+  check_size("project_consistent: rate size", p, rate.size());
+  check_size("project_consistent: out size", p, out.size());
+  check_size("project_consistent: layers", c.links, c.layer.size());
+  for (int i = 0; i < c.links; ++i) {
+    Eigen::Matrix<double, 10, 1> x = rate.segment<10>(10 * i);  // read first: out may alias
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> es(
+        pseudo_inertia(theta_hat.segment<10>(10 * i)));
+    const double g = es.eigenvalues()[0], delta = c.layer[i];
+    if (g < delta) {
+      const Eigen::Matrix<double, 10, 1> n = min_eigenvalue_gradient(es.eigenvectors().col(0));
+      const Eigen::Matrix<double, 10, 1> Gn = gamma.segment<10>(10 * i).cwiseProduct(n);
+      const double outward = n.dot(x), nGn = n.dot(Gn);
+      if (outward < 0.0 && nGn > 0.0) {
+        const double s = g <= 0.0 ? 0.0 : (g / delta) * (g / delta) * (3.0 - 2.0 * g / delta);
+        x -= (1.0 - s) * (outward / nGn) * Gn;
+      }
+    }
+    out.segment<10>(10 * i) = x;
+  }
+}
+
+Eigen::VectorXd consistent_point(const Eigen::Ref<const Eigen::VectorXd>& phi, int links,
+                                 double floor) {
+  check_size("consistent_point: parameters", 10L * links, phi.size());
+  if (!(floor >= 0.0))
+    throw ConfigError("consistent_point: the eigenvalue floor must be non-negative, got " +
+                      format_number(floor));
+  Eigen::VectorXd out = phi;
+  for (int i = 0; i < links; ++i) {
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> es(pseudo_inertia(phi.segment<10>(10 * i)));
+    if (es.eigenvalues()[0] >= floor) continue;
+    const Eigen::Vector4d lam = es.eigenvalues().cwiseMax(floor);
+    const Eigen::Matrix4d J = es.eigenvectors() * lam.asDiagonal() * es.eigenvectors().transpose();
+    const Eigen::Matrix3d S = 0.5 * (J.topLeftCorner<3, 3>() + J.topLeftCorner<3, 3>().transpose());
+    const Eigen::Matrix3d I = S.trace() * Eigen::Matrix3d::Identity() - S;  // Ī = tr(Σ)𝟙 − Σ
+    out.segment<10>(10 * i) << J(3, 3), J(0, 3), J(1, 3), J(2, 3), I(0, 0), I(0, 1), I(0, 2),
+        I(1, 1), I(1, 2), I(2, 2);
+  }
+  return out;
 }
 
 }  // namespace hinfcon

@@ -56,8 +56,20 @@ AdaptiveLaw::AdaptiveLaw(std::unique_ptr<Design> design, std::shared_ptr<const R
   if (!(g_.Lambda > 0.0) || !(g_.kappa > 0.0) || !(g_.alpha > 0.0))
     throw ConfigError(name() + ": Lambda, kappa and alpha must be positive");
   check_diagonal_positive(a_.Gamma1, p, "controller.Gamma1");
+  gamma1_ = a_.Gamma1.diagonal();
   check_size("controller.phi1_hat0", p, a_.phi1_hat0.size());
-  if (design_->projects_phi1()) {
+  if (a_.phi1_consistency) {
+    validate(*a_.phi1_consistency, "controller.phi1_projection");
+    check_size("controller.phi1_projection = consistent: parameters (10 per link)",
+               10L * a_.phi1_consistency->links, p);
+    const Eigen::VectorXd lam =
+        pseudo_inertia_min_eigenvalues(a_.phi1_hat0, a_.phi1_consistency->links);
+    for (int i = 0; i < lam.size(); ++i)
+      if (!(lam[i] >= 0.0))
+        throw ConfigError(name() + ": Phi1_hat(0) of link " + std::to_string(i + 1) +
+                          " is not physically consistent (smallest pseudo-inertia eigenvalue " +
+                          format_number(lam[i]) + " < 0)");
+  } else if (design_->projects_phi1()) {
     a_.phi1_box.validate("controller.phi1_box");
     check_size("controller.phi1_box", p, a_.phi1_box.lower.size());
     if (!a_.phi1_box.contains(a_.phi1_hat0))
@@ -251,7 +263,9 @@ void AdaptiveLaw::rates(const Measurement& m, LawWorkspace& w, double* zdot) con
   const Eigen::Map<const Eigen::VectorXd> phi1(z + layout_.phi1, p);
   Eigen::Map<Eigen::VectorXd> phi1_dot(zdot + layout_.phi1, p);
   phi1_dot = -(a_.Gamma1.diagonal().asDiagonal() * (s.Omega1 * s.sigma));  // (37)
-  if (design_->projects_phi1())
+  if (a_.phi1_consistency)  // physical consistency (actuator/projection.h), in place of (76)'s box
+    project_consistent(*a_.phi1_consistency, phi1, gamma1_, phi1_dot, phi1_dot);
+  else if (design_->projects_phi1())
     project(a_.phi1_box, phi1, phi1_dot, phi1_dot, a_.projection);  // (76)
   if (inverse_ == ActuatorKind::kIdeal) return;
   const int per = n2 / n;

@@ -86,6 +86,7 @@ void read_phi1_box(const TomlTable& t, const Eigen::VectorXd& phi1, ControllerSp
     t.fail("phi1_box", "give either phi1_box_scale or phi1_box, not both");
   if (t.find("phi1_box_margin") && t.find("phi1_box"))
     t.fail("phi1_box_margin", "a margin widens phi1_box_scale only; phi1_box is absolute");
+  out.phi1_box_relative = !t.find("phi1_box");
   if (t.find("phi1_box")) {
     const TomlTable box = t.table("phi1_box");
     box.allow({"lower", "upper"});
@@ -103,6 +104,8 @@ void read_phi1_box(const TomlTable& t, const Eigen::VectorXd& phi1, ControllerSp
     if (!(margin >= 0.0))
       t.fail("phi1_box_margin", "must be non-negative, got " + format_number(margin));
   }
+  out.phi1_box_scale = s;
+  out.phi1_box_margin = margin;
   out.phi1_box.lower = (s[0] * phi1).cwiseMin(s[1] * phi1).array() - margin;
   out.phi1_box.upper = (s[0] * phi1).cwiseMax(s[1] * phi1).array() + margin;
 }
@@ -169,6 +172,55 @@ void read_phi2_estimate(const TomlTable& t, int n, ControllerSpec& out) {
   }
 }
 
+// The coordinates and the projection of Φ̂1, and the scaling of Γ1 (scenario.h).
+void read_phi1_law(const TomlTable& t, int n, const Eigen::VectorXd& phi1, ControllerSpec& out) {
+  if (t.find("parameters")) {
+    const std::string v = t.string("parameters");
+    if (v == "full") out.parameters = Phi1Coordinates::kFull;
+    else if (v == "base") out.parameters = Phi1Coordinates::kBase;
+    else t.fail("parameters", "expected \"full\" or \"base\", got \"" + v + "\"");
+  }
+  if (t.find("phi1_projection")) {
+    const std::string v = t.string("phi1_projection");
+    if (v == "box") out.phi1_projection = Phi1Projection::kBox;
+    else if (v == "consistent") out.phi1_projection = Phi1Projection::kConsistent;
+    else t.fail("phi1_projection", "expected \"box\" or \"consistent\", got \"" + v + "\"");
+  }
+  if (out.phi1_projection == Phi1Projection::kConsistent) {
+    // The pseudo-inertias are those of a chain's ten parameters per link; base parameters are
+    // combinations of several links' and have no pseudo-inertia.
+    if (phi1.size() != 10 * n)
+      t.fail("phi1_projection", "\"consistent\" needs a serial chain's parameters (10 per link, " +
+                                    std::to_string(10 * n) + "), this robot has " +
+                                    std::to_string(phi1.size()));
+    if (out.parameters != Phi1Coordinates::kFull)
+      t.fail("phi1_projection",
+             "\"consistent\" acts on the links' own parameters: set controller.parameters = "
+             "\"full\"");
+  }
+  if (t.find("consistency_layer")) {
+    if (out.phi1_projection != Phi1Projection::kConsistent)
+      t.fail("consistency_layer", "only with phi1_projection = \"consistent\"");
+    out.consistency_layer = t.number("consistency_layer");
+    if (!(out.consistency_layer > 0.0 && out.consistency_layer < 1.0))
+      t.fail("consistency_layer", "must lie in (0, 1) (a fraction of the smallest pseudo-inertia "
+                                  "eigenvalue of Phi1_hat(0)), got " +
+                                      format_number(out.consistency_layer));
+  }
+  if (t.find("Gamma1_scaling")) {
+    const std::string v = t.string("Gamma1_scaling");
+    if (v == "none") out.Gamma1_nominal_scaling = false;
+    else if (v == "nominal") out.Gamma1_nominal_scaling = true;
+    else t.fail("Gamma1_scaling", "expected \"none\" or \"nominal\", got \"" + v + "\"");
+  }
+  if (t.find("Gamma1_floor")) {
+    if (!out.Gamma1_nominal_scaling) t.fail("Gamma1_floor", "only with Gamma1_scaling = \"nominal\"");
+    out.Gamma1_floor = t.number("Gamma1_floor");
+    if (!(out.Gamma1_floor > 0.0 && out.Gamma1_floor <= 1.0))
+      t.fail("Gamma1_floor", "must lie in (0, 1], got " + format_number(out.Gamma1_floor));
+  }
+}
+
 // The gains of the computed-torque baseline.
 void read_computed_torque(const TomlTable& t, ControllerSpec& out) {
   t.positive("ct_kp", out.ct_kp);
@@ -194,9 +246,12 @@ void read_controller(const TomlTable& t, int n, int gamma2_size, const Eigen::Ve
            "gamma_hinf1",     "gamma_hinf2", "Gamma1",         "Gamma2",   "e0",
            "phi1_hat0_scale", "phi1_hat0",   "phi1_box_scale", "phi1_box", "slope_hat0",
            "mb_hat0",         "slope_box",   "mb_r_box",       "mb_l_box", "ct_kp",
-           "ct_kd",           "ct_kf",       "phi2_hat0",      "phi1_box_margin"});
+           "ct_kd",           "ct_kf",       "phi2_hat0",      "phi1_box_margin",
+           "parameters",      "phi1_projection", "consistency_layer", "Gamma1_scaling",
+           "Gamma1_floor"});
   read_gains(t, n, gamma2_size, static_cast<int>(phi1.size()), out);
   read_phi1_estimate(t, phi1, out);
+  read_phi1_law(t, n, phi1, out);
   read_phi2_estimate(t, n, out);
   read_computed_torque(t, out);
 }

@@ -14,6 +14,7 @@
 // States z: μ (n), Φ̂1 (p), Φ̂2 (n2 = 4n dead-zone, 3n backlash, 0 without inverse), and for the
 // backlash inverse the τ_d filter (n).
 #include <memory>
+#include <optional>
 
 #include "hinfcon/actuator/projection.h"
 #include "hinfcon/control/law.h"
@@ -31,6 +32,10 @@ struct AdaptationSettings {
   Eigen::MatrixXd Gamma1, Gamma2;  // diagonal, positive
   ParamVec phi1_hat0;
   Box phi1_box;
+  // Set: Φ̂1 (a serial chain's ten parameters per link) is kept physically consistent by
+  // project_consistent (actuator/projection.h) in place of the box, in all four laws (Section
+  // III's (37) has no projection in the paper; this one keeps V̇1 ≤ its unprojected value (42)).
+  std::optional<ConsistencyProjection> phi1_consistency;
   Eigen::VectorXd phi2_hat0;
   Box phi2_box;
   ProjectionOptions projection;
@@ -96,6 +101,8 @@ class AdaptiveLaw final : public Law {
   const DesiredTrajectory& desired() const { return *desired_; }
   // The nonlinearity inverted (kIdeal: none).
   ActuatorKind inverse() const { return inverse_; }
+  // Whether Φ̂1 is projected (the box of (76), or the consistency projection of any law).
+  bool projects_phi1() const { return design_->projects_phi1() || a_.phi1_consistency.has_value(); }
   int num_phi2() const { return layout_.n2; }
   // The signals of the workspace's last command.
   static const ControllerSignals& signals_of(const LawWorkspace& w);
@@ -121,6 +128,7 @@ class AdaptiveLaw final : public Law {
   AdaptationSettings a_;
   ActuatorKind inverse_;
   AdaptiveLayout layout_;
+  Eigen::VectorXd gamma1_;  // the diagonal of Γ1, contiguous for the consistency projection
 };
 
 }  // namespace hinfcon

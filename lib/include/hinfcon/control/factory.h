@@ -48,6 +48,12 @@ std::unique_ptr<Design> make_design(const ControllerSpec& spec, ControllerKind k
 // section.
 Actuator make_actuator(const Scenario& sc, ActuatorKind kind, int joints);
 
+// The robot model a paper law's regressor Ω1 and estimate Φ̂1 are written in: the scenario's robot
+// for controller.parameters = "full", its BaseParameterModel (robot/base_parameters.h) for
+// "base"; unset, full for planar2 (the closed-form five-parameter regressor is minimal) and base
+// for a serial chain (whose ten parameters per link have unidentifiable directions).
+std::shared_ptr<const RobotModel> law_robot(const Scenario& sc, const ScenarioSetup& setup);
+
 // The closed loop of a request. The time mode comes from the scenario's numerics.mode, Ts,
 // sensor_bandwidth, sample_force. Throws ConfigError for a scenario without the actuator's
 // parameters, or settings a controller cannot use.

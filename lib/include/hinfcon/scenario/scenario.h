@@ -108,6 +108,14 @@ struct BoxSpec {
   Eigen::VectorXd lower, upper;
 };
 
+// The coordinates of the law's Φ̂1 and regressor Ω1 (control/factory.h): the robot's own
+// parameter vector, or its base parameters Φ_b = KΦ1 (robot/base_parameters.h). Auto: full for
+// planar2 (its closed-form five-parameter regressor is already minimal), base for serial chains.
+enum class Phi1Coordinates { kAuto, kFull, kBase };
+// The set Φ̂1 is projected onto: the paper's box (76), or the physically consistent set of a
+// serial chain's full parameters (actuator/projection.h), then in all four laws.
+enum class Phi1Projection { kBox, kConsistent };
+
 struct ControllerSpec {
   double Lambda = 5.0, kappa = 20.0, alpha = 1.0;
   Eigen::MatrixXd K, K_R;           // n×n, symmetric positive definite
@@ -117,6 +125,17 @@ struct ControllerSpec {
   double e0 = 0.2;                  // tanh width of the smooth inverses (54)
   Eigen::VectorXd phi1_hat0;        // Φ̂1(0), absolute
   BoxSpec phi1_box;                 // Φ1 projection box, absolute
+  // The box's relative form when the file gives one (phi1_box_scale, default [0.25, 4], and the
+  // margin): the base coordinates form their box from it (control/factory.cpp).
+  bool phi1_box_relative = true;
+  Eigen::Vector2d phi1_box_scale{0.25, 4.0};
+  double phi1_box_margin = 0.0;
+  Phi1Coordinates parameters = Phi1Coordinates::kAuto;
+  Phi1Projection phi1_projection = Phi1Projection::kBox;
+  double consistency_layer = 0.5;   // δ_i = consistency_layer · λ_min(J_i(Φ̂1(0)))
+  // Γ1 scaled per parameter: Γ1,jj ← Γ1,jj · max(|Φ̂1,j(0)| / ‖Φ̂1(0)‖∞, Gamma1_floor)²
+  bool Gamma1_nominal_scaling = false;
+  double Gamma1_floor = 1e-3;
   double slope_hat0 = 1.0;          // m̂(0) for every slope
   double mb_hat0 = 0.0;             // (m b)^(0) for every breakpoint product
   Eigen::VectorXd phi2_hat0;        // Φ̂2(0) given absolutely (4n or 3n); empty: from the above
