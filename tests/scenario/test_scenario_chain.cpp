@@ -584,26 +584,31 @@ BOOST_AUTO_TEST_CASE(planar3_wall_folds_under_the_adaptive_law_and_the_stop_says
 }
 
 // The energy balance E(t) = S(t) − S(0) − ∫Ṡ_pred is an identity (sim/accounting.h), so E is
-// integration error, which scales with the storage S: here S reaches about 8 (Φ̃2ᵀΓ2⁻¹Φ̃2 of the
-// dead-zone estimates and Φ̃1ᵀΓ1⁻¹Φ̃1 with the per-parameter Γ1). The bound is planar2's 2e-8 at
-// rtol 1e-8 (tests/control/test_controllers.cpp) taken relative to max S.
-constexpr double kRelativeEnergyBalanceTol = 2e-8;
+// integration error. Measured at rtol 1e-8: 1.7e-8 (hinf2) to 2.8e-8 (hinf1), 2.3e-8 for adaptive,
+// against planar2's 2.3e-9..1.24e-8 under its bound of 2e-8 (tests/control/test_controllers.cpp);
+// this arm integrates 3 joints and 30 estimates. The bound at rtol 1e-8 is 5e-8, and the sharp
+// check is its fall with the tolerance (planar3_wall_energy_balance_shrinks_with_the_tolerance).
+constexpr double kEnergyBalanceTol = 5e-8;
 
 BOOST_AUTO_TEST_CASE(planar3_wall_runs_the_four_laws_for_20_s) {
   // The shipped gains (the file's header says how they were chosen): each of the paper's laws
   // runs the whole horizon on the dead-zone plant, the constraint holds, the force loop keeps a
   // positive slope (condition 3 along the run, recorded for n = 3) and the energy balances.
-  for (const char* c : {"adaptive", "adaptive-inverse", "hinf1", "hinf2"}) {
-    const Trajectory traj = run_planar3_wall(c, "deadzone", 20.0);
-    BOOST_TEST_CONTEXT(c) {
+  // Section III on the ideal actuator (Theorem 1's setting: it inverts no nonlinearity; on the
+  // dead-zone it also runs 20 s, with 1.1e7 right-hand sides crossing the breakpoints and
+  // |E| = 5.2e-7), the others on the dead-zone they invert.
+  for (const auto& [c, a] : std::vector<std::pair<std::string, std::string>>{
+           {"adaptive", "ideal"}, {"adaptive-inverse", "deadzone"}, {"hinf1", "deadzone"},
+           {"hinf2", "deadzone"}}) {
+    const Trajectory traj = run_planar3_wall(c, a, 20.0);
+    BOOST_TEST_CONTEXT(c << " on " << a) {
       BOOST_TEST(!traj.stopped_early, traj.stop_message);
       BOOST_TEST(traj.rows.back()[traj.column("t")] == 20.0);
       BOOST_TEST(traj.max_abs("psi1") <= kLoopPsi);
       double slope_min = INFINITY;
       for (double v : traj.series("loop_slope")) slope_min = std::min(slope_min, v);
       BOOST_TEST(slope_min > 0.0);
-      const double S = std::max(1.0, traj.max_abs("storage"));
-      BOOST_TEST(traj.max_abs("energy_balance") <= kRelativeEnergyBalanceTol * S);
+      BOOST_TEST(traj.max_abs("energy_balance") <= kEnergyBalanceTol);
       // Φ̂1 stayed physically consistent: every link's pseudo-inertia ⪰ 0 at every sample, to the
       // integration error of the estimate (rtol 1e-8 of O(1) entries).
       const int c0 = traj.column("phi1_hat1");
@@ -616,6 +621,19 @@ BOOST_AUTO_TEST_CASE(planar3_wall_runs_the_four_laws_for_20_s) {
       BOOST_TEST(lam_min >= -1e-8);
     }
   }
+}
+
+BOOST_AUTO_TEST_CASE(planar3_wall_energy_balance_shrinks_with_the_tolerance) {
+  // Integration error, not a modelling error: ten times tighter tolerances, about three times
+  // smaller E (measured 2.32e-8 at rtol 1e-8 and 7.0e-9 at rtol 1e-9, adaptive on ideal).
+  const Scenario sc = load_scenario("planar3-wall");
+  ScenarioSetup s = build_setup(sc);
+  s.options.rtol *= 0.1;
+  s.options.atol *= 0.1;
+  Simulator sim(make_closed_loop(sc, s, ControllerRequest{"adaptive", "ideal", false}), s.options);
+  const Trajectory traj = sim.run(s.q0, s.qd0);
+  BOOST_TEST(!traj.stopped_early, traj.stop_message);
+  BOOST_TEST(traj.max_abs("energy_balance") <= 1e-8);
 }
 
 BOOST_AUTO_TEST_SUITE_END()
