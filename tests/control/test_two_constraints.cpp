@@ -93,6 +93,14 @@ struct Case {
 Case make_case(double T) {
   Case c;
   c.sc = load_scenario("planar3-wall");
+  // planar3-wall's controller before issue 20, which the measured values below are of: the 30
+  // chain parameters with the box of (76), Γ1 = 2 I unscaled, γ(Φ̃1) = 2.
+  ControllerSpec& ctl = c.sc.controller;
+  ctl.parameters = Phi1Coordinates::kFull;
+  ctl.phi1_projection = Phi1Projection::kBox;
+  ctl.Gamma1_nominal_scaling = false;
+  ctl.gamma_hinf1 = Eigen::Vector3d(1.5, 2.0, 1.0);
+  ctl.gamma_hinf2 = Eigen::Vector2d(2.0, 1.0);
   c.st = build_setup(c.sc);
   ScenarioSetup& st = c.st;
   st.constraint = two_constraints();
