@@ -1,3 +1,16 @@
+# The programs each test runs, for the target hinfcon_selected_tests: every test's programs except
+# those of the tests HINFCON_TEST_SKIP (a CTest regular expression, as for ctest -E) matches, so
+# that a build which runs only some of the tests (.ci/sanitize) builds only what they need.
+set(HINFCON_TEST_SKIP "" CACHE STRING
+    "Tests (regular expression, as for ctest -E) whose programs hinfcon_selected_tests leaves out")
+add_custom_target(hinfcon_selected_tests)
+function(hinfcon_test_needs test)
+  if(NOT HINFCON_TEST_SKIP STREQUAL "" AND test MATCHES "${HINFCON_TEST_SKIP}")
+    return()
+  endif()
+  add_dependencies(hinfcon_selected_tests ${ARGN})
+endfunction()
+
 # One Boost.Test executable per tests/<concept>/test_<name>.cpp, registered with CTest as
 # <concept>.<name>. Shared helpers live in tests/common. A new test file is added to the list.
 function(hinfcon_add_test src)
@@ -13,6 +26,7 @@ function(hinfcon_add_test src)
   target_compile_definitions(${target} PRIVATE
     HINFCON_SOURCE_DIR="${PROJECT_SOURCE_DIR}" HINFCON_BINARY_DIR="${PROJECT_BINARY_DIR}")
   add_test(NAME ${concept}.${short} COMMAND ${target})
+  hinfcon_test_needs(${concept}.${short} ${target})
 endfunction()
 
 set(HINFCON_TEST_SOURCES
@@ -75,6 +89,8 @@ add_dependencies(test_regression_reference_runs hinfcon_cli)
 
 # The bad-input suite spawns the command line (tests/cli/bad_inputs.txt holds its rows).
 add_dependencies(test_cli_bad_inputs hinfcon_cli)
+# The quick reproduction runs `hinfcon reproduce --quick`.
+add_dependencies(test_reproduce_reproduce hinfcon_cli)
 
 # The shape rules of issue 14 on the sources (tests/shape/allowlist.txt lists the exceptions).
 target_sources(test_shape_check PRIVATE shape/shape_rules.cpp)
@@ -94,7 +110,18 @@ if(TARGET hinfcon_mpi AND MPIEXEC_EXECUTABLE)
   add_test(NAME campaign.mpi COMMAND bash ${HINFCON_CAMPAIGN_CHECK} mpi
            $<TARGET_FILE:hinfcon_cli> ${HINFCON_SMALL_CAMPAIGN} ${CMAKE_CURRENT_BINARY_DIR}/campaign-mpi
            $<TARGET_FILE:hinfcon_mpi> ${MPIEXEC_EXECUTABLE})
+  hinfcon_test_needs(campaign.mpi hinfcon_cli hinfcon_mpi)
 endif()
+hinfcon_test_needs(campaign.threads hinfcon_cli)
+hinfcon_test_needs(campaign.restart hinfcon_cli)
+
+# Every test that runs the `hinfcon` program (ctest -L cli selects them).
+set(HINFCON_CLI_TESTS cli.bad_inputs regression.reference_runs reproduce.reproduce
+    campaign.threads campaign.restart)
+if(TEST campaign.mpi)
+  list(APPEND HINFCON_CLI_TESTS campaign.mpi)
+endif()
+set_tests_properties(${HINFCON_CLI_TESTS} PROPERTIES LABELS cli)
 
 # Under the sanitizers every test runs with the options of tests/sanitizers/: stop at the first
 # report with a stack trace, and leave the leaks of third-party libraries out (lsan.supp).
@@ -110,6 +137,10 @@ if(HINFCON_SANITIZE)
   endif()
   get_property(tests DIRECTORY PROPERTY TESTS)
   set_tests_properties(${tests} PROPERTIES ENVIRONMENT "${HINFCON_SANITIZER_ENV}")
+  # The bad-input rows' wall-time limits are for the normal build: ASan slows the program down
+  # several times, most of all at start-up (its shadow memory, the libraries' initialisers).
+  set_tests_properties(cli.bad_inputs PROPERTIES ENVIRONMENT
+                       "${HINFCON_SANITIZER_ENV};HINFCON_BAD_INPUT_TIME_SCALE=4")
 endif()
 
 # libFuzzer targets and their short CTest runs (a clang build with -DHINFCON_FUZZ=ON).

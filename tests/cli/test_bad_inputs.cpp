@@ -3,7 +3,9 @@
 // line of the hinfcon binary with what must come of it: the exit status, a fragment of its one-line
 // message, the files that must not exist afterwards and those that must, an optional signal sent
 // after a delay, and a limit on its wall time. Each row runs in a fresh directory; in every row,
-// nothing named *.tmp* or *.old-* may be left anywhere in it.
+// nothing named *.tmp* or *.old-* may be left anywhere in it. HINFCON_BAD_INPUT_TIME_SCALE (a
+// factor, 1 when unset) stretches every wall-time limit: the sanitizer build sets it
+// (tests/CMakeLists.txt), since AddressSanitizer slows the program down several times.
 #include <glob.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -50,6 +52,17 @@ void parse_signal(const std::string& text, Row& r) {
   r.after = std::stod(text.substr(at + 1));
 }
 
+// The factor of HINFCON_BAD_INPUT_TIME_SCALE, 1 when unset.
+double time_scale() {
+  const char* text = std::getenv("HINFCON_BAD_INPUT_TIME_SCALE");
+  if (!text || !*text) return 1.0;
+  char* end = nullptr;
+  const double f = std::strtod(text, &end);
+  BOOST_REQUIRE_MESSAGE(*end == '\0' && f >= 1.0 && f <= 100.0,
+                        "HINFCON_BAD_INPUT_TIME_SCALE: expected a factor in [1, 100], got " << text);
+  return f;
+}
+
 // name | exit | seconds | signal | fragment | absent | present | setup | command (the rest).
 std::vector<Row> read_rows(const fs::path& path) {
   std::ifstream in(path);
@@ -71,7 +84,7 @@ std::vector<Row> read_rows(const fs::path& path) {
     r.line = line;
     r.name = f[0];
     r.exit = std::stoi(f[1]);
-    r.seconds = std::stod(f[2]);
+    r.seconds = std::stod(f[2]) * time_scale();
     parse_signal(f[3], r);
     r.fragment = f[4] == "-" ? "" : f[4];
     r.absent = f[5] == "-" ? "" : f[5];

@@ -18,6 +18,7 @@ foreach(name IN LISTS HINFCON_FUZZ_TARGETS)
                    ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name} ${CMAKE_CURRENT_BINARY_DIR}/${name}
                    -runs=${HINFCON_FUZZ_RUNS} -seed=1 ${dict})
   set_tests_properties(fuzz.${name} PROPERTIES ENVIRONMENT "${HINFCON_SANITIZER_ENV}")
+  hinfcon_test_needs(fuzz.${name} fuzz_${name})
 endforeach()
 # fuzz_expression compares the parser with GiNaC's own (analysis/src/conditions/expression_parser.h).
 find_package(PkgConfig REQUIRED)

@@ -286,7 +286,12 @@ class Program {
     using GiNaC::is_a;
     if (is_a<GiNaC::numeric>(e)) {
       const GiNaC::numeric& v = GiNaC::ex_to<GiNaC::numeric>(e);
-      if (!v.is_real()) throw ConfigError("constraint: complex number " + print(e));
+      // The parser refuses what is not real as it builds it (expression_parser.cpp, not_real);
+      // this is the last guard, for a complex number that only simplification or a derivative
+      // brings in.
+      if (!v.is_real())
+        throw ConfigError("constraint: the expression is not real (it evaluates to the complex "
+                          "number " + print(e) + ")");
       return constant(v.to_double());
     }
     if (is_a<GiNaC::constant>(e)) return compile(e.evalf());

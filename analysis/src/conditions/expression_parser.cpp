@@ -4,6 +4,7 @@
 #include <cctype>
 #include <cmath>
 #include <cstdlib>
+#include <sstream>
 #include <utility>
 #include <vector>
 
@@ -81,6 +82,72 @@ int precedence(int token) {
   if (token == '*' || token == '/') return 40;
   if (token == '^') return 60;
   return -1;
+}
+
+// The text of an operand in a rendered power: parenthesised unless a symbol or a natural number.
+std::string operand_text(const GiNaC::ex& e) {
+  std::ostringstream s;
+  s << e;
+  const bool bare = GiNaC::is_a<GiNaC::symbol>(e) ||
+                    (GiNaC::is_a<GiNaC::numeric>(e) && GiNaC::ex_to<GiNaC::numeric>(e).is_nonneg_integer());
+  return bare ? s.str() : "(" + s.str() + ")";
+}
+
+// The value of a constant expression (no symbols) in floating point; false when it has symbols
+// or GiNaC cannot evaluate it.
+bool constant_value(const GiNaC::ex& e, GiNaC::numeric& value) {
+  try {
+    const GiNaC::ex v = e.evalf();
+    if (!GiNaC::is_a<GiNaC::numeric>(v)) return false;
+    value = GiNaC::ex_to<GiNaC::numeric>(v);
+    return true;
+  } catch (const std::exception&) {  // CLN's overflow, say: not this check's concern
+    return false;
+  }
+}
+
+// Issue 18: a constraint is evaluated in real double-precision arithmetic, so an expression that
+// is not real anywhere is an error naming the sub-expression, not a complex number met later.
+// `what` is a function's name, or "^" for a power; `built` the sub-expression as GiNaC evaluated
+// it; `args` its operands. Refused: a constant sub-expression whose value is not real (the square
+// root or logarithm of a negative constant, asin or acos beyond [-1, 1], a negative constant to a
+// fractional power, ...), and a negative constant base to a power that is not constant (not real
+// for every non-integer value of the exponent). The operands were checked as they were built, so
+// the first sub-expression refused is the innermost one. "" when it is real.
+std::string not_real(const std::string& what, const GiNaC::ex& built,
+                     const std::vector<GiNaC::ex>& args, std::size_t column) {
+  std::string text;
+  if (what == "^") {
+    text = operand_text(args[0]) + "^" + operand_text(args[1]);
+  } else {
+    std::ostringstream s;
+    s << what << "(";
+    for (std::size_t k = 0; k < args.size(); ++k) s << (k ? ", " : "") << args[k];
+    text = s.str() + ")";
+  }
+  text += " at column " + std::to_string(column);
+  GiNaC::numeric value, base;
+  if (constant_value(built, value)) {
+    if (value.is_real()) return "";
+    std::string why;
+    const bool negative = constant_value(args[0], base) && base.is_real() && base.is_negative();
+    if (what == "sqrt" && negative) why = "the square root of a negative number";
+    else if (what == "log" && negative) why = "the logarithm of a negative number";
+    else if ((what == "asin" || what == "acos") && constant_value(args[0], base) && base.is_real())
+      why = "the argument of " + what + " lies outside [-1, 1]";
+    else if ((what == "^" || what == "pow") && negative)
+      why = "a negative number to a power that is not a whole number";
+    const double im = value.imag().to_double();
+    const std::string value_text = format_number(value.real().to_double()) +
+                                   (im < 0.0 ? " - " : " + ") + format_number(std::abs(im)) + "i";
+    return text + " is not a real number (" + (why.empty() ? "" : why + ": ") + "it is " +
+           value_text + ")";
+  }
+  if ((what == "^" || what == "pow") && constant_value(args[0], base) && base.is_real() &&
+      base.is_negative())
+    return text + " is not real wherever its exponent is not a whole number (a negative base to "
+                  "a variable power)";
+  return "";
 }
 
 class Parser {
@@ -198,9 +265,9 @@ class Parser {
     if (!f || f->arity != static_cast<int>(args.size()))
       error("unknown function '" + name + "' with " + std::to_string(args.size()) +
             " argument(s) at column " + std::to_string(column));
-    if (name == "pow" && args.size() == 2) return power(args[0], args[1], column);
+    if (name == "pow" && args.size() == 2) return power(args[0], args[1], column, "pow");
     if (name == "sqrt" && args.size() == 1)
-      return {GiNaC::sqrt(args[0].e), args[0].bits, args[0].lv};
+      return real({GiNaC::sqrt(args[0].e), args[0].bits, args[0].lv}, name, args, column);
     GiNaC::exvector v;
     Term t;
     t.lv = 2.0;  // the functions' values and their simplifications (exp(log(a)) = a) stay bounded
@@ -210,11 +277,20 @@ class Parser {
       t.lv = std::max(t.lv, a.lv);
     }
     t.e = GiNaC::function(GiNaC::function::find_function(name, static_cast<unsigned>(v.size())), v);
+    return real(std::move(t), name, args, column);
+  }
+
+  // `t`, built by `what` (a function's name, or "^") from `args`, unless it is not real.
+  Term real(Term t, const std::string& what, const std::vector<Term>& args, std::size_t column) {
+    std::vector<GiNaC::ex> operands;
+    for (const Term& a : args) operands.push_back(a.e);
+    const std::string problem = not_real(what, t.e, operands, column);
+    if (!problem.empty()) error(problem);
     return t;
   }
 
   // GiNaC's exact power, refused when its numbers could grow beyond the limits.
-  Term power(const Term& base, const Term& exponent, std::size_t column) {
+  Term power(const Term& base, const Term& exponent, std::size_t column, const char* what = "^") {
     if (exponent.lv > std::log2(kMaxExponent))
       error("the exponent at column " + std::to_string(column) + " can exceed " +
             std::to_string(static_cast<long>(kMaxExponent)) + " in magnitude");
@@ -234,7 +310,7 @@ class Parser {
       error("0 to a power that is not a positive number at column " + std::to_string(column) +
             " (a division by zero, 0^0 or a pole of its derivative)");
     t.e = GiNaC::pow(base.e, exponent.e);
-    return t;
+    return real(std::move(t), what, {base, exponent}, column);
   }
 
   static Term negated(const Term& t) { return {-t.e, t.bits + 1.0, t.lv}; }

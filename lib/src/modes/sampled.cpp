@@ -60,18 +60,16 @@ bool SampledLaw::on_sample_grid(double t) const {
 std::vector<double> SampledLaw::breakpoints(double T) const {
   const std::string too_many = controller_samples_problem(T, Ts_);
   if (!too_many.empty()) throw ConfigError("sampled mode: " + too_many);
-  std::vector<double> b = law_->breakpoints(T);
-  const long last = static_cast<long>(std::ceil(T / Ts_)) + 1;
-  for (long k = 1; k <= last; ++k) {
-    const double t = static_cast<double>(k) * Ts_;  // not accumulated: no drift
-    if (T - t > 1e-9 * std::max(1.0, std::abs(T))) b.push_back(t);
-  }
-  std::sort(b.begin(), b.end());
-  // A λ_d step that falls on a sample instant (to 1e-9 relative) is one breakpoint.
-  std::vector<double> out;
-  for (double t : b)
-    if (out.empty() || t - out.back() > 1e-9 * std::max(1.0, std::abs(t))) out.push_back(t);
-  return out;
+  return law_->breakpoints(T);
+}
+
+double SampledLaw::next_sample(double t) const {
+  const double tol = 1e-9 * std::max(1.0, std::abs(t));
+  double k = std::floor(t / Ts_) + 1.0;
+  if (k < 1.0) k = 1.0;
+  // k·Ts is not accumulated (no drift); one within tol of t is t's own instant.
+  while (k * Ts_ - t <= tol) k += 1.0;
+  return k * Ts_;
 }
 
 void SampledLaw::sample(const Measurement& m, LawWorkspace& w, const VecC& lambda_m,

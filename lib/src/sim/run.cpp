@@ -251,7 +251,12 @@ void Simulator::Run::integrate(const Eigen::VectorXd& y0) {
     while (next <= out.last) {
       while (istop < stops.size() && stops[istop] <= t + 1e-14) ++istop;
       throw_if_interrupted();
-      const int flag = cv.step(stops[std::min(istop, stops.size() - 1)], t);
+      double stop = stops[std::min(istop, stops.size() - 1)];
+      // A sampled-data law's sample instants are found one at a time (Law::next_sample); one
+      // within 1e-9 relative before a listed stop is that stop (the law samples there).
+      const double sample = sim.loop_.law().next_sample(t);
+      if (sample < stop - 1e-9 * std::max(1.0, std::abs(stop))) stop = sample;
+      const int flag = cv.step(stop, t);
       if (flag < 0) step_failed(cv, flag, t);
       pending = nullptr;  // a failed trial stage that the step-size control recovered from
       // At a jump of the law's inputs (λ_d) the loop equation itself jumps: its root is not
