@@ -99,6 +99,19 @@ BOOST_AUTO_TEST_CASE(sampled_converges_to_continuous_at_first_order_in_Ts) {
   BOOST_TEST(d1.lambda <= kSampledLambdaPerTs * 1e-3);
 }
 
+// The sample instants, found one at a time as the run goes (Law::next_sample), are every k·Ts in
+// (0, T) once: the held-input law has no actuator events, so each restart of the integrator is a
+// sample instant, and T itself ends the run without one. Closed forms: T/Ts − 1 = 1999 instants
+// at Ts = 1 ms (T = 2 s on the grid), floor(T/Ts) = 6666 at Ts = 0.3 ms (off the grid).
+BOOST_AUTO_TEST_CASE(sampled_restarts_at_every_sample_instant_once) {
+  ModeRun r;
+  r.mode = "sampled";
+  r.Ts = 1e-3;
+  BOOST_TEST(simulate(r).stats.restarts == 1999);
+  r.Ts = 0.3e-3;
+  BOOST_TEST(simulate(r).stats.restarts == 6666);
+}
+
 // The sensor lag is first order in 1/ω_s: measured max|Δθ| = 7.74e-4 and 2.59e-4 rad at ω_s =
 // 1000 and 3000 rad/s (ratio 2.99 for a factor 3), Δθ ≈ 0.77 rad/s / ω_s. λ is compared after
 // 0.1 s: f_m(0) = Jᵀλ_d(0) differs from the solved loop's force, and that start transient

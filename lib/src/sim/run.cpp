@@ -8,6 +8,7 @@
 
 #include "hinfcon/common/error.h"
 #include "hinfcon/common/interrupt.h"
+#include "hinfcon/modes/sampled.h"
 #include "hinfcon/sim/cvodes.h"
 #include "instant_loop.h"
 
@@ -239,6 +240,7 @@ void Simulator::Run::integrate(const Eigen::VectorXd& y0) {
   Cvodes cv(static_cast<int>(y0.size()), o.t0, y0.data(), cs, *this);
   traj.stats.method = cv.method_name();
   std::vector<double> stops = sim.loop_.breakpoints(o.T);
+  const auto* sampled = dynamic_cast<const SampledLaw*>(&sim.loop_.law());
   stops.push_back(o.T);
   std::sort(stops.begin(), stops.end());
   const OutputGrid out(o.t0, o.T, o.output_rate);
@@ -252,10 +254,13 @@ void Simulator::Run::integrate(const Eigen::VectorXd& y0) {
       while (istop < stops.size() && stops[istop] <= t + 1e-14) ++istop;
       throw_if_interrupted();
       double stop = stops[std::min(istop, stops.size() - 1)];
-      // A sampled-data law's sample instants are found one at a time (Law::next_sample); one
-      // within 1e-9 relative before a listed stop is that stop (the law samples there).
-      const double sample = sim.loop_.law().next_sample(t);
-      if (sample < stop - 1e-9 * std::max(1.0, std::abs(stop))) stop = sample;
+      // A sampled-data law's sample instants are not among the breakpoints but found one at a
+      // time (SampledLaw::next_sample); one within 1e-9 relative before a listed stop (a λ_d step,
+      // T) is that stop, where the law samples too (its grid tolerance).
+      if (sampled) {
+        const double sample = sampled->next_sample(t);
+        if (sample < stop - 1e-9 * std::max(1.0, std::abs(stop))) stop = sample;
+      }
       const int flag = cv.step(stop, t);
       if (flag < 0) step_failed(cv, flag, t);
       pending = nullptr;  // a failed trial stage that the step-size control recovered from

@@ -12,7 +12,6 @@
 // prepared instant and λ_m; rates() and signals() read the instant at its last command (the
 // solved loop).
 #include <cassert>
-#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -91,15 +90,9 @@ class Law {
                        MatNC* du) const = 0;
   // ż at the instant's last command.
   virtual void rates(const Measurement& m, LawWorkspace& w, double* zdot) const = 0;
-  // Times in (0, T) where the law's inputs jump (λ_d steps): integration restarts there.
+  // Times in (0, T) where the law's inputs jump (λ_d steps, sample instants): integration
+  // restarts there.
   virtual std::vector<double> breakpoints(double /*T*/) const { return {}; }
-  // The sample instants of a sampled-data law, where integration restarts too, are not listed
-  // by breakpoints() (T = 1000 s at Ts = 1e-4 s would be 1e7 of them, set up before the first
-  // step): the simulator asks for the next one as it goes. The first sample instant after t, one
-  // within the law's grid tolerance of t counting as t itself (+inf for a law without samples),
-  // and whether t is a sample instant (within that tolerance).
-  virtual double next_sample(double /*t*/) const { return std::numeric_limits<double>::infinity(); }
-  virtual bool at_sample(double /*t*/) const { return false; }
 
   // Discrete-time part (a sampled-data law with zero-order hold). At every breakpoint the
   // simulator solves the instant with the states of the interval that ends there and calls

@@ -52,13 +52,13 @@ class SampledLaw final : public Law {
   bool command(const Measurement& m, LawWorkspace& w, const VecC& lambda_m, Vec& u,
                MatNC* du) const override;
   void rates(const Measurement& m, LawWorkspace& w, double* zdot) const override;
-  // The wrapped law's breakpoints (its λ_d steps); the sample instants k·Ts are not listed but
-  // found one at a time (next_sample), so that setting up a run costs nothing per sample.
+  // The wrapped law's breakpoints (its λ_d steps). The sample instants k·Ts, where integration
+  // restarts too, are not listed (T = 1000 s at Ts = 1e-4 s would be 1e7 of them, set up before
+  // the first step): the simulator finds them one at a time with next_sample().
   std::vector<double> breakpoints(double T) const override;
-  // The first k·Ts (k ≥ 1) beyond t + 1e-9·max(1, |t|): a λ_d step or the horizon that falls on
-  // a sample instant to 1e-9 relative is one stop with it.
-  double next_sample(double t) const override;
-  bool at_sample(double t) const override { return on_sample_grid(t); }
+  // The first k·Ts (k ≥ 1) beyond t + 1e-9·max(1, |t|), so that one within that tolerance of t
+  // counts as t's own.
+  double next_sample(double t) const;
   bool has_samples() const override { return true; }
   bool sample_solves_loop() const override { return force_ == SampleForce::kSolved; }
   // The continuous law's command at this instant: what a sample would hold.

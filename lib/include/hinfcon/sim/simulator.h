@@ -11,10 +11,10 @@
 // nonsingular with positive determinant on the physical root (NOTES: Theorem 1, condition 3); a
 // loop with no root (a fold) stops the run with a NumericalError naming the time and the state.
 //
-// Sampled-data laws (Law::has_samples): besides the law's breakpoints, the integration stops at
-// each of its sample instants (Law::next_sample, found as the run goes); there the instant is
-// solved (with the held input, or with the loop of the law's sample command when a sample sees
-// its own new input), the law writes its held values and the integrator restarts from them.
+// Sampled-data laws (Law::has_samples): the law's breakpoints include its sample instants; at each
+// one the integration stops, the instant is solved (with the held input, or with the loop of the
+// law's sample command when a sample sees its own new input), the law writes its held values and
+// the integrator restarts from them.
 #include <functional>
 #include <memory>
 #include <string>
