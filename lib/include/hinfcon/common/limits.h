@@ -30,8 +30,8 @@ inline constexpr ValueRange kAtol{1e-20, 1.0};
 inline constexpr ValueRange kOutputRate{0.0, 1e5, true, "samples/s"};
 // Every recorded sample is a row of ~100 doubles held in memory: 2e6 rows are about 1.6 GB.
 inline constexpr double kMaxSamples = 2e6;
-// The sampled mode's controller period: every sample restarts the integrator (about 20 us each),
-// and the sample instants are listed in advance: at most 2e7 of them (160 MB, some 7 minutes).
+// The sampled mode's controller period: every sample restarts the integrator (about 20 us each):
+// at most 2e7 of them (some 7 minutes). The instants are found as the run goes, not listed.
 inline constexpr ValueRange kControllerPeriod{1e-6, 10.0, false, "s"};
 inline constexpr double kMaxControllerSamples = 2e7;
 inline constexpr ValueRange kSensorBandwidth{0.0, 1e7, true, "rad/s"};
