@@ -141,6 +141,15 @@ if(HINFCON_SANITIZE)
   # several times, most of all at start-up (its shadow memory, the libraries' initialisers).
   set_tests_properties(cli.bad_inputs PROPERTIES ENVIRONMENT
                        "${HINFCON_SANITIZER_ENV};HINFCON_BAD_INPUT_TIME_SCALE=4")
+  # Open MPI's components (mca_*.so) are dlopened and closed at MPI_Finalize, so their leaks would
+  # have no module for lsan.supp to match: kept loaded, and unwound without frame pointers (Open
+  # MPI has none), their stacks name Open MPI's files.
+  if(TEST campaign.mpi)
+    string(REPLACE "ASAN_OPTIONS=" "ASAN_OPTIONS=fast_unwind_on_malloc=0:" HINFCON_MPI_SANITIZER_ENV
+           "${HINFCON_SANITIZER_ENV}")
+    set_tests_properties(campaign.mpi PROPERTIES ENVIRONMENT
+                         "${HINFCON_MPI_SANITIZER_ENV};OMPI_MCA_mca_base_component_disable_dlclose=1")
+  endif()
 endif()
 
 # libFuzzer targets and their short CTest runs (a clang build with -DHINFCON_FUZZ=ON).
