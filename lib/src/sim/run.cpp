@@ -9,6 +9,7 @@
 
 #include "hinfcon/common/error.h"
 #include "hinfcon/common/interrupt.h"
+#include "hinfcon/modes/sampled.h"
 #include "hinfcon/sim/integrator.h"
 #include "instant_loop.h"
 
@@ -242,6 +243,7 @@ void Simulator::Run::integrate(const Eigen::VectorXd& y0) {
   Integrator& cv = *integrator;
   traj.stats.method = cv.method_name();
   std::vector<double> stops = sim.loop_.breakpoints(o.T);
+  const auto* sampled = dynamic_cast<const SampledLaw*>(&sim.loop_.law());
   stops.push_back(o.T);
   std::sort(stops.begin(), stops.end());
   const OutputGrid out(o.t0, o.T, o.output_rate);
@@ -254,7 +256,15 @@ void Simulator::Run::integrate(const Eigen::VectorXd& y0) {
     while (next <= out.last) {
       while (istop < stops.size() && stops[istop] <= t + 1e-14) ++istop;
       throw_if_interrupted();
-      const Integrator::Outcome outcome = cv.step(stops[std::min(istop, stops.size() - 1)], t);
+      double stop = stops[std::min(istop, stops.size() - 1)];
+      // A sampled-data law's sample instants are not among the breakpoints but found one at a
+      // time (SampledLaw::next_sample); one within 1e-9 relative before a listed stop (a λ_d step,
+      // T) is that stop, where the law samples too (its grid tolerance).
+      if (sampled) {
+        const double sample = sampled->next_sample(t);
+        if (sample < stop - 1e-9 * std::max(1.0, std::abs(stop))) stop = sample;
+      }
+      const Integrator::Outcome outcome = cv.step(stop, t);
       if (outcome == Integrator::Outcome::kFailed) step_failed(cv, t);
       pending = nullptr;  // a failed trial stage that the step-size control recovered from
       // At a jump of the law's inputs (λ_d) the loop equation itself jumps: its root is not
