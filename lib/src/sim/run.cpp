@@ -227,8 +227,10 @@ void Simulator::Run::restart(Integrator& cv, bool root, bool stopped, double t) 
   ++traj.stats.restarts;
 }
 
-void Simulator::Run::integrate(const Eigen::VectorXd& y0) {
-  const SimOptions& o = sim.opt_;
+namespace {
+
+// The integrator's settings from the run's options (SimOptions::min_step says why its default).
+Integrator::Settings integrator_settings(const SimOptions& o, int num_roots) {
   Integrator::Settings cs;
   cs.method = o.method;
   cs.rtol = o.rtol;
@@ -237,9 +239,17 @@ void Simulator::Run::integrate(const Eigen::VectorXd& y0) {
   cs.min_step = o.min_step > 0.0
                     ? o.min_step
                     : 10.0 * std::numeric_limits<double>::epsilon() * std::max(1.0, std::abs(o.T));
-  cs.num_roots = sim.loop_.num_events();
+  cs.num_roots = num_roots;
+  return cs;
+}
+
+}  // namespace
+
+void Simulator::Run::integrate(const Eigen::VectorXd& y0) {
+  const SimOptions& o = sim.opt_;
   const std::unique_ptr<Integrator> integrator =
-      make_integrator(static_cast<int>(y0.size()), o.t0, y0.data(), cs, *this);
+      make_integrator(static_cast<int>(y0.size()), o.t0, y0.data(),
+                      integrator_settings(o, sim.loop_.num_events()), *this);
   Integrator& cv = *integrator;
   traj.stats.method = cv.method_name();
   std::vector<double> stops = sim.loop_.breakpoints(o.T);
