@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
+#include <vector>
 
 #include "hinfcon/common/error.h"
 #include "hinfcon/constraint/reduced_model.h"
@@ -334,6 +336,23 @@ void ForceLoop::accept(const LoopSolution& root, double t, LoopPurpose purpose) 
   pred_last_t_ = t;
 }
 
+// Why the cells are cut at the kinks of G: with a dead-zone plant G is smooth only between the
+// breakpoints' λ, and there two roots can lie close together on either side of a kink, in a cell
+// whose two ends the slope-flip test alone cannot tell apart. Seen at t = 2.6 s of hinf2 and
+// t = 10.0 s of hinf1 (planar2-wall, dead-zone): one 0.6 N cell held three roots, a falling one
+// and a close pair (falling and rising, 0.013–0.018 N apart) straddling a kink, with kinks at
+// both ends of the stretch of positive slope between them (hinf2: roots at 4.0947, 4.1127 and
+// 4.3634 N, kinks at 4.0977 and 4.3213 N; hinf1: roots at −5.1463, −4.7306 and −4.7178 N, kinks
+// at −4.9883 and −4.7233 N). G changed sign across the cell, so it was counted as one root, and
+// its slope was negative at both ends (it is positive only between the two kinks, where the
+// joint's command lies in the dead band), so no test of the ends could see the other two.
+// Between kinks G is as smooth as τ_d (for the paper's laws without an inverse exactly quadratic
+// in λ, loop_scan.cpp), so on each smooth piece of a cell the test is exact when the piece has at
+// most one extremum; every kink inside a cell (an event function of the actuator changes sign
+// between its ends) is bracketed by bisection on that event's sign, the cell is cut into the
+// smooth pieces left and right of the brackets, each counted by the test, and each bracket (a
+// sliver of 2^-bisections of the cell) by the sign change of G across it. A kink whose event
+// returns to its sign within one cell (τ_d,i crossing a breakpoint twice) is not seen.
 int ForceLoop::count_roots(LoopFunction& G, double root, bool through_law,
                            bool* used_scan) const {
   const double W = 20.0 + 2.0 * std::abs(root);
@@ -343,41 +362,84 @@ int ForceLoop::count_roots(LoopFunction& G, double root, bool through_law,
   if (used_scan) *used_scan = fast;
   VecC ls(1), g(1);
   MatC D(1, 1);
-  auto g_and_slope = [&](double l, double& gl, double& dg) {
+  struct Point {
+    double l = 0.0, g = 0.0, dg = 0.0;
+  };
+  // G, G' and the kinks' event functions at l
+  auto at = [&](double l, Point& p, std::vector<double>& ev) {
+    p.l = l;
     if (fast) {
-      G.scan_point(l, gl, dg);
+      G.scan_point(l, p.g, p.dg, ev);
       return;
     }
     ls[0] = l;
     G.residual_and_slope(ls, g, D);
-    dg = D(0, 0);
-    gl = g[0];
+    p.dg = D(0, 0);
+    p.g = g[0];
+    G.kinks(ls, ev);
   };
-  double l_prev = 0.0, g_prev = 0.0, dg_prev = 0.0;
+  std::vector<double> ev_prev, ev, ev_mid;
+  // the roots on a piece [a, b] of a cell with no kink inside: a sign change, else two where the
+  // slope flips and G at the extremum (bisection on the sign of G') has the other sign
+  auto smooth_piece = [&](const Point& a, const Point& b) {
+    if ((a.g > 0.0) != (b.g > 0.0)) return 1;
+    if ((a.dg > 0.0) == (b.dg > 0.0)) return 0;
+    double lo = a.l, hi = b.l;
+    Point mid;
+    for (int it = 0; it < opt_.bisections; ++it) {
+      at(0.5 * (lo + hi), mid, ev_mid);
+      if ((mid.dg > 0.0) == (a.dg > 0.0))
+        lo = mid.l;
+      else
+        hi = mid.l;
+    }
+    return (mid.g > 0.0) != (b.g > 0.0) ? 2 : 0;
+  };
+  std::vector<std::pair<double, double>> brackets;
+  Point prev, cur, pl, ph;
   int roots = 0;
   for (int k = 0; k <= opt_.root_grid; ++k) {
-    const double l = root - W + 2.0 * W * k / opt_.root_grid;
-    double gl = 0.0, dg = 0.0;
-    g_and_slope(l, gl, dg);
+    at(root - W + 2.0 * W * k / opt_.root_grid, cur, ev);
     if (k > 0) {
-      if ((gl > 0.0) != (g_prev > 0.0)) {
-        ++roots;
-      } else if ((dg > 0.0) != (dg_prev > 0.0)) {
-        double lo = l_prev, hi = l, g_mid = g_prev, dg_mid = 0.0;
+      brackets.clear();
+      for (size_t j = 0; j < ev.size() && j < ev_prev.size(); ++j) {
+        if ((ev[j] > 0.0) == (ev_prev[j] > 0.0)) continue;
+        double lo = prev.l, hi = cur.l;  // the kink of event j, by bisection on its sign
+        Point mid;
         for (int it = 0; it < opt_.bisections; ++it) {
-          const double mid = 0.5 * (lo + hi);
-          g_and_slope(mid, g_mid, dg_mid);
-          if ((dg_mid > 0.0) == (dg_prev > 0.0))
-            lo = mid;
+          at(0.5 * (lo + hi), mid, ev_mid);
+          if ((ev_mid[j] > 0.0) == (ev_prev[j] > 0.0))
+            lo = mid.l;
           else
-            hi = mid;
+            hi = mid.l;
         }
-        if ((g_mid > 0.0) != (gl > 0.0)) roots += 2;
+        brackets.push_back({lo, hi});
+      }
+      if (brackets.empty()) {
+        roots += smooth_piece(prev, cur);
+      } else {
+        std::sort(brackets.begin(), brackets.end());
+        Point left = prev;
+        for (size_t b = 0; b < brackets.size(); ++b) {
+          const double lo = std::max(brackets[b].first, left.l);
+          double hi = brackets[b].second;  // overlapping brackets (kinks in one sliver) merged
+          while (b + 1 < brackets.size() && brackets[b + 1].first <= hi)
+            hi = std::max(hi, brackets[++b].second);
+          if (lo > left.l) {
+            at(lo, pl, ev_mid);
+            roots += smooth_piece(left, pl);
+          } else {
+            pl = left;
+          }
+          at(hi, ph, ev_mid);
+          if ((pl.g > 0.0) != (ph.g > 0.0)) ++roots;
+          left = ph;
+        }
+        roots += smooth_piece(left, cur);
       }
     }
-    l_prev = l;
-    g_prev = gl;
-    dg_prev = dg;
+    prev = cur;
+    ev_prev.swap(ev);
   }
   return roots;
 }

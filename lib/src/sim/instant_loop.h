@@ -27,7 +27,10 @@ class ScanChain {
   bool prepare(const ClosedLoop& cl, const ClosedLoop::Instant& in, bool sample, double lo,
                double hi);
   bool ready() const { return ok_; }
-  void eval(double lambda, double& g, double& dg) const;
+  // ev (null: not wanted): the dead-zone's event functions u_i − b_r,i, u_i − b_l,i at λ, the
+  // order of Actuator::events (num_events() of them).
+  void eval(double lambda, double& g, double& dg, double* ev = nullptr) const;
+  int num_events() const { return deadzone_ ? 2 * n_ : 0; }
 
  private:
   bool ok_ = false, inverse_ = false;
@@ -75,7 +78,10 @@ class InstantLoop final : public LoopFunction {
   bool prepare_scan(double lo, double hi) override {
     return scan_.prepare(cl_, in_, sample_, lo, hi);
   }
-  void scan_point(double l, double& g, double& dg) override { scan_.eval(l, g, dg); }
+  void scan_point(double l, double& g, double& dg, std::vector<double>& ev) override {
+    ev.resize(static_cast<size_t>(scan_.num_events()));
+    scan_.eval(l, g, dg, ev.data());
+  }
   int kinks(const VecC& l, std::vector<double>& g) override {
     const Actuator& act = cl_.plant().actuator;
     const int k = act.num_events();

@@ -89,7 +89,7 @@ bool ScanChain::prepare(const ClosedLoop& cl, const ClosedLoop::Instant& in, boo
   return true;
 }
 
-void ScanChain::eval(double lambda, double& g, double& dg) const {
+void ScanChain::eval(double lambda, double& g, double& dg, double* ev) const {
   const double x = (lambda + w_force_ - lambda_d_) - xc_;
   double btau = 0.0, bslope = 0.0;
   for (int i = 0; i < n_; ++i) {
@@ -104,6 +104,10 @@ void ScanChain::eval(double lambda, double& g, double& dg) const {
     }
     double tau = u, slope = 1.0;
     if (deadzone_) {  // (47)
+      if (ev) {  // its kinks (Actuator::events)
+        ev[2 * i] = u - deadzone_[i].b_r;
+        ev[2 * i + 1] = u - deadzone_[i].b_l;
+      }
       tau = deadzone(deadzone_[i], u);
       slope = deadzone_slope(deadzone_[i], u);
     }

@@ -74,9 +74,11 @@ class LoopFunction {
   virtual bool enclose(double /*a*/, double /*b*/, Range& /*g*/, Range& /*dg*/) { return false; }
   // Single constraint: a cheaper evaluation of the same G and dG/dλ for λ in [lo, hi] (the root
   // count's scan), prepared once for the instant: scan_point is valid after prepare_scan returned
-  // true. False: none (the scan calls residual_and_slope).
+  // true, and writes into `kinks` the same event functions as kinks() (resized to their number).
+  // False: none (the scan calls residual_and_slope and kinks).
   virtual bool prepare_scan(double /*lo*/, double /*hi*/) { return false; }
-  virtual void scan_point(double /*lambda*/, double& /*g*/, double& /*dg*/) {}
+  virtual void scan_point(double /*lambda*/, double& /*g*/, double& /*dg*/,
+                          std::vector<double>& /*kinks*/) {}
   // The kinks of G: event functions of the plant's non-smooth points at λ (a kink where one
   // changes sign), written into g; returns how many (0: G is smooth). `names` of each.
   virtual int kinks(const VecC& /*lambda*/, std::vector<double>& /*g*/) { return 0; }
@@ -188,8 +190,11 @@ class ForceLoop {
   // Roots of a single-constraint loop on [λ* − W, λ* + W], W = 20 N + 2|λ*|: sign changes of G
   // on root_grid intervals, plus the pairs a grid cannot see: where G keeps its sign over an
   // interval but its slope changes sign, G has an extremum (or a dead-zone kink) inside, located
-  // by bisection on the sign of G'; if G changes sign there, the interval holds two roots. Exact
-  // for every interval with at most one extremum of G (three roots in one interval need two).
+  // by bisection on the sign of G'; if G changes sign there, the interval holds two roots. An
+  // interval across which one of G's kinks (kinks(): an event function changes sign) lies is cut
+  // at each kink's bracket (bisection on the event's sign) and the test applied to each smooth
+  // piece, the bracket counted by the sign change of G across it (force_loop.cpp: a close pair
+  // straddling a kink). Exact for every smooth piece with at most one extremum of G.
   // G and G' come from the loop function's scan evaluation where it has one (prepare_scan) unless
   // `through_law`, else from residual_and_slope; used_scan says which.
   int count_roots(LoopFunction& G, double root, bool through_law = false,
