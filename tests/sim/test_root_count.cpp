@@ -48,9 +48,7 @@ Trajectory audited_run(const Run& r, int every) {
   return sim.run(st.q0, st.qd0);
 }
 
-// dense_differs: at how many counts the dense sign-change count is known to differ from the scan
-// (the scan's own limitation, below).
-void check(const Run& r, int every, int expect_max_at_least, long dense_differs = 0) {
+void check(const Run& r, int every, int expect_max_at_least) {
   const Trajectory tr = audited_run(r, every);
   const SolverStats& s = tr.stats;
   BOOST_TEST_MESSAGE(r.controller << "/" << r.actuator << ": " << s.root_counts << " counts ("
@@ -63,7 +61,7 @@ void check(const Run& r, int every, int expect_max_at_least, long dense_differs 
   // the folded chain was used at every count (else the comparison below is of the scan with itself)
   BOOST_TEST(s.root_counts_fast == s.root_counts);
   BOOST_TEST(s.root_counts_law_differs == 0);
-  BOOST_TEST(s.root_counts_dense_differs == dense_differs);
+  BOOST_TEST(s.root_counts_dense_differs == 0);  // at every audited sample
   BOOST_TEST(s.root_count_max >= expect_max_at_least);
 }
 
