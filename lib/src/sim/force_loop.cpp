@@ -353,6 +353,100 @@ void ForceLoop::accept(const LoopSolution& root, double t, LoopPurpose purpose) 
 // smooth pieces left and right of the brackets, each counted by the test, and each bracket (a
 // sliver of 2^-bisections of the cell) by the sign change of G across it. A kink whose event
 // returns to its sign within one cell (τ_d,i crossing a breakpoint twice) is not seen.
+namespace {
+
+// One scan of count_roots: G, G' and the kinks' event functions at a point, the count on a smooth
+// piece and on a cell cut at its kinks (the comment above count_roots says why).
+class KinkedScan {
+ public:
+  struct Point {
+    double l = 0.0, g = 0.0, dg = 0.0;
+  };
+  KinkedScan(LoopFunction& G, bool fast, int bisections)
+      : G_(G), fast_(fast), bisections_(bisections), ls_(1), g_(1), D_(1, 1) {}
+
+  // G, G' and the kinks' event functions at l
+  void at(double l, Point& p, std::vector<double>& ev) {
+    p.l = l;
+    if (fast_) {
+      G_.scan_point(l, p.g, p.dg, ev);
+      return;
+    }
+    ls_[0] = l;
+    G_.residual_and_slope(ls_, g_, D_);
+    p.dg = D_(0, 0);
+    p.g = g_[0];
+    G_.kinks(ls_, ev);
+  }
+
+  // The roots on a piece [a, b] of a cell with no kink inside: a sign change, else two where the
+  // slope flips and G at the extremum (bisection on the sign of G') has the other sign.
+  int smooth_piece(const Point& a, const Point& b) {
+    if ((a.g > 0.0) != (b.g > 0.0)) return 1;
+    if ((a.dg > 0.0) == (b.dg > 0.0)) return 0;
+    double lo = a.l, hi = b.l;
+    Point mid;
+    for (int it = 0; it < bisections_; ++it) {
+      at(0.5 * (lo + hi), mid, ev_mid_);
+      if ((mid.dg > 0.0) == (a.dg > 0.0))
+        lo = mid.l;
+      else
+        hi = mid.l;
+    }
+    return (mid.g > 0.0) != (b.g > 0.0) ? 2 : 0;
+  }
+
+  // The roots in the cell [prev, cur] with the event values ev_prev, ev at its ends.
+  int cell(const Point& prev, const Point& cur, const std::vector<double>& ev_prev,
+           const std::vector<double>& ev) {
+    brackets_.clear();
+    for (size_t j = 0; j < ev.size() && j < ev_prev.size(); ++j) {
+      if ((ev[j] > 0.0) == (ev_prev[j] > 0.0)) continue;
+      double lo = prev.l, hi = cur.l;  // the kink of event j, by bisection on its sign
+      Point mid;
+      for (int it = 0; it < bisections_; ++it) {
+        at(0.5 * (lo + hi), mid, ev_mid_);
+        if ((ev_mid_[j] > 0.0) == (ev_prev[j] > 0.0))
+          lo = mid.l;
+        else
+          hi = mid.l;
+      }
+      brackets_.push_back({lo, hi});
+    }
+    if (brackets_.empty()) return smooth_piece(prev, cur);
+    std::sort(brackets_.begin(), brackets_.end());
+    int roots = 0;
+    Point left = prev, pl, ph;
+    for (size_t b = 0; b < brackets_.size(); ++b) {
+      const double lo = std::max(brackets_[b].first, left.l);
+      double hi = brackets_[b].second;  // overlapping brackets (kinks in one sliver) merged
+      while (b + 1 < brackets_.size() && brackets_[b + 1].first <= hi)
+        hi = std::max(hi, brackets_[++b].second);
+      if (lo > left.l) {
+        at(lo, pl, ev_mid_);
+        roots += smooth_piece(left, pl);
+      } else {
+        pl = left;
+      }
+      at(hi, ph, ev_mid_);
+      if ((pl.g > 0.0) != (ph.g > 0.0)) ++roots;
+      left = ph;
+    }
+    return roots + smooth_piece(left, cur);
+  }
+
+ private:
+  LoopFunction& G_;
+  const bool fast_;
+  const int bisections_;
+  VecC ls_, g_;
+  MatC D_;
+  std::vector<double> ev_mid_;
+  std::vector<std::pair<double, double>> brackets_;
+};
+
+}  // namespace
+
 int ForceLoop::count_roots(LoopFunction& G, double root, bool through_law,
                            bool* used_scan) const {
   const double W = 20.0 + 2.0 * std::abs(root);
@@ -360,84 +454,13 @@ int ForceLoop::count_roots(LoopFunction& G, double root, bool through_law,
   // cheaper evaluation (a paper law: loop_scan.cpp)
   const bool fast = !through_law && G.prepare_scan(root - W, root + W);
   if (used_scan) *used_scan = fast;
-  VecC ls(1), g(1);
-  MatC D(1, 1);
-  struct Point {
-    double l = 0.0, g = 0.0, dg = 0.0;
-  };
-  // G, G' and the kinks' event functions at l
-  auto at = [&](double l, Point& p, std::vector<double>& ev) {
-    p.l = l;
-    if (fast) {
-      G.scan_point(l, p.g, p.dg, ev);
-      return;
-    }
-    ls[0] = l;
-    G.residual_and_slope(ls, g, D);
-    p.dg = D(0, 0);
-    p.g = g[0];
-    G.kinks(ls, ev);
-  };
-  std::vector<double> ev_prev, ev, ev_mid;
-  // the roots on a piece [a, b] of a cell with no kink inside: a sign change, else two where the
-  // slope flips and G at the extremum (bisection on the sign of G') has the other sign
-  auto smooth_piece = [&](const Point& a, const Point& b) {
-    if ((a.g > 0.0) != (b.g > 0.0)) return 1;
-    if ((a.dg > 0.0) == (b.dg > 0.0)) return 0;
-    double lo = a.l, hi = b.l;
-    Point mid;
-    for (int it = 0; it < opt_.bisections; ++it) {
-      at(0.5 * (lo + hi), mid, ev_mid);
-      if ((mid.dg > 0.0) == (a.dg > 0.0))
-        lo = mid.l;
-      else
-        hi = mid.l;
-    }
-    return (mid.g > 0.0) != (b.g > 0.0) ? 2 : 0;
-  };
-  std::vector<std::pair<double, double>> brackets;
-  Point prev, cur, pl, ph;
+  KinkedScan scan(G, fast, opt_.bisections);
+  std::vector<double> ev_prev, ev;
+  KinkedScan::Point prev, cur;
   int roots = 0;
   for (int k = 0; k <= opt_.root_grid; ++k) {
-    at(root - W + 2.0 * W * k / opt_.root_grid, cur, ev);
-    if (k > 0) {
-      brackets.clear();
-      for (size_t j = 0; j < ev.size() && j < ev_prev.size(); ++j) {
-        if ((ev[j] > 0.0) == (ev_prev[j] > 0.0)) continue;
-        double lo = prev.l, hi = cur.l;  // the kink of event j, by bisection on its sign
-        Point mid;
-        for (int it = 0; it < opt_.bisections; ++it) {
-          at(0.5 * (lo + hi), mid, ev_mid);
-          if ((ev_mid[j] > 0.0) == (ev_prev[j] > 0.0))
-            lo = mid.l;
-          else
-            hi = mid.l;
-        }
-        brackets.push_back({lo, hi});
-      }
-      if (brackets.empty()) {
-        roots += smooth_piece(prev, cur);
-      } else {
-        std::sort(brackets.begin(), brackets.end());
-        Point left = prev;
-        for (size_t b = 0; b < brackets.size(); ++b) {
-          const double lo = std::max(brackets[b].first, left.l);
-          double hi = brackets[b].second;  // overlapping brackets (kinks in one sliver) merged
-          while (b + 1 < brackets.size() && brackets[b + 1].first <= hi)
-            hi = std::max(hi, brackets[++b].second);
-          if (lo > left.l) {
-            at(lo, pl, ev_mid);
-            roots += smooth_piece(left, pl);
-          } else {
-            pl = left;
-          }
-          at(hi, ph, ev_mid);
-          if ((pl.g > 0.0) != (ph.g > 0.0)) ++roots;
-          left = ph;
-        }
-        roots += smooth_piece(left, cur);
-      }
-    }
+    scan.at(root - W + 2.0 * W * k / opt_.root_grid, cur, ev);
+    if (k > 0) roots += scan.cell(prev, cur, ev_prev, ev);
     prev = cur;
     ev_prev.swap(ev);
   }
