@@ -621,6 +621,54 @@ BOOST_AUTO_TEST_CASE(planar3_wall_folds_under_the_adaptive_law_and_the_stop_says
   BOOST_TEST(std::abs(slope_last) < 1e-2 * slope_start, msg);  // the slope collapsed
 }
 
+// Issue horizon: planar3-wall from rest under hinf2 with gamma(Phi1~) raised to 40 or 100: the
+// continued root of the force loop runs into joint 3's dead-zone breakpoint b_r within 3.4 ms
+// (a border collision: slope about 51 below the kink, -22 above; the next positive-slope root lies
+// 0.056 N away). CVODES's first step depends on its first stop, min(lambda_d step at 10 s, T), so
+// the step sequences of a 0.3 s and a 20 s run differ from the first step. A long trial stage past
+// the fold once took that other root as the continuation (within 4 times the predicted change of a
+// long step), and the retried, shorter step continued from it before the fold: with gamma 100
+// the 0.3 s run jumped silently at 3.26 ms and ran on while the 20 s run stopped at the fold at
+// 3.34 ms (with gamma 40 the other way round). A run's common part must not depend on its horizon.
+BOOST_AUTO_TEST_CASE(planar3_wall_from_rest_does_not_depend_on_the_horizon) {
+  // Both runs integrate one ODE at rtol 1e-8; their recorded samples differed by at most 3e-9 rad/s
+  // and 3.4e-9 N before the fix, up to the jump (0.057 N in lambda). 1e-6 is 300 times that.
+  constexpr double kCommonPartTol = 1e-6;
+  // The fold's time is located by steps that shrink towards it (last step 1.5e-12 s); the two
+  // runs' stops differed by 4e-12 s (gamma 100) and 6e-11 s (gamma 40).
+  constexpr double kStopTimeTol = 1e-8;
+  for (const double gamma : {40.0, 100.0}) {
+    Scenario sc = load_scenario("planar3-wall");
+    sc.start.theta_dot.setZero();
+    sc.controller.gamma_hinf2[0] = gamma;
+    std::vector<Trajectory> runs;
+    for (const double T : {0.3, 20.0}) {
+      ScenarioSetup s = build_setup(sc);
+      s.options.T = T;
+      s.options.output_rate = 1e4;  // 33 samples before the fold
+      Simulator sim(make_closed_loop(sc, s, ControllerRequest{"hinf2", "deadzone", false}),
+                    s.options);
+      runs.push_back(sim.run(s.q0, s.qd0));
+    }
+    const Trajectory &a = runs[0], &b = runs[1];
+    BOOST_TEST_CONTEXT("gamma(Phi1~) = " << gamma) {
+      BOOST_TEST(a.stopped_early == b.stopped_early);
+      BOOST_TEST(std::abs(a.stop_time - b.stop_time) <= kStopTimeTol,
+                 a.stop_time << " vs " << b.stop_time);
+      BOOST_TEST((a.stop.kind == b.stop.kind));
+      const size_t n = std::min(a.rows.size(), b.rows.size());
+      BOOST_TEST(n > 30u);
+      double worst = 0.0;
+      for (const std::string col : {"theta_dot1", "theta_dot2", "theta_dot3", "lambda1"})
+        for (size_t k = 0; k < n; ++k) {
+          BOOST_REQUIRE(a.rows[k][0] == b.rows[k][0]);
+          worst = std::max(worst, std::abs(a.rows[k][a.column(col)] - b.rows[k][b.column(col)]));
+        }
+      BOOST_TEST(worst <= kCommonPartTol);
+    }
+  }
+}
+
 // The energy balance E(t) = S(t) − S(0) − ∫Ṡ_pred is an identity (sim/accounting.h), so E is
 // integration error. Measured at rtol 1e-8: 1.7e-8 (hinf2) to 2.8e-8 (hinf1), 2.3e-8 for adaptive,
 // against planar2's 2.3e-9..1.24e-8 under its bound of 2e-8 (tests/control/test_controllers.cpp);

@@ -169,7 +169,20 @@ void ForceLoop::global(LoopFunction& G, double t, LoopPurpose purpose, bool cont
   const double last = continued ? (sample ? sample_last_[0] : last_[0]) : center;
   const double reach = std::max(opt_.continuation_abs * (1.0 + std::abs(last)),
                                 opt_.continuation_factor * std::abs(center - last));
-  if (pick && (!continued || std::abs(pick->lambda - center) <= reach)) {
+  // A pick within reach continues the branch only if no non-smooth fold lies between it and the
+  // last root: a kink of G where a one-sided slope is not positive (G not increasing through it).
+  // Beyond the time of a border collision the reach, 4 times the predicted change, grows with a
+  // trial step: without the check a long trial stage past the fold took the next positive-slope
+  // root across the kink as the continuation, and the step retried before the fold continued from
+  // it, so whether a run stopped at the fold or jumped silently depended on the step sequence
+  // (on CVODE's initial step, which depends on the first stop, i.e. on T: issue horizon).
+  auto across_fold = [&](double l) {
+    if (!continued) return false;
+    const LoopKink k = find_kink(G, std::min(last, l), std::max(last, l));
+    return k.found && (k.slope_below <= 0.0 || k.slope_above <= 0.0);
+  };
+  if (pick && (!continued || std::abs(pick->lambda - center) <= reach) &&
+      !across_fold(pick->lambda)) {
     out.lambda = VecC::Constant(1, pick->lambda);
     out.slope = pick->slope;
     out.iterations += roots.evaluations;
