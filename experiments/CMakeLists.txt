@@ -58,7 +58,7 @@ if(HINFCON_WITH_MPI)
 endif()
 if(HINFCON_WITH_MPI AND MPI_CXX_FOUND)
   add_executable(hinfcon_mpi campaign/mpi_main.cpp campaign/mpi_executor.cpp
-                 campaign/evaluate_point.cpp cmd_campaign.cpp run_summary.cpp)
+                 campaign/evaluate_point.cpp cmd_campaign.cpp common_options.cpp run_summary.cpp)
   set_target_properties(hinfcon_mpi PROPERTIES OUTPUT_NAME hinfcon-mpi
                         RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
   target_include_directories(hinfcon_mpi PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -13,10 +13,12 @@
 
 #include "campaign/evaluate_point.h"
 #include "commands.h"
+#include "common_options.h"
 #include "hinfcon/analysis/campaign/outputs.h"
 #include "hinfcon/analysis/campaign/scheduler_model.h"
 #include "hinfcon/common/error.h"
 #include "hinfcon/common/io.h"
+#include "hinfcon/scenario/scenario_file.h"
 #ifdef HINFCON_CAMPAIGN_MPI
 #include "campaign/mpi_executor.h"
 #endif
@@ -104,6 +106,9 @@ void run_campaign_command(const CampaignArgs& a0) {
   refuse_plain_mpirun();
   CampaignArgs a = a0;
   const cp::CampaignSpec spec = cp::load_campaign(a.file);
+  // The base scenario's robot (an axis over robot parameters can change a point's warnings; the
+  // runs themselves do not print, so that a campaign's stderr is not one line per point).
+  print_robot_warnings(parse_scenario(spec.base_text, a.file, "campaign base"));
   if (a.out.empty()) a.out = "out/campaign/" + spec.name;
   ensure_directory(a.out);
   cp::Journal journal(a.out + "/journal.tsv");

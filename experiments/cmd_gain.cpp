@@ -277,6 +277,7 @@ void run_sweep(const Scenario& sc, const GainArgs& a, const DisturbanceSpec& dis
 void run_gain(const GainArgs& a) {
   Scenario sc = load_scenario(a.scenario);
   apply_method_option(a.method, sc);
+  print_robot_warnings(sc);
   // refuses controllers without a γ
   gain::inequality_channels(
       *make_design(sc.controller, parse_kind<ControllerKind>(a.controller, "--controller")));

@@ -97,6 +97,7 @@ Subject make_system(const WorstCaseArgs& a, DisturbanceBasis basis) {
     ClosedLoopSubject cl;
     cl.scenario = load_scenario(a.scenario);
     apply_method_option(a.method, cl.scenario);
+    print_robot_warnings(cl.scenario);
     cl.controller = parse_kind<ControllerKind>(a.controller, "--controller");
     cl.actuator = parse_kind<ActuatorKind>(a.actuator, "--actuator");
     cl.channels = parse_channels(a.channels);

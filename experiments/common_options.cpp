@@ -7,6 +7,7 @@
 
 #include "hinfcon/common/error.h"
 #include "hinfcon/common/kinds.h"
+#include "hinfcon/scenario/build.h"
 #include "hinfcon/scenario/scenario_file.h"
 #include "hinfcon/sim/integrator.h"
 
@@ -104,5 +105,7 @@ CLI::Option* add_disturbance_option(CLI::App& cmd, std::string& disturbance) {
 void print_robot_warnings(const RobotModel& robot) {
   for (const std::string& w : robot.warnings()) std::fprintf(stderr, "warning: %s\n", w.c_str());
 }
+
+void print_robot_warnings(const Scenario& sc) { print_robot_warnings(*build_robot(sc.robot)); }
 
 }  // namespace hinfcon::cli

@@ -6,6 +6,7 @@
 
 #include "hinfcon/common/limits.h"
 #include "hinfcon/robot/robot_model.h"
+#include "hinfcon/scenario/scenario.h"
 
 namespace hinfcon {
 struct Scenario;
@@ -49,5 +50,8 @@ CLI::Option* add_disturbance_option(CLI::App& cmd, std::string& disturbance);
 // The robot's warnings (RobotModel::warnings: massless or physically inconsistent links), one line
 // each on stderr, "warning: <text>".
 void print_robot_warnings(const RobotModel& robot);
+// The same for the robot of a scenario (built from its [robot] only), for the commands that build
+// the closed loop inside an analysis (gain, worst-case, campaign).
+void print_robot_warnings(const Scenario& sc);
 
 }  // namespace hinfcon::cli

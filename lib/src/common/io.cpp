@@ -83,6 +83,8 @@ OutputDir::OutputDir(const std::string& dir, const std::string& command, const s
     if (!why.empty()) throw ConfigError(option + " " + final_ + ": " + why);
   }
   const fs::path parent = p.has_parent_path() ? p.parent_path() : fs::path(".");
+  for (fs::path d = parent; !d.empty() && !fs::exists(d, ec); d = d.parent_path())
+    created_parents_.push_back(d.string());
   fs::create_directories(parent, ec);
   tmp_path_ = (parent / (p.filename().string() + ".tmp-" + std::to_string(::getpid()))).string();
   fs::remove_all(tmp_path_, ec);
@@ -92,7 +94,13 @@ OutputDir::OutputDir(const std::string& dir, const std::string& command, const s
                       (ec ? ec.message() : std::string("it exists")) + ")");
 }
 
-OutputDir::~OutputDir() = default;
+OutputDir::~OutputDir() {
+  tmp_.reset();  // removes the temporary directory unless commit() renamed it
+  if (committed_) return;
+  std::error_code ec;
+  for (const std::string& d : created_parents_)
+    if (!fs::remove(d, ec)) break;  // not empty (or already gone): leave it and its parents
+}
 
 void OutputDir::commit() {
   write_file_atomic(file(marker_name(command_)), "hinfcon " + command_ + " result\n");
@@ -115,6 +123,7 @@ void OutputDir::commit() {
                       ec.message());
   }
   tmp_->keep();
+  committed_ = true;
 }
 
 std::string fnv1a_hex(const std::string& text) {

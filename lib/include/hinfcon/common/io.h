@@ -4,6 +4,7 @@
 // directory and replaces the old one as a whole (OutputDir).
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace hinfcon {
 
@@ -47,6 +48,10 @@ class OutputDir {
  private:
   std::string final_, tmp_path_, command_, option_;
   std::unique_ptr<TemporaryPath> tmp_;
+  // The parent directories this object created (innermost first), removed again if still empty
+  // when nothing was committed (an interrupted `simulate --out out/sim` leaves no empty out/).
+  std::vector<std::string> created_parents_;
+  bool committed_ = false;
 };
 
 }  // namespace hinfcon
