@@ -276,7 +276,15 @@ class Parser {
       t.bits += a.bits + 1.0;
       t.lv = std::max(t.lv, a.lv);
     }
-    t.e = GiNaC::function(GiNaC::function::find_function(name, static_cast<unsigned>(v.size())), v);
+    try {  // GiNaC evaluates the function as it is built: log(0), tan(pi/2) are poles
+      t.e = GiNaC::function(GiNaC::function::find_function(name, static_cast<unsigned>(v.size())), v);
+    } catch (const GiNaC::pole_error&) {
+      std::ostringstream s;
+      s << name << "(";
+      for (std::size_t k = 0; k < v.size(); ++k) s << (k ? ", " : "") << v[k];
+      error(s.str() + ") at column " + std::to_string(column) + " is not defined (a pole of " +
+            name + ")");
+    }
     return real(std::move(t), name, args, column);
   }
 
