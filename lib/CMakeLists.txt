@@ -73,7 +73,8 @@ target_link_libraries(hinfcon PRIVATE urdfdom::urdfdom_model)
 set(HINFCON_BUILTIN_SCENARIOS
   ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/planar2-wall.toml
   ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/planar2-wall-vertical.toml
-  ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/planar3-wall.toml)
+  ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/planar3-wall.toml
+  ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/puma560-plane.toml)
 set(HINFCON_BUILTIN_ENTRIES "")
 foreach(f ${HINFCON_BUILTIN_SCENARIOS})
   get_filename_component(stem ${f} NAME_WE)

@@ -56,6 +56,7 @@ set(HINFCON_TEST_SOURCES
   robot/test_serial_chain.cpp
   robot/test_urdf.cpp
   scenario/test_desired.cpp
+  scenario/test_puma560_plane.cpp
   scenario/test_scenario_chain.cpp
   scenario/test_scenario_file.cpp
   scenario/test_toml_reader.cpp

@@ -135,7 +135,7 @@ BOOST_AUTO_TEST_SUITE(builtins)
 BOOST_AUTO_TEST_CASE(names_are_sorted_and_unknown_names_are_refused) {
   const std::vector<std::string> names = hinfcon::builtin_scenario_names();
   BOOST_TEST(names == (std::vector<std::string>{"planar2-wall", "planar2-wall-vertical",
-                                                "planar3-wall"}),
+                                                "planar3-wall", "puma560-plane"}),
              boost::test_tools::per_element());
   try {
     hinfcon::builtin_scenario_text("planar3");
@@ -143,7 +143,8 @@ BOOST_AUTO_TEST_CASE(names_are_sorted_and_unknown_names_are_refused) {
   } catch (const ConfigError& e) {
     const std::string msg = e.what();
     BOOST_TEST(msg.find("planar3") != std::string::npos);
-    BOOST_TEST(msg.find("planar2-wall, planar2-wall-vertical, planar3-wall") != std::string::npos);
+    BOOST_TEST(msg.find("planar2-wall, planar2-wall-vertical, planar3-wall, puma560-plane") !=
+               std::string::npos);
   }
 }
 
