@@ -93,8 +93,8 @@ BOOST_AUTO_TEST_CASE(robot_is_the_published_table) {
 BOOST_AUTO_TEST_CASE(phi1_hat0_is_half_a_consistent_twin_of_the_table) {
   const Scenario sc = load_scenario("puma560-plane");
   const ScenarioSetup setup = build_setup(sc);
-  const Vec phi = setup.robot->parameters();
-  const Vec twin = 2.0 * sc.controller.phi1_hat0;
+  const Eigen::VectorXd phi = setup.robot->parameters();
+  const Eigen::VectorXd twin = 2.0 * sc.controller.phi1_hat0;
   // The published links 1 and 3 are not physically consistent; the twin is, strictly, everywhere.
   const Eigen::VectorXd published = pseudo_inertia_min_eigenvalues(phi, kLinks);
   BOOST_TEST(published[0] < 0.0);
@@ -102,7 +102,7 @@ BOOST_AUTO_TEST_CASE(phi1_hat0_is_half_a_consistent_twin_of_the_table) {
   BOOST_TEST(pseudo_inertia_min_eigenvalues(twin, kLinks).minCoeff() > 0.0);
   // The construction the file states: 0.01 (e_Ixx3 + e_Izz3 − e_Iyy1) and link 1's parameters
   // that no torque depends on (order m, mc, Ixx, Ixy, Ixz, Iyy, Iyz, Izz per link).
-  Vec stated = phi;
+  Eigen::VectorXd stated = phi;
   stated.head(10) << 1.0, 0.0, 0.0, 0.0, 0.34, 0.0, 0.0, 0.34, 0.0, 0.34;
   stated[24] += 0.01;
   stated[29] += 0.01;
@@ -114,7 +114,7 @@ BOOST_AUTO_TEST_CASE(phi1_hat0_is_half_a_consistent_twin_of_the_table) {
     const Vec x = random_vec(kLinks, -2, 2), y = random_vec(kLinks, -2, 2);
     Regressor W;
     setup.robot->regressor(q, qd, x, y, W);
-    const Vec tau = W.transpose() * phi, diff = W.transpose() * (twin - phi);
+    const Eigen::VectorXd tau = W.transpose() * phi, diff = W.transpose() * (twin - phi);
     BOOST_TEST(diff.lpNorm<Eigen::Infinity>() <= 1e-13 * (1.0 + tau.lpNorm<Eigen::Infinity>()));
   }
   // Not the table itself (for which the check above would be empty).
