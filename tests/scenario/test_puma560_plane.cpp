@@ -264,4 +264,27 @@ BOOST_AUTO_TEST_CASE(puma560_plane_energy_balance_falls_with_the_tolerance) {
   }
 }
 
+BOOST_AUTO_TEST_CASE(puma560_plane_hinf2_folds_with_a_small_gamma_phi1) {
+  // The header's evidence for gamma(Phi1~): at 10 (50 shipped) hinf2's force loop folds at
+  // t = 2.7011 s, the physical root meeting the spurious one of the loop, quadratic through
+  // Ω1ᵀΩ1σ/γ²; the stop is a fold certified by interval enclosures (no positive-slope root
+  // continues it), with the slope collapsed from 17 at t = 0.
+  Scenario sc = load_scenario("puma560-plane");
+  sc.controller.gamma_hinf2[0] = 10.0;
+  ScenarioSetup s = build_setup(sc);
+  s.options.T = 3.0;
+  Simulator sim(make_closed_loop(sc, s, ControllerRequest{"hinf2", "deadzone", false}), s.options);
+  const Trajectory traj = sim.run(s.q0, s.qd0);
+  BOOST_REQUIRE(traj.stopped_early);
+  BOOST_TEST(is_fold(traj.stop.kind), traj.stop_message);
+  BOOST_TEST(traj.stop.certified);
+  // The fold's time, measured 2.701094 s in the 20 s run; the step sequence of a 3 s run differs
+  // (its first step depends on T), the located fold by far less than 1e-4 s.
+  BOOST_TEST(std::abs(traj.stop_time - 2.7011) < 1e-4, traj.stop_time);
+  const double slope_start = traj.rows.front()[traj.column("loop_slope")];
+  const double slope_last = traj.rows.back()[traj.column("loop_slope")];
+  BOOST_TEST(slope_start > 10.0);
+  BOOST_TEST(slope_last < 1e-2 * slope_start);
+}
+
 BOOST_AUTO_TEST_SUITE_END()
