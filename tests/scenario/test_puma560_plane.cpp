@@ -133,8 +133,10 @@ BOOST_AUTO_TEST_CASE(gains_follow_the_stated_rule) {
   BOOST_TEST(test::matrices_near(c.K, c.K_R, 0.0));
   for (int i = 0; i < kLinks; ++i)
     for (int j = 0; j < kLinks; ++j)
-      BOOST_TEST(std::abs(c.K(i, j) - kOmega * M0(i, j)) <= kPrinted * std::abs(kOmega * M0(i, j)) + 1e-12,
-                 "K(" << i + 1 << "," << j + 1 << ") = " << c.K(i, j) << ", 20 M = " << kOmega * M0(i, j));
+      BOOST_TEST(std::abs(c.K(i, j) - kOmega * M0(i, j)) <=
+                     kPrinted * std::abs(kOmega * M0(i, j)) + 1e-12,
+                 "K(" << i + 1 << "," << j + 1 << ") = " << c.K(i, j)
+                      << ", 20 M = " << kOmega * M0(i, j));
   // Each isotropic term of R⁻¹ (89), (103) at most ω λ_min(M(θ(0))) / 2.
   const double cap = 0.5 * kOmega * lambda_min(M0);
   BOOST_TEST(std::abs(lambda_min(M0) - 3.95e-5) < 0.01e-5);  // the figure the header quotes
@@ -162,7 +164,8 @@ BOOST_AUTO_TEST_CASE(condition2_is_the_closed_form_of_dz_dq2) {
   so.samples = 200;
   const SampledManifold man = sample_manifold(*setup.constraint, setup.q0, so);
   BOOST_TEST(man.samples.size() > 20u);
-  const SampledConditionsReport r = check_sampled_conditions(*setup.robot, *setup.constraint, man, o);
+  const SampledConditionsReport r =
+      check_sampled_conditions(*setup.robot, *setup.constraint, man, o);
   for (size_t i = 0; i < man.samples.size(); ++i) {
     const Vec& q = man.samples[i].q;
     TaskKinematics k;
