@@ -4,7 +4,10 @@ set(HINFCON_HJI_SOURCES
   src/hji/hji_check.cpp
   src/hji/law.cpp
   src/hji/problem.cpp
-  src/hji/report.cpp)
+  src/hji/report.cpp
+  src/hji/terms_box.cpp
+  src/hji/terms_point.cpp
+  src/hji/terms_wide.cpp)
 add_library(hinfcon_analysis
   src/campaign/campaign.cpp
   src/campaign/executor.cpp
@@ -53,5 +56,8 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(GINAC REQUIRED IMPORTED_TARGET ginac)
 target_link_libraries(hinfcon_analysis PRIVATE PkgConfig::GINAC)
 # hji/*.cpp: Boost.Interval needs the FPU's directed rounding honoured (TOOLCHAIN.md).
+# A general arm's regressor on Dual<Interval, kWideDirs> (hji_law.h) is a 70×7 Eigen matrix of
+# 40-interval duals, 314 kB on the stack: above Eigen's default limit of 128 kB.
 set_source_files_properties(${HINFCON_HJI_SOURCES} PROPERTIES
-                            COMPILE_OPTIONS "-frounding-math;-fno-builtin-sqrt")
+                            COMPILE_OPTIONS "-frounding-math;-fno-builtin-sqrt"
+                            COMPILE_DEFINITIONS "EIGEN_STACK_ALLOCATION_LIMIT=524288")

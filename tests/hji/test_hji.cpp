@@ -54,7 +54,7 @@ hji::Box small_box(const HjiProblem& pr) {
   hji::Box b = default_box(wall(), pr);
   DesiredState d;
   pr.setup.desired->evaluate(0.5, d);
-  const int k = pr.model.i1;
+  const int k = pr.model.independent.at(0);
   auto set = [&](int i, double lo, double hi) {
     b.lower[i] = lo;
     b.upper[i] = hi;
@@ -114,13 +114,9 @@ BOOST_AUTO_TEST_CASE(law_matches_the_controller_at_random_states) {
       st[kSigma2] = s.sigma[1];
       st[kLambdaErr] = lambda[0] - s.lambda_d[0];
       const HjiTerms<double> h = evaluate(pr, st, &m.q);
-      Eigen::Map<const Eigen::Matrix<double, kP, 2>> W(h.Omega1);
-      BOOST_TEST(test::matrices_near(W, s.Omega1, kLawTol * (1.0 + s.Omega1.norm())));
-      BOOST_TEST(test::matrices_near(Eigen::Vector2d(h.v[0], h.v[1]), s.v,
-                                     kLawTol * (1.0 + s.v.norm())));
-      Eigen::Matrix2d Ri;
-      Ri << h.Rinv[0], h.Rinv[1], h.Rinv[2], h.Rinv[3];
-      BOOST_TEST(test::matrices_near(Ri, s.Rinv, kLawTol * (1.0 + s.Rinv.norm())));
+      BOOST_TEST(test::matrices_near(h.Omega1, s.Omega1, kLawTol * (1.0 + s.Omega1.norm())));
+      BOOST_TEST(test::matrices_near(h.v, s.v, kLawTol * (1.0 + s.v.norm())));
+      BOOST_TEST(test::matrices_near(h.Rinv, s.Rinv, kLawTol * (1.0 + s.Rinv.norm())));
       BOOST_TEST(std::fabs(h.q - s.q) <= kLawTol * (1.0 + std::fabs(s.q)));
     }
   }
@@ -203,7 +199,9 @@ BOOST_AUTO_TEST_CASE(enclosure_contains_sampled_values) {
       BOOST_TEST(h.hji <= e.hji.upper());
       BOOST_TEST(e.closed.lower() <= h.closed);
       BOOST_TEST(h.closed <= e.closed.upper());
-      for (int k = 0; k < 4; ++k) BOOST_TEST((e.Rinv[k].lower() <= h.Rinv[k] && h.Rinv[k] <= e.Rinv[k].upper()));
+      for (int k = 0; k < 4; ++k)
+        BOOST_TEST((e.Rinv(k / 2, k % 2).lower() <= h.Rinv(k / 2, k % 2) &&
+                    h.Rinv(k / 2, k % 2) <= e.Rinv(k / 2, k % 2).upper()));
     }
   }
 }
@@ -242,7 +240,8 @@ BOOST_AUTO_TEST_CASE(flipped_sign_in_v_fails_at_a_named_state) {
   // At the named state the closed form exceeds (100) by σᵀR⁻¹σ (from −¼ to +¾ σᵀR⁻¹σ).
   const HjiTerms<double> h = evaluate(pr, c.cex_state);
   const double s0 = c.cex_state[kSigma1], s1 = c.cex_state[kSigma2];
-  const double sRs = s0 * (h.Rinv[0] * s0 + h.Rinv[1] * s1) + s1 * (h.Rinv[2] * s0 + h.Rinv[3] * s1);
+  const double sRs = s0 * (h.Rinv(0, 0) * s0 + h.Rinv(0, 1) * s1) +
+                     s1 * (h.Rinv(1, 0) * s0 + h.Rinv(1, 1) * s1);
   BOOST_TEST(std::fabs(h.closed - h.hji - sRs) <= kIdentityTol * (1.0 + sRs));
   HjiReport r;
   r.samples = s;
@@ -287,7 +286,7 @@ BOOST_AUTO_TEST_CASE(wrong_R_fails_at_a_named_state) {
   const double s0 = s.hji.state[kSigma1], s1 = s.hji.state[kSigma2];
   double w2 = 0.0;
   for (int k = 0; k < kP; ++k) {
-    const double c = h.Omega1[k] * s0 + h.Omega1[k + kP] * s1;
+    const double c = h.Omega1(k, 0) * s0 + h.Omega1(k, 1) * s1;
     w2 += c * c;
   }
   const double g1 = hinf2_of(pr).gamma[0];
@@ -541,16 +540,18 @@ BOOST_AUTO_TEST_CASE(robots_and_surfaces_hand_their_maths_to_visitors) {
 }
 
 // make_problem reaches the arm and the surface through the visitors: a circle is checked like
-// the line, anything else is a ConfigError saying what is supported.
+// the line; a constraint without templated Ψ has point values only (certify says so); a robot
+// without templated maths is a ConfigError saying what is supported.
 BOOST_AUTO_TEST_CASE(problem_takes_a_circle_and_rejects_other_robots_and_surfaces) {
   ScenarioSetup setup = wall_setup();
   const HjiProblem line = make_problem(wall(), setup, ControllerKind::kHinf2);
-  BOOST_TEST(std::holds_alternative<LineSurface>(line.model.surface));
+  BOOST_TEST(line.model.surfaces.size() == 1u);
+  BOOST_TEST(std::holds_alternative<LineSurface>(line.model.surfaces.at(0)));
   // A large circle tangent to the wall at y = 0; (100) is 0 identically on any surface.
   setup.constraint = make_circle_constraint(setup.robot, {1.2 + 10.0, 0.0}, 10.0);
   const HjiProblem circle = make_problem(wall(), setup, ControllerKind::kHinf2);
-  BOOST_TEST(std::holds_alternative<CircleSurface>(circle.model.surface));
-  BOOST_TEST(std::get<CircleSurface>(circle.model.surface).r == 10.0);
+  BOOST_TEST(std::holds_alternative<CircleSurface>(circle.model.surfaces.at(0)));
+  BOOST_TEST(std::get<CircleSurface>(circle.model.surfaces.at(0)).r == 10.0);
   for (int trial = 0; trial < 10; ++trial) {
     const HjiTerms<double> h = evaluate(circle, random_state(default_box(wall(), circle)));
     BOOST_TEST(std::fabs(h.hji) <= kIdentityTol, "hji " << h.hji);
@@ -558,10 +559,17 @@ BOOST_AUTO_TEST_CASE(problem_takes_a_circle_and_rejects_other_robots_and_surface
   }
   setup.constraint =
       std::make_shared<JointSpaceConstraint<JointWall, 2, 1>>(JointWall{}, "joint wall", "");
+  setup.q0 << 0.3, 0.7;  // on θ1 + θ2 = 1
+  const HjiProblem joint = make_problem(wall(), setup, ControllerKind::kHinf2);
+  BOOST_TEST(!joint.model.templated());
+  for (int trial = 0; trial < 10; ++trial) {  // point values through the constraint's doubles
+    const HjiTerms<double> h = evaluate(joint, random_state(default_box(wall(), joint)));
+    BOOST_TEST(std::fabs(h.hji) <= kIdentityTol, "hji " << h.hji);
+  }
+  BOOST_CHECK_EXCEPTION(certify(joint, small_box(joint), CertifyOptions{}), ConfigError,
+                        [](const ConfigError& e) { return says(e, "has point values only"); });
+  setup = wall_setup();
+  setup.robot = std::make_shared<BaseParameterModel>(wall_setup().robot);
   BOOST_CHECK_EXCEPTION(make_problem(wall(), setup, ControllerKind::kHinf2), ConfigError,
-                        [](const ConfigError& e) { return says(e, "not a built-in line or circle"); });
-  const Scenario planar3 = load_scenario("planar3-wall");
-  BOOST_CHECK_EXCEPTION(make_problem(planar3, build_setup(planar3), ControllerKind::kHinf2),
-                        ConfigError,
-                        [](const ConfigError& e) { return says(e, "supports the planar2 robot only"); });
+                        [](const ConfigError& e) { return says(e, "has no templated M, C"); });
 }

@@ -31,6 +31,14 @@ class SectionLaw final : public HjiLaw {
                   Stabilizer<DualI>& out) const override {
     s_.stabilizer(sigma, mu, Omega1, out);
   }
+  void stabilizer(const VecN<DualDW>& sigma, const VecN<DualDW>& mu, const MatPN<DualDW>& Omega1,
+                  Stabilizer<DualDW>& out) const override {
+    s_.stabilizer(sigma, mu, Omega1, out);
+  }
+  void stabilizer(const VecN<DualIW>& sigma, const VecN<DualIW>& mu, const MatPN<DualIW>& Omega1,
+                  Stabilizer<DualIW>& out) const override {
+    s_.stabilizer(sigma, mu, Omega1, out);
+  }
 
  private:
   S s_;

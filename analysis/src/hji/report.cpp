@@ -18,48 +18,51 @@ std::string fmt(double v) {
   return b;
 }
 
-nlohmann::json state_json(const Eigen::VectorXd& s) {
+nlohmann::json state_json(const Layout& layout, const Eigen::VectorXd& s) {
   nlohmann::json j = nlohmann::json::object();
-  const auto names = coord_names();
+  const auto names = layout.names();
   for (Eigen::Index i = 0; i < s.size() && i < static_cast<Eigen::Index>(names.size()); ++i)
     j[names[i]] = s[i];
   return j;
 }
 
-nlohmann::json worst_json(const Worst& w) {
+nlohmann::json worst_json(const Layout& L, const Worst& w) {
   nlohmann::json j;
   j["max"] = w.value;
-  j["at"] = w.state.size() ? state_json(w.state) : nlohmann::json(nullptr);
+  j["at"] = w.state.size() ? state_json(L, w.state) : nlohmann::json(nullptr);
   return j;
 }
 
-nlohmann::json samples_json(const SampleSummary& s) {
+nlohmann::json samples_json(const Layout& L, const SampleSummary& s) {
   nlohmann::json j;
   j["count"] = s.count;
-  j["hji"] = worst_json(s.hji);
-  j["closed"] = worst_json(s.closed);
-  j["optimality_residual"] = worst_json(s.optimality);
+  j["hji"] = worst_json(L, s.hji);
+  j["closed"] = worst_json(L, s.closed);
+  j["optimality_residual"] = worst_json(L, s.optimality);
   j["q_min_eigenvalue"] = -s.q_neg.value;
-  j["q_min_eigenvalue_at"] = s.q_neg.state.size() ? state_json(s.q_neg.state) : nullptr;
+  j["q_min_eigenvalue_at"] = s.q_neg.state.size() ? state_json(L, s.q_neg.state) : nullptr;
   j["R_inverse_min_eigenvalue"] = -s.R_neg.value;
   return j;
 }
 
 }  // namespace
 
-std::string describe_state(const Eigen::VectorXd& s) {
-  const auto names = coord_names();
+std::string describe_state(const Layout& layout, const Eigen::VectorXd& s) {
+  const auto names = layout.names();
   std::string out;
-  for (int i = 0; i < kPhi1Hat && i < s.size(); ++i)
+  for (int i = 0; i < layout.phi1_hat(0) && i < s.size(); ++i)
     out += (out.empty() ? "" : ", ") + names[i] + "=" + fmt(s[i]);
   return out;
 }
+
+std::string describe_state(const Eigen::VectorXd& s) { return describe_state(Layout{}, s); }
 
 namespace {
 
 // Why the evidence of `r` proves nothing; empty when it is sound.
 std::vector<std::string> invalid_reasons(const HjiReport& r) {
   std::vector<std::string> out;
+  const Layout& L = r.box.layout;
   const long run_count = r.run ? r.run->summary.count : 0;
   if (run_count + r.samples.count == 0 && !r.certified)
     out.push_back("no state was checked (no run, no samples, no certificate)");
@@ -68,7 +71,7 @@ std::vector<std::string> invalid_reasons(const HjiReport& r) {
       out.push_back(where + ": " + std::to_string(s.non_finite) + " of " +
                     std::to_string(s.count) +
                     " states gave a residual that is not finite, the first at " +
-                    describe_state(s.first_non_finite));
+                    describe_state(L, s.first_non_finite));
   };
   if (r.run) non_finite(r.run->summary, "run");
   non_finite(r.samples, "samples");
@@ -82,6 +85,8 @@ std::vector<std::string> invalid_reasons(const HjiReport& r) {
 void decide(HjiReport& r) {
   r.failures.clear();
   r.invalid = invalid_reasons(r);
+  const Layout& L = r.box.layout;
+  const auto describe_state = [&L](const Eigen::VectorXd& s) { return hji::describe_state(L, s); };
   auto check = [&](const SampleSummary& s, const std::string& where) {
     if (s.count == 0) return;
     if (s.hji.value > r.tol)
@@ -96,7 +101,8 @@ void decide(HjiReport& r) {
                            fmt(s.optimality.value) + " at " + describe_state(s.optimality.state));
     if (s.q_neg.value >= 0.0) {
       std::string dir;
-      for (int i = 0; i < 4; ++i) dir += (i ? ", " : "") + fmt(s.q_direction[i]);
+      for (Eigen::Index i = 0; i < s.q_direction.size(); ++i)
+        dir += (i ? ", " : "") + fmt(s.q_direction[i]);
       r.failures.push_back(where + ": q(x) is not positive definite (min eigenvalue " +
                            fmt(-s.q_neg.value) + ", q < 0 along x = [sigma; mu] = [" + dir +
                            "]) at " + describe_state(s.q_neg.state));
@@ -134,23 +140,25 @@ std::string hji_json(const HjiReport& r) {
   j["hji_equation"] = r.section == 6 ? "(85)" : "(100)";
   j["tolerance_W"] = r.tol;
   nlohmann::json box;
-  const auto names = coord_names();
-  const auto units = coord_units();
-  for (int i = 0; i < kNumCoords; ++i)
+  const Layout& L = r.box.layout;
+  const auto names = L.names();
+  const auto units = L.units();
+  for (int i = 0; i < L.size(); ++i)
     box[names[i]] = {{"lower", r.box.lower[i]}, {"upper", r.box.upper[i]}, {"unit", units[i]}};
   j["box"] = box;
   j["condition_91"] = {{"applies", r.c91.applies}, {"holds", r.c91.holds},
                        {"gamma1_sq", r.c91.gamma1_sq}, {"bound", r.c91.bound}};
   if (r.run) {
-    nlohmann::json run = samples_json(r.run->summary);
+    nlohmann::json run = samples_json(L, r.run->summary);
     run["horizon_s"] = r.run_horizon;
     run["v_mismatch_vs_controller"] = r.run->summary.v_mismatch;
     run["stopped_early"] = r.run->stopped_early;
     run["stop_message"] = r.run->stop_message;
     j["run"] = run;
   }
-  j["samples"] = samples_json(r.samples);
-  j["samples"]["sequence"] = "Halton (first 13 primes, index 1..N)";
+  j["samples"] = samples_json(L, r.samples);
+  j["samples"]["sequence"] =
+      "Halton (first " + std::to_string(L.size()) + " primes, index 1..N)";
   if (r.certified) {
     const CertifySummary& c = *r.certified;
     nlohmann::json cj;
@@ -165,7 +173,7 @@ std::string hji_json(const HjiReport& r) {
         std::isfinite(c.max_upper) ? nlohmann::json(c.max_upper) : nlohmann::json(nullptr);
     cj["counterexample"] = c.counterexample;
     if (c.counterexample)
-      cj["counterexample_at"] = {{"state", state_json(c.cex_state)}, {"hji", c.cex_hji},
+      cj["counterexample_at"] = {{"state", state_json(L, c.cex_state)}, {"hji", c.cex_hji},
                                  {"closed", c.cex_closed}};
     cj["R_pd_not_proved_boxes"] = c.R_pd_failed;
     cj["q_pd_not_proved_boxes"] = c.q_pd_failed;
@@ -191,6 +199,8 @@ std::string hji_json(const HjiReport& r) {
 
 std::string hji_summary(const HjiReport& r) {
   std::ostringstream o;
+  const Layout& L = r.box.layout;
+  const auto describe_state = [&L](const Eigen::VectorXd& s) { return hji::describe_state(L, s); };
   o << "HJI " << (r.section == 6 ? "(85)" : "(100)") << " for " << r.controller << " on "
     << r.scenario << " (law " << r.law << ", tolerance " << fmt(r.tol) << " W)\n";
   if (r.c91.applies)
@@ -225,8 +235,8 @@ std::string hji_summary(const HjiReport& r) {
 }
 
 void write_slice_figure(const HjiReport& r, const std::string& path) {
-  const auto names = coord_names();
-  const auto units = coord_units();
+  const auto names = r.box.layout.names();
+  const auto units = r.box.layout.units();
   const Slice& s = r.slice;
   std::ostringstream g;
   g << "set title " << figure::quoted("HJI residual with the implemented v, " + r.controller +

@@ -19,10 +19,15 @@
 
 namespace hinfcon::hji {
 
-// Derivative directions of the mean-value form: θ¹, θ̇¹, σ1, σ2, μ1, μ2, λ̃, θ̇_r¹, θ̈_r¹.
+// Derivative directions of the mean-value form: θ¹ (r), θ̇¹ (r), σ (n), μ (n), λ̃ (m), θ̇_r¹ (r),
+// θ̈_r¹ (r), 4r + 2n + m = 6n − 3m of them. kDirs = 9 for two joints and one constraint (the
+// planar arm); kWideDirs for any other arm up to kMaxDof joints (its unused directions stay 0).
 constexpr int kDirs = 9;
+constexpr int kWideDirs = 6 * kMaxDof - 3;
 using DualD = Dual<double, kDirs>;
 using DualI = Dual<Interval, kDirs>;
+using DualDW = Dual<double, kWideDirs>;
+using DualIW = Dual<Interval, kWideDirs>;
 
 // The sections with an HJI: VI ((85), γ's of f̃, Φ̃1, d) and VII ((100), γ's of Φ̃1, d).
 using HinfSection = std::variant<Hinf1Section, Hinf2Section>;
@@ -40,6 +45,10 @@ class HjiLaw {
                           const MatPN<DualD>& Omega1, Stabilizer<DualD>& out) const = 0;
   virtual void stabilizer(const VecN<DualI>& sigma, const VecN<DualI>& mu,
                           const MatPN<DualI>& Omega1, Stabilizer<DualI>& out) const = 0;
+  virtual void stabilizer(const VecN<DualDW>& sigma, const VecN<DualDW>& mu,
+                          const MatPN<DualDW>& Omega1, Stabilizer<DualDW>& out) const = 0;
+  virtual void stabilizer(const VecN<DualIW>& sigma, const VecN<DualIW>& mu,
+                          const MatPN<DualIW>& Omega1, Stabilizer<DualIW>& out) const = 0;
 };
 
 // The section's own law: "hinf1 (92)" or "hinf2 (105)".

@@ -12,7 +12,7 @@ struct HjiReport {
   std::string command, scenario, scenario_source, scenario_hash, controller, law;
   int section = 7;
   double tol = 1e-9;
-  Box box;
+  Box box;  // its layout names the coordinates in every message
   Condition91 c91;
   std::optional<RunSamples> run;
   double run_horizon = 0.0;
@@ -31,7 +31,8 @@ struct HjiReport {
 void decide(HjiReport& r);
 std::string hji_json(const HjiReport& r);
 std::string hji_summary(const HjiReport& r);
-// "t=…, theta1=…, …" for messages.
+// "t=…, theta1=…, …" for messages, in the layout's names (the planar arm's by default).
+std::string describe_state(const Layout& layout, const Eigen::VectorXd& s);
 std::string describe_state(const Eigen::VectorXd& s);
 // The heat map; path ends in .svg or .png.
 void write_slice_figure(const HjiReport& r, const std::string& path);
