@@ -9,6 +9,7 @@
 
 #include "commands.h"
 #include "common_options.h"
+#include "hinfcon/analysis/conditions/expression_constraint.h"
 #include "hinfcon/analysis/hji/hji_check.h"
 #include "hinfcon/analysis/hji/report.h"
 #include "hinfcon/common/error.h"
@@ -23,6 +24,7 @@ namespace {
 struct HjiArgs {
   std::string scenario = "planar2-wall";
   std::string controller = "hinf2";
+  std::string constraint;  // empty: the scenario's
   long samples = 2000;
   std::string box;
   bool certify = false;
@@ -64,6 +66,7 @@ void parse_budget(const std::string& spec, hji::CertifyOptions& o) {
 
 std::string command_line(const HjiArgs& a) {
   return "hinfcon check hji --scenario '" + a.scenario + "' --controller " + a.controller +
+         (a.constraint.empty() ? "" : " --constraint '" + a.constraint + "'") +
          " --samples " + std::to_string(a.samples) +
          (a.box.empty() ? "" : " --box '" + a.box + "'") + (a.certify ? " --certify" : "") +
          (a.budget.empty() ? "" : " --budget '" + a.budget + "'") +
@@ -75,6 +78,13 @@ hji::HjiReport settings(const HjiArgs& a, const Scenario& sc, const hji::HjiProb
   using namespace hinfcon::hji;
   if (a.samples == 0 && a.no_run && !a.certify)
     throw ConfigError("--samples 0 with --no-run and no --certify: no state would be checked");
+  if (!a.constraint.empty() && !a.no_run)
+    throw ConfigError("--constraint: the run needs the scenario's own constraint (its desired "
+                      "motion and start lie on it); add --no-run");
+  if (a.certify && !pr.model.templated())
+    throw ConfigError("--certify: the constraint '" + pr.setup.constraint->describe() +
+                      "' has no templated Psi (an expression): point values only, leave out "
+                      "--certify");
   HjiReport r;
   r.command = command_line(a);
   r.scenario = sc.name;
@@ -97,8 +107,11 @@ void run_hji(const HjiArgs& a) {
   const Scenario sc = load_scenario(a.scenario);
   const ScenarioSetup setup = build_setup(sc);
   print_robot_warnings(*setup.robot);
-  const HjiProblem pr =
-      make_problem(sc, setup, parse_kind<ControllerKind>(a.controller, "--controller"));
+  std::shared_ptr<const Constraint> constraint;
+  if (!a.constraint.empty())
+    constraint = conditions::make_expression_constraint(a.constraint, *setup.robot);
+  const HjiProblem pr = make_problem(
+      sc, setup, parse_kind<ControllerKind>(a.controller, "--controller"), constraint);
   HjiReport r = settings(a, sc, pr);
   OutputDir out(a.out, "check-hji");
   r.c91 = condition91(pr);
@@ -139,6 +152,13 @@ void register_check_hji(CLI::App& app) {
       "exit status 0 for the verdicts pass, fail and inconclusive (read it from the output), 3 for "
       "invalid (no state checked, or residuals that are not finite).");
   add_scenario_option(*cmd, args->scenario);
+  cmd->add_option("--constraint", args->constraint,
+                  "Check on this constraint instead of the scenario's: Psi as expressions in the "
+                  "joint angles q1..qn and the tool point's x, y (planar2) or x, y, z (serial "
+                  "chains), m > 1 separated by ';', as for check conditions, e.g. "
+                  "'x - 1.5; y - 0.3'. The partition is the best-conditioned J2 at the scenario's "
+                  "start put on it. Point values only (the samples and the slice): needs --no-run "
+                  "(the scenario's motion is on its own constraint) and no --certify");
   // Checked by the HJI problem, whose message names the command.
   add_hinf_controller_option(*cmd, args->controller);
   cmd->add_option("--samples", args->samples, "Number of Halton points in the box")
@@ -146,10 +166,12 @@ void register_check_hji(CLI::App& app) {
       ->check(in_range(ValueRange{0.0, 1e8, false, "", true}));
   cmd->add_option("--box", args->box,
                   "Box of states over the coordinates t [s], theta1 [rad], theta_dot1 [rad/s], "
-                  "sigma1, sigma2, mu1, mu2 [rad/s], lambda_err1 [N], phi1_hat1..5, as "
+                  "sigma1, sigma2, mu1, mu2 [rad/s], lambda_err1 [N], phi1_hat1..5 for planar2; "
+                  "in general thetaJ and theta_dotJ for each independent joint J, sigma1..n, "
+                  "mu1..n, lambda_err1..m, phi1_hat1..p (the law's parameters), as "
                   "NAME=LO:HI or NAME=VALUE separated by commas; unnamed coordinates keep the "
-                  "default (t in [0, T], theta1 = theta_d1(0) +- 0.2, theta_dot1 in [-1, 1], "
-                  "sigma in [-0.5, 0.5], mu in [-0.2, 0.2], lambda_err1 = 0, phi1_hat the "
+                  "default (t in [0, T], thetaJ = theta_dJ(0) +- 0.2, theta_dotJ in [-1, 1], "
+                  "sigma in [-0.5, 0.5], mu in [-0.2, 0.2], lambda_err = 0, phi1_hat the "
                   "projection box)");
   cmd->add_flag("--certify", args->certify,
                 "Prove the inequalities over the box with interval arithmetic and branch-and-bound "

@@ -47,6 +47,7 @@ set(HINFCON_TEST_SOURCES
   gain/test_hinf_norm.cpp
   inspect/test_inspect.cpp
   hji/test_hji.cpp
+  hji/test_hji_chain.cpp
   io/test_output_dir.cpp
   regression/test_reference_runs.cpp
   reproduce/test_reproduce.cpp

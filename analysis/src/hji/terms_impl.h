@@ -5,6 +5,7 @@
 #include <type_traits>
 
 #include <Eigen/LU>
+#include <boost/numeric/interval.hpp>
 
 #include "hinfcon/analysis/hji/hji_terms.h"
 #include "hinfcon/common/error.h"
@@ -16,26 +17,22 @@ namespace detail {
 template <class T>
 constexpr bool kIsDouble = std::is_same_v<T, double>;
 
-// A⁻¹ of a small matrix: the adjugate for 2×2 (as the planar arm's check always had), Gaussian
-// elimination without pivoting otherwise (M and R⁻¹ are symmetric positive definite; on intervals
-// pivoting would need comparisons the enclosures cannot answer).
+// The midpoint of a scalar's value: itself, an interval's median, a Dual's value part's.
 template <class T>
-MatN<T> small_inverse(const MatN<T>& A) {
+double midpoint(const T& x) {
+  if constexpr (kIsDouble<T>)
+    return x;
+  else if constexpr (std::is_same_v<T, Interval>)
+    return boost::numeric::median(x);
+  else
+    return midpoint(x.a);
+}
+
+// Gauss–Jordan elimination without pivoting: A⁻¹.
+template <class T>
+MatN<T> gauss_jordan_inverse(const MatN<T>& A) {
   const int n = static_cast<int>(A.rows());
-  MatN<T> Ai(n, n);
-  if (n == 1) {
-    Ai(0, 0) = T(1.0) / A(0, 0);
-    return Ai;
-  }
-  if (n == 2) {
-    const T det = A(0, 0) * A(1, 1) - A(0, 1) * A(1, 0);
-    Ai(0, 0) = A(1, 1) / det;
-    Ai(0, 1) = -A(0, 1) / det;
-    Ai(1, 0) = -A(1, 0) / det;
-    Ai(1, 1) = A(0, 0) / det;
-    return Ai;
-  }
-  MatN<T> W = A;
+  MatN<T> W = A, Ai(n, n);
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < n; ++j) Ai(i, j) = T(i == j ? 1.0 : 0.0);
   for (int k = 0; k < n; ++k) {
@@ -54,6 +51,51 @@ MatN<T> small_inverse(const MatN<T>& A) {
     }
   }
   return Ai;
+}
+
+// A⁻¹ of a small matrix: the adjugate for 2×2 (as the planar arm's check always had); otherwise
+// Gauss–Jordan, on doubles directly and on enclosures preconditioned by the midpoint inverse C:
+// A⁻¹ = (CA)⁻¹C exactly, and CA is close to I, whose elimination does not blow up the widths as
+// elimination on A does (pivoting would need comparisons the enclosures cannot answer).
+template <class T>
+MatN<T> small_inverse(const MatN<T>& A) {
+  const int n = static_cast<int>(A.rows());
+  MatN<T> Ai(n, n);
+  if (n == 1) {
+    Ai(0, 0) = T(1.0) / A(0, 0);
+    return Ai;
+  }
+  if (n == 2) {
+    const T det = A(0, 0) * A(1, 1) - A(0, 1) * A(1, 0);
+    Ai(0, 0) = A(1, 1) / det;
+    Ai(0, 1) = -A(0, 1) / det;
+    Ai(1, 0) = -A(1, 0) / det;
+    Ai(1, 1) = A(0, 0) / det;
+    return Ai;
+  }
+  if constexpr (kIsDouble<T>) {
+    return gauss_jordan_inverse(A);
+  } else {
+    Mat Am(n, n);
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) Am(i, j) = midpoint(A(i, j));
+    const Mat C = Am.inverse();
+    MatN<T> P(n, n);
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) {
+        T s = T(0.0);
+        for (int k = 0; k < n; ++k) s = s + C(i, k) * A(k, j);
+        P(i, j) = s;
+      }
+    const MatN<T> Pi = gauss_jordan_inverse(P);
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) {
+        T s = T(0.0);
+        for (int k = 0; k < n; ++k) s = s + Pi(i, k) * C(k, j);
+        Ai(i, j) = s;
+      }
+    return Ai;
+  }
 }
 
 // A⁻¹B for the m×m J2: one division for m = 1 (the planar arm's −J1/J2), Eigen's partial-pivoting
