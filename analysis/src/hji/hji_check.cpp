@@ -156,11 +156,24 @@ void offer_terms(const HjiProblem& pr, const HjiTerms<double>& h, const Eigen::V
   out.hji.offer(h.hji, s);
   out.closed.offer(h.closed, s);
   out.optimality.offer(optimality, s);
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(Q);
+  // The smallest eigenpair; fixed sizes for the planar arm (n = 2), whose samples are the bulk.
+  double q_min = 0.0, R_min = 0.0;
+  Eigen::VectorXd q_dir;
+  if (Q.rows() == 4) {
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> es{Eigen::Matrix4d(Q)};
+    q_min = es.eigenvalues()[0];
+    q_dir = es.eigenvectors().col(0);
+    R_min = Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d>(Eigen::Matrix2d(Ri)).eigenvalues()[0];
+  } else {
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(Q);
+    q_min = es.eigenvalues()[0];
+    q_dir = es.eigenvectors().col(0);
+    R_min = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(Ri).eigenvalues()[0];
+  }
   const double before = out.q_neg.value;
-  out.q_neg.offer(-es.eigenvalues()[0], s);
-  if (out.q_neg.value != before) out.q_direction = es.eigenvectors().col(0);
-  out.R_neg.offer(-Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(Ri).eigenvalues()[0], s);
+  out.q_neg.offer(-q_min, s);
+  if (out.q_neg.value != before) out.q_direction = q_dir;
+  out.R_neg.offer(-R_min, s);
 }
 
 }  // namespace
