@@ -4,10 +4,11 @@
 // (c) certified over the box by interval arithmetic with branch-and-bound, plus the side
 // conditions (91), q(x) ≻ 0 and R ≻ 0.
 //
-// A state is a point of the box coordinates (coord_names()): t, θ¹, θ̇¹, σ, μ, λ̃, Φ̂1. θ² and θ̇² are
-// put on the manifold (Ψ = 0, θ̇² = −J2⁻¹J1θ̇¹). x = [σ; μ] is the virtual system's state and
-// is free: (85) is claimed for every x along every admissible motion. Φ̂1 enters τ_d (72) but
-// neither V0 nor (85)/(100); it is kept so a state can be handed to AdaptiveLaw::evaluate.
+// A state is a point of the box coordinates (Layout, with the problem's names): t, θ¹, θ̇¹, σ,
+// μ, λ̃, Φ̂1. θ² and θ̇² are put on the manifold (Ψ = 0, θ̇² = −J2⁻¹J1θ̇¹). x = [σ; μ] is the
+// virtual system's state and is free: (85) is claimed for every x along every admissible motion.
+// Φ̂1 enters τ_d (72) but neither V0 nor (85)/(100); it is kept so a state can be handed to
+// AdaptiveLaw::evaluate.
 #include <chrono>
 #include <memory>
 #include <string>
