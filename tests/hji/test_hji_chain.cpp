@@ -439,3 +439,28 @@ BOOST_AUTO_TEST_CASE(chain_constraint_kinematics_against_the_library) {
   }
 }
 
+
+// The certificate on a chain: a box of relative half-width 1e-5 around a random state (away from
+// x = 0) is proved on the three-link arm, on two lines and on the PUMA 560, for (85) strictly
+// below 0 (it is −(1+α)²/(4γ1²)‖σ + μ‖² < 0 there) and for (100) within the margin (0
+// identically, so only the margin proves it). Boxes of 1e-3 that the planar arm proves are not
+// proved on planar3 within 400 boxes: the chain's interval recursions are loose (README).
+BOOST_AUTO_TEST_CASE(certificate_on_small_boxes_of_chains) {
+  for (const ControllerKind kind : kHinfKinds) {
+    const HjiProblem problems[] = {make_problem(planar3(), planar3_setup(), kind),
+                                   two_line_problem(kind),
+                                   make_problem(puma(), puma_setup(), kind)};
+    for (const HjiProblem& pr : problems) {
+      BOOST_TEST_CONTEXT(name_of(kind) << " n = " << pr.layout.n << ", m = " << pr.layout.m) {
+        CertifyOptions o;
+        o.max_boxes = 50;
+        o.max_seconds = 600.0;  // the box budget binds
+        const CertifySummary c = certify(pr, small_box_near(pr, 1e-5), o);
+        BOOST_TEST(c.termination == "proved", c.termination << " after " << c.boxes);
+        BOOST_TEST(!c.counterexample);
+        BOOST_TEST(c.R_pd_failed == 0);
+        if (kind == ControllerKind::kHinf1) BOOST_TEST(c.max_upper < 0.0);
+      }
+    }
+  }
+}
