@@ -420,11 +420,11 @@ T storage_rate(const HjiModel& md, const VecN<T>& th, const VecN<T>& thd, const 
   return 0.5 * acc;
 }
 
-// ∂V0/∂σ and ∂V0/∂μ by a Dual over (σ, μ) through V0 at the given M.
-template <class T>
-void storage_state_gradient(const HjiModel& md, const MatN<T>& M, const VecN<T>& s,
-                            const VecN<T>& mu, VecN<T>& Vs, VecN<T>& Vm) {
-  using DS = Dual<T, 2 * kMaxDof>;
+// ∂V0/∂σ and ∂V0/∂μ by a Dual over (σ, μ) (N ≥ 2n directions) through V0 at the given M.
+template <int N, class T>
+void storage_state_gradient_as(const HjiModel& md, const MatN<T>& M, const VecN<T>& s,
+                               const VecN<T>& mu, VecN<T>& Vs, VecN<T>& Vm) {
+  using DS = Dual<T, N>;
   const int n = md.n;
   DS sd[kMaxDof], md_[kMaxDof];
   for (int i = 0; i < n; ++i) {
@@ -445,6 +445,16 @@ void storage_state_gradient(const HjiModel& md, const MatN<T>& M, const VecN<T>&
     Vs[i] = V.v[i];
     Vm[i] = V.v[n + i];
   }
+}
+
+// Four directions for two joints (the planar arm), 2 kMaxDof otherwise.
+template <class T>
+void storage_state_gradient(const HjiModel& md, const MatN<T>& M, const VecN<T>& s,
+                            const VecN<T>& mu, VecN<T>& Vs, VecN<T>& Vm) {
+  if (md.n <= 2)
+    storage_state_gradient_as<4>(md, M, s, mu, Vs, Vm);
+  else
+    storage_state_gradient_as<2 * kMaxDof>(md, M, s, mu, Vs, Vm);
 }
 
 // Ω1(θ, θ̇, ν̇, ν) (36) with ν (31), ν̇ (33) and f̃ = Jᵀλ̃ (28), in the law's coordinates.
