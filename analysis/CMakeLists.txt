@@ -14,6 +14,7 @@ add_library(hinfcon_analysis
   src/campaign/run.cpp
   src/campaign/sampling.cpp
   src/campaign/scheduler_model.cpp
+  src/conditions/consistent_condition3.cpp
   src/conditions/expression_constraint.cpp
   src/conditions/expression_parser.cpp
   src/conditions/manifold_trace.cpp

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "hinfcon/common/error.h"
+#include "hinfcon/scenario/desired.h"
 
 namespace hinfcon::conditions::detail {
 
@@ -52,6 +53,32 @@ double golden_section_minimum(const F& f, double a, double b, const Tolerance& t
   }
   value = std::min(f1, f2);
   return f1 <= f2 ? x1 : x2;
+}
+
+// θ_d(t) of a desired trajectory.
+inline Vec desired_theta(const DesiredTrajectory& desired, double t) {
+  DesiredState d;
+  desired.evaluate(t, d);
+  return d.theta;
+}
+
+// The desired path's samples: max(2001, 200 T + 1) times on [0, T].
+inline int path_samples(double T) { return std::max(2001, static_cast<int>(std::ceil(200.0 * T)) + 1); }
+
+// The minimum of f(t) on the grid t_k = k dt of [0, T], sampled at t_i with value `value`,
+// refined by golden-section search on [t_(i-1), t_(i+1)]: `t_at` becomes t_i, or the refined point
+// where f is lower there (`value` updated).
+template <class F>
+void refine_on_grid(const F& f, int i, double dt, double T, double& value, double& t_at) {
+  t_at = i * dt;
+  double v;
+  const double t = golden_section_minimum(
+      f, std::max(0.0, (i - 1) * dt), std::min(T, (i + 1) * dt),
+      [](double b) { return 1e-12 * (1.0 + std::abs(b)); }, v);
+  if (v < value) {
+    value = v;
+    t_at = t;
+  }
 }
 
 }  // namespace hinfcon::conditions::detail

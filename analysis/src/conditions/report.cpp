@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "detail.h"
+#include "report_detail.h"
 #include "hinfcon/analysis/figure.h"
 #include "hinfcon/common/error.h"
 
@@ -16,6 +17,9 @@ namespace hinfcon::conditions {
 
 using detail::g6;
 using detail::kTwoPi;
+using detail::number;
+using detail::partition_json;
+using detail::vec_json;
 using nlohmann::json;
 
 namespace {
@@ -27,24 +31,8 @@ std::string point_text(const ManifoldTrace& t, const Vec& q) {
   return s + ")";
 }
 
-json vec_json(const Eigen::Ref<const Eigen::VectorXd>& v) {
-  json a = json::array();
-  for (Eigen::Index k = 0; k < v.size(); ++k) a.push_back(v[k]);
-  return a;
-}
-
-// Non-finite numbers become null in JSON.
-json number(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
-
 json curve_point(const ManifoldTrace& t, const CurvePoint& p) {
   return {{"component", p.component}, {"s", p.s}, {"q", vec_json(wrapped(t, p.q))}};
-}
-
-json partition_json(const Partition& P) {
-  json ind = json::array(), dep = json::array();
-  for (int k : P.independent) ind.push_back(k + 1);
-  for (int k : P.dependent) dep.push_back(k + 1);
-  return {{"theta1", ind}, {"theta2", dep}};
 }
 
 std::string percent(double part, double whole) {
@@ -89,10 +77,16 @@ std::string verdict(const ConditionsReport& r, const std::string& indent) {
     v += r.path->min_margin > r.options.singular_tol
              ? (r.c2.holds ? " and" : " but") + std::string(" holds along the desired path")
              : " and fails along the desired path";
-  v += indent + "condition 3 " +
-       (r.c3.holds ? "holds over the whole Phi1 box"
-                   : "fails at " + std::to_string(r.c3.failing_vertices) + " of " +
-                         std::to_string(r.c3.vertices.size()) + " box vertices");
+  if (r.c3.consistent)
+    v += indent + "condition 3 " +
+         (r.c3.holds ? std::string(r.c3.consistent->proven ? "holds (certified)" : "holds (sampled)")
+                     : "fails") +
+         " over the consistent set";
+  else
+    v += indent + "condition 3 " +
+         (r.c3.holds ? "holds over the whole Phi1 box"
+                     : "fails at " + std::to_string(r.c3.failing_vertices) + " of " +
+                           std::to_string(r.c3.vertices.size()) + " box vertices");
   if (!r.c3.holds && on_path)
     v +=
         r.path->min_lambda > 0.0 ? ", not along the desired path" : ", also along the desired path";
@@ -187,7 +181,18 @@ json condition3_json(const ConditionsReport& r) {
                         {"min_lambda", v.min_lambda},
                         {"at", curve_point(t, v.at)}});
   }
-  return {{"holds", c3.holds},
+  if (c3.consistent)
+    return {{"set", name_of(Condition3Set::kConsistent)},
+            {"consistent", detail::consistent_json(*c3.consistent)},
+            {"holds", c3.holds},
+            {"min_lambda", c3.min_lambda},
+            {"at", curve_point(t, c3.at)},
+            {"failing_length", c3.failing_length},
+            {"at_true_phi1", c3.at_true ? json(*c3.at_true) : json(nullptr)},
+            {"at_phi1_hat0", c3.at_hat0 ? json(*c3.at_hat0) : json(nullptr)}};
+  return {{"set", name_of(Condition3Set::kBox)},
+          {"check", "every box vertex (lambda_min is concave in Phi1^: the exact minimum)"},
+          {"holds", c3.holds},
           {"min_lambda", c3.min_lambda},
           {"vertex", c3.vertex},
           {"at", curve_point(t, c3.at)},
@@ -215,6 +220,7 @@ json path_json(const ConditionsReport& r) {
           {"condition3_min_lambda", p.min_lambda},
           {"condition3_t", p.t_min_lambda},
           {"condition3_vertex", p.vertex},
+          {"condition3_consistent", p.consistent ? detail::consistent_json(*p.consistent) : json(nullptr)},
           {"good", p.good}};
 }
 
@@ -290,8 +296,14 @@ void summary_condition3(std::ostringstream& s, const ConditionsReport& r,
                         const std::string& indent) {
   const ManifoldTrace& t = r.trace;
   const Condition3Result& c3 = r.c3;
+  if (c3.consistent) {
+    s << detail::consistent_summary(*c3.consistent, r.options, "trace points", indent);
+    if (c3.at_true) s << indent << "min over the trace at the true Phi1 " << g6(*c3.at_true);
+    s << "\n";
+    return;
+  }
   s << "condition 3  " << (c3.holds ? "holds" : "FAILS")
-    << ": min lambda_min((1+alpha)I + kappa M^) = " << g6(c3.min_lambda)
+    << " over the Phi1 box: min lambda_min((1+alpha)I + kappa M^) = " << g6(c3.min_lambda)
     << " at q = " << point_text(t, c3.at.q) << "," << indent << "vertex "
     << vertex_text(c3.vertices[c3.vertex].vertex) << " of the Phi1 box;" << indent
     << c3.failing_vertices << " of " << c3.vertices.size() << " vertices fail somewhere, on "
@@ -317,43 +329,26 @@ void summary_path(std::ostringstream& s, const ConditionsReport& r, const std::s
     s << (p.good ? "stays in the good region" : "LEAVES the good region") << indent
       << "condition-2 margin min " << g6(p.min_margin) << " at t = " << g6(p.t_min_margin)
       << " s, max ||J2^-1 J1|| " << g6(p.max_norm_X) << indent << "condition-3 margin min "
-      << g6(p.min_lambda) << " at t = " << g6(p.t_min_lambda) << " s, vertex "
-      << vertex_text(r.c3.vertices[p.vertex].vertex) << "\n";
+      << g6(p.min_lambda) << " at t = " << g6(p.t_min_lambda) << " s, "
+      << (p.consistent ? "over the consistent set (" + consistent_check_text(*p.consistent) + ")"
+                       : "vertex " + vertex_text(r.c3.vertices[p.vertex].vertex))
+      << "\n";
   }
 }
 
 }  // namespace
 
 std::string conditions_json(const ConditionsReport& r, const ConditionsProvenance& from) {
-  const ConditionsOptions& o = r.options;
-  json j = {
-      {"hinfcon_version", HINFCON_VERSION},
-      {"command", from.command},
-      {"scenario",
-       {{"name", from.scenario}, {"source", from.scenario_source}, {"hash", from.scenario_hash}}},
-      {"constraint",
-       {{"source", from.constraint_source},
-        {"description", from.constraint},
-        {"psi", from.psi},
-        {"jacobian", from.jacobian}}},
-      {"settings",
-       {{"partition", partition_json(o.partition)},
-        {"alpha", o.alpha},
-        {"kappa", o.kappa},
-        {"phi1_names", from.parameter_names},
-        {"phi1_box_lower", vec_json(o.box_lower)},
-        {"phi1_box_upper", vec_json(o.box_upper)},
-        {"singular_tol", o.singular_tol},
-        {"windows", windows_json(r.trace)}}},
-      {"manifold", manifold_json(r)},
-      {"condition1",
-       {{"holds", r.c1.holds},
-        {"reason", r.c1.reason},
-        {"max_norm_pinv_L", r.c1.max_norm},
-        {"points_evaluated", r.c1.evaluated}}},
-      {"condition2", condition2_json(r)},
-      {"condition3", condition3_json(r)},
-      {"desired_path", path_json(r)}};
+  json j = detail::report_head(from, r.options);
+  j["settings"]["windows"] = windows_json(r.trace);
+  j["manifold"] = manifold_json(r);
+  j["condition1"] = {{"holds", r.c1.holds},
+                     {"reason", r.c1.reason},
+                     {"max_norm_pinv_L", r.c1.max_norm},
+                     {"points_evaluated", r.c1.evaluated}};
+  j["condition2"] = condition2_json(r);
+  j["condition3"] = condition3_json(r);
+  j["desired_path"] = path_json(r);
   return j.dump(2) + "\n";
 }
 

@@ -16,6 +16,7 @@
 #include <type_traits>
 
 #include "detail.h"
+#include "report_detail.h"
 #include "hinfcon/analysis/campaign/sampling.h"
 #include "hinfcon/analysis/conditions/report.h"
 #include "hinfcon/analysis/figure.h"
@@ -113,24 +114,6 @@ double nelder_mead(const F& f, const std::vector<JointRange>& box, Vec& x) {
   return value;
 }
 
-// The parameter basis of M: M(θ; Φ) = Σ_k Φ_k M_k(θ), from n + 1 regressor calls (8).
-std::vector<Mat> mass_basis(const RobotModel& robot, const Vec& q) {
-  const int n = robot.dof(), p = robot.num_params();
-  const Vec zero = Vec::Zero(n);
-  Regressor R0, Rj;
-  robot.regressor(q, zero, zero, zero, R0);
-  std::vector<Mat> Mk(p, Mat::Zero(n, n));
-  for (int j = 0; j < n; ++j) {
-    Vec a = zero;
-    a[j] = 1.0;
-    robot.regressor(q, zero, a, zero, Rj);
-    for (int k = 0; k < p; ++k)
-      for (int i = 0; i < n; ++i) Mk[k](i, j) = Rj(k, i) - R0(k, i);
-  }
-  for (Mat& M : Mk) M = 0.5 * (M + M.transpose()).eval();
-  return Mk;
-}
-
 }  // namespace
 
 BoxMinimum condition3_over_box(const RobotModel& robot, const Vec& q, const ParamVec& lower,
@@ -139,7 +122,7 @@ BoxMinimum condition3_over_box(const RobotModel& robot, const Vec& q, const Para
   check_size("condition 3 over the box: upper end", lower.size(), upper.size());
   check_size("condition 3 over the box: box", robot.num_params(), lower.size());
   const int n = robot.dof(), p = robot.num_params();
-  const std::vector<Mat> Mk = mass_basis(robot, q);
+  const std::vector<Mat> Mk = mass_parameter_basis(robot, q);
   std::vector<int> free;
   for (int k = 0; k < p; ++k)
     if (lower[k] < upper[k]) free.push_back(k);
@@ -459,7 +442,14 @@ void evaluate_samples(const RobotModel& robot, const Constraint& c, const Condit
     pc.best_margin = 0.0;
     for (const Partition& Q : partitions)
       pc.best_margin = std::max(pc.best_margin, condition2_at(J, Q, 0.0).margin);
-    pc.c3 = condition3_over_box(robot, s.q, o.box_lower, o.box_upper, o.alpha, o.kappa);
+    if (r.consistent) {
+      const ConsistentMinimum cm = condition3_over_consistent(robot, s.q, o.alpha, o.kappa);
+      r.consistent->add(s.q, cm);
+      pc.c3.value = cm.value;
+      pc.c3.lower_bound = cm.lower_bound;
+    } else {
+      pc.c3 = condition3_over_box(robot, s.q, o.box_lower, o.box_upper, o.alpha, o.kappa);
+    }
     if (std::isfinite(pc.c1)) {
       r.c1_max = std::max(r.c1_max, pc.c1);
       ++r.c1_evaluated;
@@ -477,7 +467,8 @@ void evaluate_samples(const RobotModel& robot, const Constraint& c, const Condit
     }
     r.min_lower_bound = std::min(r.min_lower_bound, pc.c3.lower_bound);
     r.failing_samples += pc.c3.value <= 0.0;
-    if (std::find(vertices.begin(), vertices.end(), pc.c3.vertex.upper) == vertices.end())
+    if (!r.consistent &&
+        std::find(vertices.begin(), vertices.end(), pc.c3.vertex.upper) == vertices.end())
       vertices.push_back(pc.c3.vertex.upper);
     r.points.push_back(pc);
   }
@@ -547,11 +538,12 @@ void locate_singular_set(const Constraint& c, const ConditionsOptions& o, int mi
 }
 
 // Condition 3 refined over the manifold at the worst vertex of each start, then over the box
-// there; and the minima at the true Φ1 and at Φ̂1(0).
+// there (the box set; over the consistent set the minimum is 1+α or unbounded below at every
+// point, nothing to refine); and the minima at the true Φ1 and at Φ̂1(0).
 void refine_condition3(const RobotModel& robot, const Constraint& c, const ConditionsOptions& o,
                        int minimisations, SampledConditionsReport& r) {
   const SampledManifold& man = r.manifold;
-  for (std::size_t i : minimisation_starts(man, minimisations,
+  for (std::size_t i : minimisation_starts(man, r.consistent ? 0 : minimisations,
                                            [&](std::size_t k) { return r.points[k].c3.value; })) {
     const BoxVertex v = r.points[i].c3.vertex;
     const auto lambda = [&](const Vec& q) {
@@ -567,18 +559,12 @@ void refine_condition3(const RobotModel& robot, const Constraint& c, const Condi
     }
     r.min_lower_bound = std::min(r.min_lower_bound, b.lower_bound);
   }
-  const auto min_at = [&](const ParamVec& phi) {
-    double v = kInf;
-    for (const ManifoldSample& s : man.samples)
-      v = std::min(v, condition3_at(robot, s.q, phi, o.alpha, o.kappa));
-    return v;
-  };
-  if (o.phi_true.size() > 0) {
-    r.at_true = min_at(o.phi_true);
-    r.box_holds_true = (o.phi_true.array() >= o.box_lower.array()).all() &&
-                       (o.phi_true.array() <= o.box_upper.array()).all();
-  }
-  if (o.phi_hat0.size() > 0) r.at_hat0 = min_at(o.phi_hat0);
+  std::vector<Vec> qs;
+  for (const ManifoldSample& s : man.samples) qs.push_back(s.q);
+  const detail::ReferenceValues ref = detail::reference_values(robot, qs, o);
+  r.at_true = ref.at_true;
+  r.at_hat0 = ref.at_hat0;
+  r.box_holds_true = ref.box_holds_true;
 }
 
 }  // namespace
@@ -591,6 +577,7 @@ SampledConditionsReport check_sampled_conditions(const RobotModel& robot, const 
   SampledConditionsReport r;
   r.manifold = std::move(manifold);
   r.options = o;
+  if (o.set == Condition3Set::kConsistent) r.consistent.emplace();
   evaluate_samples(robot, c, o, r);
   locate_singular_set(c, o, minimisations, r);
   refine_condition3(robot, c, o, minimisations, r);
@@ -608,12 +595,9 @@ SampledPath check_sampled_path(const RobotModel& robot, const Constraint& c,
   if (!(T > 0.0)) throw ConfigError("desired path: horizon T must be positive");
   SampledPath r;
   r.T = T;
-  r.samples = std::max(2001, static_cast<int>(std::ceil(200.0 * T)) + 1);
-  const auto theta = [&](double t) {
-    DesiredState d;
-    desired.evaluate(t, d);
-    return d.theta;
-  };
+  r.samples = detail::path_samples(T);
+  if (o.set == Condition3Set::kConsistent) r.consistent.emplace();
+  const auto theta = [&](double t) { return detail::desired_theta(desired, t); };
   VecC psi;
   MatCN J;
   const auto margin = [&](double t) {
@@ -634,7 +618,15 @@ SampledPath check_sampled_path(const RobotModel& robot, const Constraint& c,
       i_margin = i;
     }
     r.max_norm_X = std::max(r.max_norm_X, p2.norm_X);
-    const BoxMinimum b = condition3_over_box(robot, q, o.box_lower, o.box_upper, o.alpha, o.kappa);
+    BoxMinimum b;
+    if (r.consistent) {
+      const ConsistentMinimum cm = condition3_over_consistent(robot, q, o.alpha, o.kappa);
+      r.consistent->add(q, cm);
+      b.value = cm.value;
+      b.lower_bound = cm.lower_bound;
+    } else {
+      b = condition3_over_box(robot, q, o.box_lower, o.box_upper, o.alpha, o.kappa);
+    }
     r.min_lower_bound = std::min(r.min_lower_bound, b.lower_bound);
     if (b.value < r.min_lambda) {
       r.min_lambda = b.value;
@@ -643,50 +635,31 @@ SampledPath check_sampled_path(const RobotModel& robot, const Constraint& c,
     }
   }
   r.on_constraint = r.max_abs_psi <= 1e-8;
-  const auto refine = [&](const auto& f, int i, double& value, double& t_at) {
-    t_at = i * dt;
-    double v;
-    const double t = detail::golden_section_minimum(
-        f, std::max(0.0, (i - 1) * dt), std::min(T, (i + 1) * dt),
-        [](double b) { return 1e-12 * (1.0 + std::abs(b)); }, v);
-    if (v < value) {
-      value = v;
-      t_at = t;
-    }
-  };
-  refine(margin, i_margin, r.min_margin, r.t_min_margin);
-  const ParamVec worst = r.vertex.phi;
-  const auto lambda = [&](double t) { return condition3_at(robot, theta(t), worst, o.alpha, o.kappa); };
-  refine(lambda, i_lambda, r.min_lambda, r.t_min_lambda);
+  detail::refine_on_grid(margin, i_margin, dt, T, r.min_margin, r.t_min_margin);
+  if (r.consistent) {
+    r.t_min_lambda = i_lambda * dt;  // 1+α or unbounded below at each t: nothing to refine
+  } else {
+    const ParamVec worst = r.vertex.phi;
+    const auto lambda = [&](double t) {
+      return condition3_at(robot, theta(t), worst, o.alpha, o.kappa);
+    };
+    detail::refine_on_grid(lambda, i_lambda, dt, T, r.min_lambda, r.t_min_lambda);
+  }
   r.good = r.on_constraint && r.min_margin > o.singular_tol && r.min_lambda > 0.0;
   return r;
 }
 
 namespace {
 
+using detail::number;
+using detail::q_text;
+using detail::vec_json;
 using nlohmann::json;
 
-json vec_json(const Eigen::Ref<const Eigen::VectorXd>& v) {
-  json a = json::array();
-  for (Eigen::Index k = 0; k < v.size(); ++k) a.push_back(v[k]);
-  return a;
-}
-json number(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
-json partition_json(const Partition& P) {
-  json ind = json::array(), dep = json::array();
-  for (int k : P.independent) ind.push_back(k + 1);
-  for (int k : P.dependent) dep.push_back(k + 1);
-  return {{"theta1", ind}, {"theta2", dep}};
-}
 json corner_json(const BoxVertex& v) {
   json corner = json::array();
   for (bool u : v.upper) corner.push_back(u ? "upper" : "lower");
   return corner;
-}
-std::string q_text(const Vec& q) {
-  std::string s = "(";
-  for (int k = 0; k < q.size(); ++k) s += (k ? ", " : "") + g6(q[k]);
-  return s + ")";
 }
 std::string box_text(const SampledManifold& m) {
   std::string s;
@@ -716,14 +689,17 @@ json manifold_json(const SampledConditionsReport& r) {
     row.push_back(number(p.c1));
     row.push_back(p.best_margin);
     row.push_back(p.c3.value);
-    row.push_back(p.c3.lower_bound);
+    row.push_back(number(p.c3.lower_bound));
     row.push_back(man.samples[i].parent);
     rows.push_back(row);
   }
   json columns = json::array();
   for (int k = 0; k < man.seed.size(); ++k) columns.push_back("q" + std::to_string(k + 1));
+  const bool over_box = !r.consistent;
   for (const char* c : {"det_J2", "margin", "norm_J2inv_J1", "norm_pinv_L", "best_margin",
-                        "lambda_min_box", "lambda_min_lower_bound", "parent"})
+                        over_box ? "lambda_min_box" : "lambda_min_consistent",
+                        over_box ? "lambda_min_lower_bound" : "lambda_min_certified_bound",
+                        "parent"})
     columns.push_back(c);
   json unreached = json::array();
   for (const Vec& t : man.unreached) unreached.push_back(vec_json(t));
@@ -759,13 +735,29 @@ json path_json(const std::optional<SampledPath>& path) {
           {"max_norm_J2inv_J1", number(path->max_norm_X)},
           {"condition3_min_lambda", path->min_lambda},
           {"condition3_t", path->t_min_lambda},
-          {"condition3_lower_bound", path->min_lower_bound},
+          {"condition3_lower_bound", number(path->min_lower_bound)},
           {"condition3_vertex", corner_json(path->vertex)},
+          {"condition3_consistent",
+           path->consistent ? detail::consistent_json(*path->consistent) : json(nullptr)},
           {"good", path->good}};
 }
 
 json condition3_json(const SampledConditionsReport& r) {
-  return {{"holds", r.c3_holds},
+  if (r.consistent)
+    return {{"set", name_of(Condition3Set::kConsistent)},
+            {"consistent", detail::consistent_json(*r.consistent)},
+            {"holds", r.c3_holds},
+            {"proven_by_lower_bound", r.c3_proven},
+            {"min_lambda", r.min_lambda},
+            {"min_lambda_q", vec_json(r.at_min_lambda)},
+            {"min_lower_bound", number(r.min_lower_bound)},
+            {"failing_samples", r.failing_samples},
+            {"at_true_phi1", r.at_true ? json(*r.at_true) : json(nullptr)},
+            {"at_phi1_hat0", r.at_hat0 ? json(*r.at_hat0) : json(nullptr)}};
+  return {{"set", name_of(Condition3Set::kBox)},
+          {"check", "sampled: vertex search (enumerated up to 2^8 vertices, else alternation); "
+                    "certified: Weyl lower bound"},
+          {"holds", r.c3_holds},
           {"proven_by_lower_bound", r.c3_proven},
           {"min_lambda", r.min_lambda},
           {"min_lambda_q", vec_json(r.at_min_lambda)},
@@ -784,41 +776,21 @@ json condition3_json(const SampledConditionsReport& r) {
 std::string sampled_conditions_json(const SampledConditionsReport& r,
                                     const std::optional<SampledPath>& path,
                                     const ConditionsProvenance& from) {
-  const ConditionsOptions& o = r.options;
-  json j = {
-      {"hinfcon_version", HINFCON_VERSION},
-      {"command", from.command},
-      {"scenario",
-       {{"name", from.scenario}, {"source", from.scenario_source}, {"hash", from.scenario_hash}}},
-      {"constraint",
-       {{"source", from.constraint_source},
-        {"description", from.constraint},
-        {"psi", from.psi},
-        {"jacobian", from.jacobian}}},
-      {"settings",
-       {{"partition", partition_json(o.partition)},
-        {"alpha", o.alpha},
-        {"kappa", o.kappa},
-        {"phi1_names", from.parameter_names},
-        {"phi1_box_lower", vec_json(o.box_lower)},
-        {"phi1_box_upper", vec_json(o.box_upper)},
-        {"singular_tol", o.singular_tol}}},
-      {"manifold", manifold_json(r)},
-      {"condition1",
-       {{"holds", r.c1_holds},
-        {"max_norm_pinv_L", r.c1_max},
-        {"points_evaluated", r.c1_evaluated}}},
-      {"condition2",
-       {{"holds", r.c2_holds},
-        {"margin", "sigma_min(J2)"},
-        {"min_margin", r.min_margin},
-        {"min_margin_q", vec_json(r.at_min_margin)},
-        {"max_norm_J2inv_J1_samples", number(r.max_norm_X)},
-        {"min_best_margin_samples", r.min_best_margin},
-        {"singular_points", singular_json(r.singular)},
-        {"minimisations", singular_json(r.minima)}}},
-      {"condition3", condition3_json(r)},
-      {"desired_path", path_json(path)}};
+  json j = detail::report_head(from, r.options);
+  j["manifold"] = manifold_json(r);
+  j["condition1"] = {{"holds", r.c1_holds},
+                     {"max_norm_pinv_L", r.c1_max},
+                     {"points_evaluated", r.c1_evaluated}};
+  j["condition2"] = {{"holds", r.c2_holds},
+                     {"margin", "sigma_min(J2)"},
+                     {"min_margin", r.min_margin},
+                     {"min_margin_q", vec_json(r.at_min_margin)},
+                     {"max_norm_J2inv_J1_samples", number(r.max_norm_X)},
+                     {"min_best_margin_samples", r.min_best_margin},
+                     {"singular_points", singular_json(r.singular)},
+                     {"minimisations", singular_json(r.minima)}};
+  j["condition3"] = condition3_json(r);
+  j["desired_path"] = path_json(path);
   return j.dump(2) + "\n";
 }
 
@@ -854,11 +826,14 @@ std::string sampled_conditions_summary(const SampledConditionsReport& r,
   if (r.singular.size() > 3) s << indent << "  ...";
   s << indent << "max ||J2^-1 J1|| over the samples " << g6(r.max_norm_X)
     << "; min margin of the best partition " << g6(r.min_best_margin) << "\n";
-  s << "condition 3  " << (r.c3_holds ? "holds" : "FAILS")
-    << ": min over the box of lambda_min((1+alpha)I + kappa M^) = " << g6(r.min_lambda)
-    << " at q = " << q_text(r.at_min_lambda) << indent << "(attained at a box vertex; "
-    << r.failing_samples << " of " << man.samples.size() << " samples fail; Weyl lower bound "
-    << g6(r.min_lower_bound) << (r.c3_proven ? ": proven" : "") << ")";
+  if (r.consistent)
+    s << detail::consistent_summary(*r.consistent, o, "samples", indent);
+  else
+    s << "condition 3  " << (r.c3_holds ? "holds" : "FAILS")
+      << ": min over the Phi1 box of lambda_min((1+alpha)I + kappa M^) = " << g6(r.min_lambda)
+      << " at q = " << q_text(r.at_min_lambda) << indent << "(attained at a box vertex; "
+      << r.failing_samples << " of " << man.samples.size() << " samples fail; Weyl lower bound "
+      << g6(r.min_lower_bound) << (r.c3_proven ? ": proven" : "") << ")";
   if (r.at_true || r.at_hat0) {
     s << indent << "min over the samples";
     if (r.at_true) s << " at the true Phi1 " << g6(*r.at_true);
@@ -876,7 +851,11 @@ std::string sampled_conditions_summary(const SampledConditionsReport& r,
         << "condition-2 margin min " << g6(path->min_margin) << " at t = " << g6(path->t_min_margin)
         << " s, max ||J2^-1 J1|| " << g6(path->max_norm_X) << indent
         << "condition-3 margin min " << g6(path->min_lambda) << " at t = " << g6(path->t_min_lambda)
-        << " s (box minimum; Weyl lower bound " << g6(path->min_lower_bound) << ")\n";
+        << " s ("
+        << (path->consistent ? "over the consistent set, " + consistent_check_text(*path->consistent)
+                             : "box minimum")
+        << "; " << (path->consistent ? "certified" : "Weyl") << " lower bound "
+        << g6(path->min_lower_bound) << ")\n";
     }
   }
   s << "\nverdict      condition 1 " << (r.c1_holds ? "holds" : "fails") << indent
@@ -884,7 +863,10 @@ std::string sampled_conditions_summary(const SampledConditionsReport& r,
   if (path && path->on_constraint)
     s << (path->min_margin > o.singular_tol ? ", holds along the desired path"
                                             : ", fails along the desired path");
-  s << indent << "condition 3 " << (r.c3_holds ? "holds" : "fails") << " over the Phi1 box on the samples";
+  s << indent << "condition 3 " << (r.c3_holds ? "holds" : "fails")
+    << (r.consistent ? std::string(" over the consistent set (") +
+                           (r.c3_proven ? "certified" : "sampled") + ") on the samples"
+                     : std::string(" over the Phi1 box on the samples"));
   if (path && path->on_constraint)
     s << (path->min_lambda > 0.0 ? ", holds along the desired path" : ", fails along the desired path");
   s << "\n";

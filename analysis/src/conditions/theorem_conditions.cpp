@@ -10,6 +10,7 @@
 #include <limits>
 
 #include "detail.h"
+#include "report_detail.h"
 #include "hinfcon/common/error.h"
 
 namespace hinfcon::conditions {
@@ -138,7 +139,13 @@ void ConditionsOptions::validate(const RobotModel& robot, const Constraint& c) c
   if (phi_hat0.size() > 0)
     check_size("conditions: Phi1_hat(0)", robot.num_params(), phi_hat0.size());
   if (!(singular_tol >= 0.0)) throw ConfigError("conditions: singular_tol must be >= 0");
+  if (set == Condition3Set::kConsistent && robot.num_params() != 10 * robot.dof())
+    throw ConfigError("conditions: condition 3 over the consistent set needs ten parameters per "
+                      "link (" + std::to_string(10 * robot.dof()) + "), " + robot.name() +
+                      " has " + std::to_string(robot.num_params()));
 }
+
+std::string name_of(Condition3Set s) { return s == Condition3Set::kBox ? "box" : "consistent"; }
 
 std::vector<Partition> all_partitions(int n, int m) {
   std::vector<bool> pick(n, false);
@@ -260,6 +267,7 @@ ConditionsReport start_report(const Constraint& c, ManifoldTrace trace, const Co
   c2.max_norm_X = 0.0;
   for (const BoxVertex& v : vertices) c3.vertices.push_back({v, kInf, {}});
   c3.min_lambda = kInf;
+  if (o.set == Condition3Set::kConsistent) c3.consistent.emplace();
   return r;
 }
 
@@ -282,6 +290,11 @@ PointConditions conditions_at_point(const RobotModel& robot, const Constraint& c
     }
   }
   pc.lambda = kInf;
+  if (o.set == Condition3Set::kConsistent) {
+    const ConsistentMinimum cm = condition3_over_consistent(robot, q, o.alpha, o.kappa);
+    r.c3.consistent->add(q, cm);
+    pc.lambda = cm.value;
+  }
   for (std::size_t v = 0; v < vertices.size(); ++v) {
     const double l = condition3_at(robot, q, vertices[v].phi, o.alpha, o.kappa);
     VertexResult& at_vertex = r.c3.vertices[v];
@@ -475,31 +488,31 @@ void refine_condition3(const RobotModel& robot, const Constraint& c, const Condi
                        const std::vector<BoxVertex>& vertices, const SampledExtremes& x,
                        ConditionsReport& r) {
   Condition3Result& c3 = r.c3;
-  const BoxVertex& worst = vertices[c3.vertex];
-  const auto lambda = [&](const Vec& q) {
-    return condition3_at(robot, q, worst.phi, o.alpha, o.kappa);
-  };
-  refine_minimum(c, r.trace, x.min_lambda.component, x.min_lambda.index, lambda, c3.min_lambda,
-                 c3.at);
-  if (c3.min_lambda < c3.vertices[c3.vertex].min_lambda) {
-    c3.vertices[c3.vertex].min_lambda = c3.min_lambda;
-    c3.vertices[c3.vertex].at = c3.at;
+  if (c3.consistent) {
+    // Over the consistent set the minimum is 1+α or unbounded below at every point
+    // (consistent_condition3.h): nothing to refine between trace points.
+    c3.holds = c3.consistent->holds;
+  } else {
+    const BoxVertex& worst = vertices[c3.vertex];
+    const auto lambda = [&](const Vec& q) {
+      return condition3_at(robot, q, worst.phi, o.alpha, o.kappa);
+    };
+    refine_minimum(c, r.trace, x.min_lambda.component, x.min_lambda.index, lambda, c3.min_lambda,
+                   c3.at);
+    if (c3.min_lambda < c3.vertices[c3.vertex].min_lambda) {
+      c3.vertices[c3.vertex].min_lambda = c3.min_lambda;
+      c3.vertices[c3.vertex].at = c3.at;
+    }
+    for (const VertexResult& v : c3.vertices) c3.failing_vertices += v.min_lambda <= 0.0;
+    c3.holds = c3.min_lambda > 0.0;
   }
-  for (const VertexResult& v : c3.vertices) c3.failing_vertices += v.min_lambda <= 0.0;
-  c3.holds = c3.min_lambda > 0.0;
-  const auto min_at = [&](const ParamVec& phi) {
-    double m = kInf;
-    for (const TraceComponent& comp : r.trace.components)
-      for (const TracePoint& p : comp.points)
-        m = std::min(m, condition3_at(robot, p.q, phi, o.alpha, o.kappa));
-    return m;
-  };
-  if (o.phi_true.size() > 0) {
-    c3.at_true = min_at(o.phi_true);
-    c3.box_holds_true = (o.phi_true.array() >= o.box_lower.array()).all() &&
-                        (o.phi_true.array() <= o.box_upper.array()).all();
-  }
-  if (o.phi_hat0.size() > 0) c3.at_hat0 = min_at(o.phi_hat0);
+  std::vector<Vec> qs;
+  for (const TraceComponent& comp : r.trace.components)
+    for (const TracePoint& p : comp.points) qs.push_back(p.q);
+  const detail::ReferenceValues ref = detail::reference_values(robot, qs, o);
+  c3.at_true = ref.at_true;
+  c3.at_hat0 = ref.at_hat0;
+  c3.box_holds_true = ref.box_holds_true;
 }
 
 }  // namespace
@@ -508,7 +521,9 @@ ConditionsReport check_conditions(const RobotModel& robot, const Constraint& c, 
                                   const ConditionsOptions& o) {
   o.validate(robot, c);
   if (trace.components.empty()) throw ConfigError("conditions: the trace has no points");
-  const std::vector<BoxVertex> vertices = box_vertices(o.box_lower, o.box_upper);
+  const std::vector<BoxVertex> vertices = o.set == Condition3Set::kBox
+                                              ? box_vertices(o.box_lower, o.box_upper)
+                                              : std::vector<BoxVertex>{};
   ConditionsReport r = start_report(c, std::move(trace), o, vertices);
   const SampledExtremes x = sample_conditions(robot, c, o, vertices, r);
   const std::vector<CurvePoint> crossings = trace_events(c, o, r);
@@ -542,15 +557,14 @@ PathResult check_desired_path(const RobotModel& robot, const Constraint& c,
                               const ConditionsOptions& o) {
   o.validate(robot, c);
   if (!(T > 0.0)) throw ConfigError("desired path: horizon T must be positive");
-  const std::vector<BoxVertex> vertices = box_vertices(o.box_lower, o.box_upper);
+  const bool consistent = o.set == Condition3Set::kConsistent;
+  const std::vector<BoxVertex> vertices =
+      consistent ? std::vector<BoxVertex>{} : box_vertices(o.box_lower, o.box_upper);
   PathResult r;
+  if (consistent) r.consistent.emplace();
   r.T = T;
-  r.samples = std::max(2001, static_cast<int>(std::ceil(200.0 * T)) + 1);
-  const auto theta = [&](double t) {
-    DesiredState d;
-    desired.evaluate(t, d);
-    return d.theta;
-  };
+  r.samples = detail::path_samples(T);
+  const auto theta = [&](double t) { return detail::desired_theta(desired, t); };
   const auto margin = [&](double t) {
     return condition2_at(jacobian(c, theta(t)), o.partition, o.singular_tol).margin;
   };
@@ -577,7 +591,14 @@ PathResult check_desired_path(const RobotModel& robot, const Constraint& c,
       i_norm = i;
     }
     int v = -1;
-    const double l = min_lambda_over(robot, q, vertices, o.alpha, o.kappa, &v);
+    double l = kInf;
+    if (consistent) {
+      const ConsistentMinimum cm = condition3_over_consistent(robot, q, o.alpha, o.kappa);
+      r.consistent->add(q, cm);
+      l = cm.value;
+    } else {
+      l = min_lambda_over(robot, q, vertices, o.alpha, o.kappa, &v);
+    }
     if (l < r.min_lambda) {
       r.min_lambda = l;
       i_lambda = i;
@@ -585,17 +606,8 @@ PathResult check_desired_path(const RobotModel& robot, const Constraint& c,
     }
   }
   r.on_constraint = r.max_abs_psi <= 1e-8;
-  const auto refine = [&](const std::function<double(double)>& f, int i, double& value,
-                          double& t_at) {
-    t_at = i * dt;
-    double v;
-    const double t = detail::golden_section_minimum(
-        f, std::max(0.0, (i - 1) * dt), std::min(T, (i + 1) * dt),
-        [](double b) { return 1e-12 * (1.0 + std::abs(b)); }, v);
-    if (v < value) {
-      value = v;
-      t_at = t;
-    }
+  const auto refine = [&](const auto& f, int i, double& value, double& t_at) {
+    detail::refine_on_grid(f, i, dt, T, value, t_at);
   };
   refine(margin, i_margin, r.min_margin, r.t_min_margin);
   r.q_min_margin = theta(r.t_min_margin);
@@ -606,11 +618,15 @@ PathResult check_desired_path(const RobotModel& robot, const Constraint& c,
   } else {
     r.t_max_norm_X = i_norm * dt;
   }
-  const BoxVertex& worst = vertices[r.vertex];
-  const auto lambda_worst = [&](double t) {
-    return condition3_at(robot, theta(t), worst.phi, o.alpha, o.kappa);
-  };
-  refine(lambda_worst, i_lambda, r.min_lambda, r.t_min_lambda);
+  if (consistent) {
+    r.t_min_lambda = i_lambda * dt;  // 1+α or unbounded below at each t: nothing to refine
+  } else {
+    const BoxVertex& worst = vertices[r.vertex];
+    const auto lambda_worst = [&](double t) {
+      return condition3_at(robot, theta(t), worst.phi, o.alpha, o.kappa);
+    };
+    refine(lambda_worst, i_lambda, r.min_lambda, r.t_min_lambda);
+  }
   r.good = r.on_constraint && r.min_margin > o.singular_tol && r.min_lambda > 0.0;
   return r;
 }
@@ -622,6 +638,7 @@ ConditionsOptions conditions_options(const Scenario& sc, const ScenarioSetup& se
   o.kappa = sc.controller.kappa;
   o.box_lower = sc.controller.phi1_box.lower;
   o.box_upper = sc.controller.phi1_box.upper;
+  if (sc.controller.phi1_projection == Phi1Projection::kConsistent) o.set = Condition3Set::kConsistent;
   o.phi_true = setup.robot->parameters();
   o.phi_hat0 = sc.controller.phi1_hat0;
   return o;

@@ -18,7 +18,8 @@
 // manifold (NLopt Nelder–Mead on θ¹ in the box, θ² by the continued solve) from the samples with
 // the smallest σ_min, and each minimum is polished onto the singular set by minimum-norm Newton on
 // [Ψ(θ); J2(θ) w; (wᵀw − 1)/2] = 0 (w: the right singular vector of σ_min).
-// Condition 3 at one configuration is minimised over the whole Φ̂1 box (condition3_over_box).
+// Condition 3 at one configuration is minimised over the whole Φ̂1 box (condition3_over_box), or
+// over the consistent set when the law keeps Φ̂1 there (condition3_over_consistent).
 #include <optional>
 #include <string>
 #include <vector>
@@ -123,6 +124,9 @@ struct SampledConditionsReport {
   int distinct_vertices = 0;  // vertices found as minimisers over the samples
   std::optional<double> at_true, at_hat0;
   std::optional<bool> box_holds_true;
+  // Condition3Set::kConsistent: the check over that set at every sample (points[i].c3 then holds
+  // its value and certified bound, with no vertex; worst_vertex is empty).
+  std::optional<ConsistentCondition3> consistent;
 };
 
 SampledConditionsReport check_sampled_conditions(const RobotModel& robot, const Constraint& c,
@@ -131,7 +135,7 @@ SampledConditionsReport check_sampled_conditions(const RobotModel& robot, const 
                                                  int minimisations = 8);
 
 // Conditions 2 and 3 along θ_d(t), t ∈ [0, T], sampled at max(2001, 200 T + 1) times and refined
-// in t (condition 3 over the whole box, as condition3_over_box).
+// in t (condition 3 over the whole box, as condition3_over_box, or over the consistent set).
 struct SampledPath {
   int samples = 0;
   double T = 0.0;
@@ -141,6 +145,7 @@ struct SampledPath {
   double max_norm_X = 0.0;
   double min_lambda = 0.0, t_min_lambda = 0.0, min_lower_bound = 0.0;
   BoxVertex vertex;
+  std::optional<ConsistentCondition3> consistent;  // kConsistent: over that set, at the samples
   bool good = false;
   std::vector<Vec> theta;
 };

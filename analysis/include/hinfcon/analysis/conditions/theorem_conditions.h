@@ -12,10 +12,14 @@
 //      the box lies at a vertex (paper/NOTES.md). At the true Φ1 the matrix is positive definite;
 //      a negative minimum at a vertex therefore means, by continuity along the segment between
 //      them, a singular matrix for an estimate inside the box when the box holds Φ1.
+//      A scenario whose law keeps Φ̂1 physically consistent (controller.phi1_projection =
+//      "consistent") allows every Φ̂1 of that set, not the box: condition 3 is then checked over
+//      it (consistent_condition3.h), and the reports say which set they used.
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "hinfcon/analysis/conditions/consistent_condition3.h"
 #include "hinfcon/analysis/conditions/manifold_trace.h"
 #include "hinfcon/constraint/reduced_model.h"
 #include "hinfcon/robot/robot_model.h"
@@ -25,10 +29,19 @@
 
 namespace hinfcon::conditions {
 
+// The set of estimates condition 3 is checked over: the set the law keeps Φ̂1 in.
+enum class Condition3Set {
+  kBox,         // the projection box of (76), lower ≤ Φ̂1 ≤ upper
+  kConsistent,  // every link's pseudo-inertia ⪰ 0 (consistent_condition3.h)
+};
+// "box" or "consistent".
+std::string name_of(Condition3Set s);
+
 struct ConditionsOptions {
   Partition partition;               // θ¹/θ² of condition 2 (the controller's)
   double alpha = 1.0, kappa = 20.0;  // (35), (29)
-  ParamVec box_lower, box_upper;     // the Φ̂1 projection box
+  Condition3Set set = Condition3Set::kBox;
+  ParamVec box_lower, box_upper;     // the Φ̂1 projection box (kBox; given, unused, otherwise)
   ParamVec phi_true;                 // reference values of condition 3 (size 0: not given)
   ParamVec phi_hat0;
   double singular_tol = 1e-9;  // σ_min(J2) at or below this is singular
@@ -36,8 +49,8 @@ struct ConditionsOptions {
   void validate(const RobotModel& robot, const Constraint& c) const;
 };
 
-// The options of a scenario: its controller's partition, α, κ, Φ̂1 box and Φ̂1(0), and its robot's
-// true Φ1 as the reference values.
+// The options of a scenario: its controller's partition, α, κ, the set of its Φ̂1 projection
+// (box or consistent) with the box, Φ̂1(0), and its robot's true Φ1 as the reference values.
 ConditionsOptions conditions_options(const Scenario& sc, const ScenarioSetup& setup);
 
 // Every partition of n joints into n − m independent and m dependent ones.
@@ -132,6 +145,9 @@ struct Condition3Result {
   double failing_length = 0.0;             // trace length where some vertex has λ_min ≤ 0
   std::optional<double> at_true, at_hat0;  // min over the trace at Φ1 and at Φ̂1(0)
   std::optional<bool> box_holds_true;      // lower ≤ Φ1 ≤ upper (the argument above needs it)
+  // Condition3Set::kConsistent: the check over that set at every trace point (then `vertices` is
+  // empty, vertex −1, and min_lambda, at and holds are this one's).
+  std::optional<ConsistentCondition3> consistent;
 };
 
 // The desired path θ_d(t), t ∈ [0, T], against conditions 2 and 3.
@@ -145,6 +161,7 @@ struct PathResult {
   double max_norm_X = 0.0, t_max_norm_X = 0.0;
   double min_lambda = 0.0, t_min_lambda = 0.0;  // condition 3 over the vertices, refined in t
   int vertex = -1;                              // index into Condition3Result::vertices
+  std::optional<ConsistentCondition3> consistent;  // kConsistent: over that set, at the samples
   bool good = false;       // on the constraint, margin > tol and λ_min > 0 for all t
   std::vector<Vec> theta;  // θ_d at the samples (for figures)
 };
