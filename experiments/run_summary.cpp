@@ -89,6 +89,15 @@ nlohmann::json run_summary(const Scenario& sc, const ScenarioSetup& setup, const
   met["loop_residual_max"] = traj.max_abs(Signal::kLoopResidual);
   met["loop_roots_max"] = traj.rows.empty() ? 0.0 : traj.max_abs(Signal::kLoopRoots);
   met["samples"] = traj.rows.size();
+  if (traj.has(Signal::kCondition3) && !traj.rows.empty()) {
+    // Theorem 1's condition 3 along the run: λ_min((1+α)I + κM(θ; Φ̂1(t))) at the recorded samples.
+    std::size_t at = 0;
+    const int col = traj.column(Signal::kCondition3);
+    for (std::size_t i = 1; i < traj.rows.size(); ++i)
+      if (traj.rows[i][col] < traj.rows[at][col]) at = i;
+    met["condition3_min"] = traj.rows[at][col];
+    met["condition3_min_t"] = traj.rows[at][traj.column(Signal::kTime)];
+  }
   // Tail: the last quarter of the horizon.
   const double t_tail = o.t0 + 0.75 * (o.T - o.t0);
   const int n = setup.robot->dof();

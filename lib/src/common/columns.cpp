@@ -9,7 +9,7 @@ namespace hinfcon {
 
 namespace {
 
-constexpr std::array<SignalInfo, 48> kCatalogue{{
+constexpr std::array<SignalInfo, 49> kCatalogue{{
     {Signal::kTime, "t", false, "s"},
     {Signal::kTheta, "theta", true, "rad"},
     {Signal::kThetaDot, "theta_dot", true, "rad/s"},
@@ -40,6 +40,7 @@ constexpr std::array<SignalInfo, 48> kCatalogue{{
     {Signal::kSensorError, "sensor_err", true, "N m"},
     {Signal::kQ, "q", false, "W"},
     {Signal::kVRv, "vRv", false, "W"},
+    {Signal::kCondition3, "condition3", false, "SI"},
     {Signal::kD, "d", true, "N m"},
     {Signal::kPhi1Error, "phi1_err", true, "SI"},
     {Signal::kPhi2Error, "phi2_err", true, "SI"},

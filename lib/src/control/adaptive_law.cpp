@@ -1,5 +1,6 @@
 #include "hinfcon/control/adaptive_law.h"
 
+#include <Eigen/Eigenvalues>
 #include <cmath>
 
 #include "hinfcon/actuator/backlash.h"
@@ -323,6 +324,7 @@ void AdaptiveLaw::declare_signals(Columns& c) const {
   if (layout_.n2 > 0) c.add(Signal::kPhi2Hat, layout_.n2);
   c.add(Signal::kQ);
   c.add(Signal::kVRv);
+  c.add(Signal::kCondition3);
 }
 
 void AdaptiveLaw::signals(const Measurement& m, LawWorkspace& w, double* out) const {
@@ -345,6 +347,11 @@ void AdaptiveLaw::signals(const Measurement& m, LawWorkspace& w, double* out) co
   if (layout_.n2 > 0) put(m.z.segment(layout_.phi2, layout_.n2));
   out[k++] = s.q;
   out[k++] = s.vRv;
+  // Theorem 1's condition 3 at this instant's estimate (recorded samples only, not the RHS).
+  Mat M_hat;
+  robot_->mass_matrix_for(m.z.segment(layout_.phi1, layout_.p), m.q, M_hat);
+  const Mat A = (1.0 + g_.alpha) * Mat::Identity(layout_.n, layout_.n) + g_.kappa * M_hat;
+  out[k++] = Eigen::SelfAdjointEigenSolver<Mat>(A, Eigen::EigenvaluesOnly).eigenvalues()[0];
 }
 
 }  // namespace hinfcon

@@ -16,6 +16,7 @@ enum class Signal {
   // the laws (control/)
   kThetaDesired, kThetaError, kS, kSigma, kMu, kLambdaDesired, kForceError, kU, kTauDesired, kV,
   kPhi1Hat, kPhi2Hat, kHoldError, kSensorForce, kSensorError, kQ, kVRv,
+  kCondition3,  // λ_min((1+α)I + κM(θ; Φ̂1)), Theorem 1's condition 3 at the estimate
   // the accounting of the paper's laws along the true closed loop (sim/accounting.h)
   kD, kPhi1Error, kPhi2Error, kV0, kStorage, kIntForceError2, kIntPhi1Error2, kIntD2, kIntZ2,
   kEnergyBalance, kDissipationResidual,
