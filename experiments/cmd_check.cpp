@@ -4,6 +4,7 @@
 //   DIR/conditions.json and DIR/conditions.svg and prints a summary. For n = 2 joints and m = 1
 //   constraint the manifold is a curve, traced exactly (manifold_trace.h); for any other (n, m) it
 //   is covered by Halton samples of theta1 with theta2 continued by Newton (sampled_conditions.h).
+//   Condition 3 is checked over the set the scenario's law keeps Φ̂1 in (conditions_options).
 // register_check creates the `check` command; further checks attach their own subcommands to
 // app.get_subcommand("check") from a register function called after it.
 #include <cstdio>
@@ -178,7 +179,9 @@ void register_check(CLI::App& app) {
       "other (n, m): Halton points of theta1 in a box, theta2 solved by Newton continued from the "
       "nearest solved sample (one branch; a point no continuation reaches is counted as "
       "unreached), the singular set of J2 located by minimising sigma_min(J2) over the manifold, "
-      "and condition 3 minimised over the whole Phi1 box.");
+      "and condition 3 minimised over the set the law keeps Phi1^ in: the whole Phi1 box, or with "
+      "controller.phi1_projection = \"consistent\" the physically consistent set (certified "
+      "for serial chains, and sampled over point masses).");
   add_scenario_option(*cmd, args->scenario);
   cmd->add_option("--constraint", args->constraint,
                   "Constraint Psi as an expression in the joint angles q1..qn (or theta1..thetan) "

@@ -36,6 +36,7 @@ set(HINFCON_TEST_SOURCES
   campaign/test_campaign.cpp
   cli/test_bad_inputs.cpp
   conditions/test_conditions.cpp
+  conditions/test_consistent_condition3.cpp
   conditions/test_sampled_conditions.cpp
   constraint/test_constraint.cpp
   constraint/test_spatial_surfaces.cpp

@@ -1,32 +1,13 @@
 #define BOOST_TEST_MODULE conditions
-#include <boost/test/unit_test.hpp>
-#include <cmath>
 #include <cstdio>
 #include <memory>
-#include <nlohmann/json.hpp>
-#include <string>
 
-#include "common/test_utils.h"
-#include "hinfcon/analysis/conditions/expression_constraint.h"
+#include "conditions/conditions_tests.h"
 #include "hinfcon/analysis/conditions/manifold_trace.h"
-#include "hinfcon/analysis/conditions/report.h"
-#include "hinfcon/analysis/conditions/theorem_conditions.h"
 #include "hinfcon/constraint/surfaces.h"
-#include "hinfcon/scenario/build.h"
-#include "hinfcon/scenario/scenario_file.h"
-
-using namespace hinfcon;
-using namespace hinfcon::conditions;
-using hinfcon::test::config_error;
-using hinfcon::test::kCentralStep;
-using hinfcon::test::kCentralTol;
-using hinfcon::test::kRoundoff;
-using hinfcon::test::matrices_near;
-using hinfcon::test::uniform;
 
 namespace {
 
-constexpr double kPi = 3.141592653589793;
 // Singular and bifurcation points are located by a bracketed root solve to |Δs| ≤ 1e-14 on a
 // curve corrected to a few ulps: 1e-10 leaves a wide margin and is what the checker promises.
 constexpr double kLocateTol = 1e-10;

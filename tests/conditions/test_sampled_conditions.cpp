@@ -3,32 +3,13 @@
 // forms of the three-link planar arm (l = 1 m, tool at the end of link 3), the chain's own
 // kinematics (chain_dynamics.h), finite differences, JL = 0 and the vertex enumeration.
 #define BOOST_TEST_MODULE sampled_conditions
-#include <boost/test/unit_test.hpp>
-#include <cmath>
-#include <nlohmann/json.hpp>
-#include <string>
-
-#include "common/test_utils.h"
-#include "hinfcon/analysis/conditions/expression_constraint.h"
-#include "hinfcon/analysis/conditions/report.h"
+#include "conditions/conditions_tests.h"
 #include "hinfcon/analysis/conditions/sampled_conditions.h"
-#include "hinfcon/analysis/conditions/theorem_conditions.h"
 #include "hinfcon/constraint/reduced_model.h"
 #include "hinfcon/robot/builtin_robots.h"
-#include "hinfcon/scenario/build.h"
-#include "hinfcon/scenario/scenario_file.h"
-
-using namespace hinfcon;
-using namespace hinfcon::conditions;
-using hinfcon::test::kCentralStep;
-using hinfcon::test::kCentralTol;
-using hinfcon::test::kRoundoff;
-using hinfcon::test::matrices_near;
-using hinfcon::test::uniform;
 
 namespace {
 
-constexpr double kPi = 3.141592653589793;
 // Samples are solved by Newton to |Ψ| ≤ 1e-9 at worst (sampled_conditions.cpp, kPsiTol); in
 // practice to round-off. The polish onto the singular set converges to |F| ≤ 1e-14.
 constexpr double kOnManifold = 1e-9;
@@ -114,15 +95,7 @@ BOOST_AUTO_TEST_CASE(two_equations_give_J_and_L_with_JL_zero) {
     c->evaluate(q, qd, e);
     BOOST_TEST(std::abs(e.psi[0] - (px(q) - 1.5)) < kRoundoff);
     BOOST_TEST(std::abs(e.psi[1] - (py(q) - 0.3)) < kRoundoff);
-    MatCN J_fd(2, 3);
-    for (int k = 0; k < 3; ++k) {
-      Vec dq = Vec::Zero(3);
-      dq[k] = kCentralStep;
-      c->evaluate(q + dq, qd, ep);
-      c->evaluate(q - dq, qd, em);
-      J_fd.col(k) = (ep.psi - em.psi) / (2 * kCentralStep);
-    }
-    BOOST_TEST(matrices_near(e.J, J_fd, kCentralTol));
+    BOOST_TEST(matrices_near(e.J, central_jacobian(*c, q), kCentralTol));
     c->evaluate(q + kCentralStep * qd, qd, ep);
     c->evaluate(q - kCentralStep * qd, qd, em);
     BOOST_TEST(matrices_near(e.J_dot, (ep.J - em.J) / (2 * kCentralStep), kCentralTol * qd.norm()));
@@ -156,15 +129,7 @@ BOOST_AUTO_TEST_CASE(sphere_on_the_spatial_arm_gives_J_and_L_with_JL_zero) {
     ConstraintEval e, ep, em;
     c->evaluate(q, qd, e);
     BOOST_TEST(std::abs(e.psi[0] - (k.p.squaredNorm() - 0.36)) < kRoundoff);
-    MatCN J_fd(1, 6);
-    for (int j = 0; j < 6; ++j) {
-      Vec dq = Vec::Zero(6);
-      dq[j] = kCentralStep;
-      c->evaluate(q + dq, qd, ep);
-      c->evaluate(q - dq, qd, em);
-      J_fd(0, j) = (ep.psi[0] - em.psi[0]) / (2 * kCentralStep);
-    }
-    BOOST_TEST(matrices_near(e.J, J_fd, kCentralTol));
+    BOOST_TEST(matrices_near(e.J, central_jacobian(*c, q), kCentralTol));
     BOOST_TEST(std::abs(e.J(0, 5)) < kRoundoff);  // the tool point lies on joint 6's axis
     if (std::abs(e.J(0, 1)) < 1e-3) continue;     // J2 near singular: L is ill-conditioned
     Mat L, L_dot;
@@ -287,10 +252,13 @@ BOOST_AUTO_TEST_CASE(box_search_equals_vertex_enumeration) {
 BOOST_AUTO_TEST_CASE(planar3_wall_end_to_end) {
   // The whole check on planar3-wall as shipped (the command's path): its partition, its 30-
   // parameter box (2^30 vertices: searched) and its desired path, which the scenario file says
-  // keeps |∂Ψ/∂θ3| = |sin φ| ≥ 0.93.
+  // keeps |∂Ψ/∂θ3| = |sin φ| ≥ 0.93. Its laws keep Φ̂1 in the consistent set, over which the
+  // command checks condition 3 (test_consistent_condition3.cpp); the box kept in the file is
+  // checked here, as the box set of a scenario with phi1_projection = "box" would be.
   const Scenario sc = load_scenario("planar3-wall");
   const ScenarioSetup setup = build_setup(sc);
-  const ConditionsOptions o = conditions_options(sc, setup);
+  ConditionsOptions o = conditions_options(sc, setup);
+  o.set = Condition3Set::kBox;
   SampleOptions so;
   so.partition = o.partition;
   so.samples = 200;

@@ -1,7 +1,7 @@
 #pragma once
 // What the traced (report.cpp, theorem_conditions.cpp) and the sampled (sampled_conditions.cpp)
-// condition reports share (not installed): their JSON head and condition 3 at the reference
-// values.
+// condition checks share (not installed): the sampling of the desired path, their JSON head, the
+// consistent set's report and condition 3 at the reference values.
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -56,6 +56,41 @@ inline nlohmann::json report_head(const ConditionsProvenance& from, const Condit
         {"phi1_box_lower", vec_json(o.box_lower)},
         {"phi1_box_upper", vec_json(o.box_upper)},
         {"singular_tol", o.singular_tol}}}};
+}
+
+// The desired path θ_d(t) at path_samples(T) times k dt: θ_d, max |Ψ(θ_d)| and condition 2's
+// extremes with the sample of each; at_sample(k, θ_d) is called at every sample (condition 3).
+struct PathSampling {
+  std::vector<Vec> theta;
+  double dt = 0.0, max_abs_psi = 0.0;
+  double min_margin = std::numeric_limits<double>::infinity(), max_norm_X = 0.0;
+  int i_margin = 0, i_norm = 0;
+};
+template <class AtSample>
+PathSampling sample_path(const Constraint& c, const DesiredTrajectory& desired, double T,
+                         const ConditionsOptions& o, const AtSample& at_sample) {
+  PathSampling r;
+  const int samples = path_samples(T);
+  r.dt = T / (samples - 1);
+  VecC psi;
+  MatCN J;
+  for (int i = 0; i < samples; ++i) {
+    const Vec q = desired_theta(desired, i * r.dt);
+    r.theta.push_back(q);
+    c.value_and_jacobian(q, psi, J);
+    r.max_abs_psi = std::max(r.max_abs_psi, psi.lpNorm<Eigen::Infinity>());
+    const Condition2Point p2 = condition2_at(J, o.partition, o.singular_tol);
+    if (p2.margin < r.min_margin) {
+      r.min_margin = p2.margin;
+      r.i_margin = i;
+    }
+    if (p2.norm_X > r.max_norm_X || i == 0) {
+      r.max_norm_X = p2.norm_X;
+      r.i_norm = i;
+    }
+    at_sample(i, q);
+  }
+  return r;
 }
 
 inline std::string q_text(const Vec& q) {

@@ -604,20 +604,9 @@ SampledPath check_sampled_path(const RobotModel& robot, const Constraint& c,
     c.value_and_jacobian(theta(t), psi, J);
     return condition2_at(J, o.partition, o.singular_tol).margin;
   };
-  r.min_margin = r.min_lambda = r.min_lower_bound = kInf;
-  int i_margin = 0, i_lambda = 0;
-  const double dt = T / (r.samples - 1);
-  for (int i = 0; i < r.samples; ++i) {
-    const Vec q = theta(i * dt);
-    r.theta.push_back(q);
-    c.value_and_jacobian(q, psi, J);
-    r.max_abs_psi = std::max(r.max_abs_psi, psi.lpNorm<Eigen::Infinity>());
-    const Condition2Point p2 = condition2_at(J, o.partition, o.singular_tol);
-    if (p2.margin < r.min_margin) {
-      r.min_margin = p2.margin;
-      i_margin = i;
-    }
-    r.max_norm_X = std::max(r.max_norm_X, p2.norm_X);
+  r.min_lambda = r.min_lower_bound = kInf;
+  int i_lambda = 0;
+  detail::PathSampling ps = detail::sample_path(c, desired, T, o, [&](int i, const Vec& q) {
     BoxMinimum b;
     if (r.consistent) {
       const ConsistentMinimum cm = condition3_over_consistent(robot, q, o.alpha, o.kappa);
@@ -633,7 +622,13 @@ SampledPath check_sampled_path(const RobotModel& robot, const Constraint& c,
       r.vertex = b.vertex;
       i_lambda = i;
     }
-  }
+  });
+  const double dt = ps.dt;
+  const int i_margin = ps.i_margin;
+  r.theta = std::move(ps.theta);
+  r.max_abs_psi = ps.max_abs_psi;
+  r.min_margin = ps.min_margin;
+  r.max_norm_X = ps.max_norm_X;
   r.on_constraint = r.max_abs_psi <= 1e-8;
   detail::refine_on_grid(margin, i_margin, dt, T, r.min_margin, r.t_min_margin);
   if (r.consistent) {

@@ -571,25 +571,9 @@ PathResult check_desired_path(const RobotModel& robot, const Constraint& c,
   const auto neg_norm = [&](double t) {
     return -condition2_at(jacobian(c, theta(t)), o.partition, o.singular_tol).norm_X;
   };
-  r.min_margin = r.min_lambda = kInf;
-  int i_margin = 0, i_lambda = 0, i_norm = 0;
-  const double dt = T / (r.samples - 1);
-  VecC psi;
-  MatCN J;
-  for (int i = 0; i < r.samples; ++i) {
-    const Vec q = theta(i * dt);
-    r.theta.push_back(q);
-    c.value_and_jacobian(q, psi, J);
-    r.max_abs_psi = std::max(r.max_abs_psi, psi.lpNorm<Eigen::Infinity>());
-    const Condition2Point p2 = condition2_at(J, o.partition, o.singular_tol);
-    if (p2.margin < r.min_margin) {
-      r.min_margin = p2.margin;
-      i_margin = i;
-    }
-    if (p2.norm_X > r.max_norm_X || i == 0) {
-      r.max_norm_X = p2.norm_X;
-      i_norm = i;
-    }
+  r.min_lambda = kInf;
+  int i_lambda = 0;
+  detail::PathSampling ps = detail::sample_path(c, desired, T, o, [&](int i, const Vec& q) {
     int v = -1;
     double l = kInf;
     if (consistent) {
@@ -604,7 +588,13 @@ PathResult check_desired_path(const RobotModel& robot, const Constraint& c,
       i_lambda = i;
       r.vertex = v;
     }
-  }
+  });
+  const double dt = ps.dt;
+  const int i_margin = ps.i_margin, i_norm = ps.i_norm;
+  r.theta = std::move(ps.theta);
+  r.max_abs_psi = ps.max_abs_psi;
+  r.min_margin = ps.min_margin;
+  r.max_norm_X = ps.max_norm_X;
   r.on_constraint = r.max_abs_psi <= 1e-8;
   const auto refine = [&](const auto& f, int i, double& value, double& t_at) {
     detail::refine_on_grid(f, i, dt, T, value, t_at);
