@@ -9,7 +9,7 @@
 #include "hinfcon/analysis/campaign/sampling.h"
 #include "hinfcon/common/error.h"
 #include "hinfcon/robot/chain_dynamics.h"
-#include "hinfcon/robot/serial_chain.h"
+#include "hinfcon/robot/maths_visitor.h"
 
 namespace hinfcon::conditions {
 
@@ -78,6 +78,18 @@ double rank_one_minimum(const std::vector<Mat>& basis, int link, int starts,
   return best;
 }
 
+// The robot's chain maths when it is a serial chain (maths_visitor.h), else nullptr.
+const ChainModel<double>* chain_maths(const RobotModel& robot) {
+  struct Find final : RobotMathsVisitor {
+    const ChainModel<double>* chain = nullptr;
+    void visit(const Planar2Maths&, const ParamVec&) override {}
+    void visit(const ChainModel<double>& c, const ParamVec&) override { chain = &c; }
+    void unsupported(const RobotModel&) override {}
+  } find;
+  robot.accept(find);
+  return find.chain;
+}
+
 }  // namespace
 
 std::vector<Mat> mass_parameter_basis(const RobotModel& robot, const Vec& q) {
@@ -98,11 +110,11 @@ std::vector<Mat> mass_parameter_basis(const RobotModel& robot, const Vec& q) {
 }
 
 std::vector<Mat> kinetic_mass_basis(const RobotModel& robot, const Vec& q) {
-  const auto* chain = dynamic_cast<const SerialChain*>(&robot);
+  const ChainModel<double>* chain = chain_maths(robot);
   if (!chain)
     throw ConfigError("condition 3 over the consistent set: the kinetic-energy form needs a "
                       "serial chain, " + robot.name() + " is not one");
-  const ChainModel<double>& model = chain->model();
+  const ChainModel<double>& model = *chain;
   const int n = robot.dof();
   check_size("kinetic_mass_basis: joint vector", n, q.size());
   PoseArray<double> X;
@@ -154,7 +166,7 @@ ConsistentMinimum condition3_over_consistent(const RobotModel& robot, const Vec&
   out.value = 1.0 + alpha;  // at Φ̂ = 0 ∈ C
   out.lower_bound = -kInf;
   out.certificate_residual = std::numeric_limits<double>::quiet_NaN();
-  if (dynamic_cast<const SerialChain*>(&robot)) {
+  if (chain_maths(robot)) {
     const std::vector<Mat> kinetic = kinetic_mass_basis(robot, q);
     double diff = 0.0;
     for (std::size_t k = 0; k < basis.size(); ++k)

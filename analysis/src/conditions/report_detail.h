@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "detail.h"
 #include "hinfcon/analysis/conditions/consistent_condition3.h"
@@ -141,20 +142,16 @@ inline std::string consistent_summary(const ConsistentCondition3& c, const Condi
 }
 
 // Condition 3 at the true Φ1 and at Φ̂1(0), minimised over configurations, and whether the box
-// holds Φ1 (for the box set only: the argument of theorem_conditions.h needs it there).
-struct ReferenceValues {
-  std::optional<double> at_true, at_hat0;
-  std::optional<bool> box_holds_true;
-};
-template <class Points>
-ReferenceValues reference_values(const RobotModel& robot, const Points& qs,
-                                 const ConditionsOptions& o) {
+// holds Φ1 (for the box set only: the argument of theorem_conditions.h needs it there), into the
+// result's at_true, at_hat0 and box_holds_true.
+template <class Result>
+void set_reference_values(const RobotModel& robot, const std::vector<Vec>& qs,
+                          const ConditionsOptions& o, Result& r) {
   const auto min_at = [&](const ParamVec& phi) {
     double v = std::numeric_limits<double>::infinity();
     for (const Vec& q : qs) v = std::min(v, condition3_at(robot, q, phi, o.alpha, o.kappa));
     return v;
   };
-  ReferenceValues r;
   if (o.phi_true.size() > 0) {
     r.at_true = min_at(o.phi_true);
     if (o.set == Condition3Set::kBox)
@@ -162,7 +159,6 @@ ReferenceValues reference_values(const RobotModel& robot, const Points& qs,
                          (o.phi_true.array() <= o.box_upper.array()).all();
   }
   if (o.phi_hat0.size() > 0) r.at_hat0 = min_at(o.phi_hat0);
-  return r;
 }
 
 }  // namespace hinfcon::conditions::detail

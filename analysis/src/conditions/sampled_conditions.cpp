@@ -561,10 +561,7 @@ void refine_condition3(const RobotModel& robot, const Constraint& c, const Condi
   }
   std::vector<Vec> qs;
   for (const ManifoldSample& s : man.samples) qs.push_back(s.q);
-  const detail::ReferenceValues ref = detail::reference_values(robot, qs, o);
-  r.at_true = ref.at_true;
-  r.at_hat0 = ref.at_hat0;
-  r.box_holds_true = ref.box_holds_true;
+  detail::set_reference_values(robot, qs, o, r);
 }
 
 }  // namespace

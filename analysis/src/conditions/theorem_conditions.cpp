@@ -509,10 +509,7 @@ void refine_condition3(const RobotModel& robot, const Constraint& c, const Condi
   std::vector<Vec> qs;
   for (const TraceComponent& comp : r.trace.components)
     for (const TracePoint& p : comp.points) qs.push_back(p.q);
-  const detail::ReferenceValues ref = detail::reference_values(robot, qs, o);
-  c3.at_true = ref.at_true;
-  c3.at_hat0 = ref.at_hat0;
-  c3.box_holds_true = ref.box_holds_true;
+  detail::set_reference_values(robot, qs, o, c3);
 }
 
 }  // namespace
