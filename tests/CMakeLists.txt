@@ -63,6 +63,7 @@ set(HINFCON_TEST_SOURCES
   sim/test_dae_crosscheck.cpp
   sim/test_force_loop.cpp
   sim/test_integrators.cpp
+  sim/test_no_alloc.cpp
   sim/test_root_count.cpp
   sim/test_simulator.cpp
   sim/test_step_extras.cpp

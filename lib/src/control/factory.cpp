@@ -197,6 +197,7 @@ Actuator make_actuator(const Scenario& sc, ActuatorKind kind, int n) {
 ClosedLoopSpec make_closed_loop(const Scenario& sc, const ScenarioSetup& setup,
                                 const ControllerRequest& req) {
   const ControllerSpec& c = sc.controller;
+  setup.desired->reserve_horizon(setup.options.T);  // a run's evaluations allocate nothing
   ClosedLoopSpec spec;
   spec.plant = setup.plant();
   spec.exogenous = req.exogenous;

@@ -110,6 +110,14 @@ void DesiredTrajectory::solve_at(double t, Vec& q, Vec& qd) const {
   dependent_velocity(partition_, J, qd);
 }
 
+void DesiredTrajectory::reserve_horizon(double T) const {
+  constexpr double kMaxReservedNodes = 65536.0;
+  if (!joint_form() || !(T > 0.0)) return;
+  const auto n = static_cast<size_t>(std::min(std::floor(T / step_) + 2.0, kMaxReservedNodes));
+  const std::lock_guard<std::mutex> lock(mutex_);
+  if (nodes_.capacity() < n) nodes_.reserve(n);
+}
+
 void DesiredTrajectory::evaluate_joint(double t, DesiredState& out) const {
   const double tn = std::max(t, 0.0);
   const size_t k = static_cast<size_t>(std::floor(tn / step_));

@@ -16,6 +16,12 @@ void ForceLoop::reset() {
   pred_count_ = 0;
   have_sample_ = false;
   history_.clear();
+  // at their largest from the start: a solve inside the integration allocates nothing
+  history_.reserve(kHistory);
+  seen_.reserve(2 * static_cast<size_t>(opt_.newton_steps));
+  for (std::vector<double>* v : {&scan_scratch_.ev_prev, &scan_scratch_.ev, &scan_scratch_.ev_mid})
+    v->reserve(2 * kMaxDof);
+  scan_scratch_.brackets.reserve(2 * kMaxDof);
   rescues_ = 0;
   ++segments_;
 }
@@ -375,8 +381,10 @@ class KinkedScan {
   struct Point {
     double l = 0.0, g = 0.0, dg = 0.0;
   };
-  KinkedScan(LoopFunction& G, bool fast, int bisections)
-      : G_(G), fast_(fast), bisections_(bisections), ls_(1), g_(1), D_(1, 1) {}
+  KinkedScan(LoopFunction& G, bool fast, int bisections, std::vector<double>& ev_mid,
+             std::vector<std::pair<double, double>>& brackets)
+      : G_(G), fast_(fast), bisections_(bisections), ls_(1), g_(1), D_(1, 1), ev_mid_(ev_mid),
+        brackets_(brackets) {}
 
   // G, G' and the kinks' event functions at l
   void at(double l, Point& p, std::vector<double>& ev) {
@@ -454,8 +462,8 @@ class KinkedScan {
   const int bisections_;
   VecC ls_, g_;
   MatC D_;
-  std::vector<double> ev_mid_;
-  std::vector<std::pair<double, double>> brackets_;
+  std::vector<double>& ev_mid_;
+  std::vector<std::pair<double, double>>& brackets_;
 };
 
 }  // namespace
@@ -467,8 +475,10 @@ int ForceLoop::count_roots(LoopFunction& G, double root, bool through_law,
   // cheaper evaluation (a paper law: loop_scan.cpp)
   const bool fast = !through_law && G.prepare_scan(root - W, root + W);
   if (used_scan) *used_scan = fast;
-  KinkedScan scan(G, fast, opt_.bisections);
-  std::vector<double> ev_prev, ev;
+  ScanScratch& x = scan_scratch_;
+  KinkedScan scan(G, fast, opt_.bisections, x.ev_mid, x.brackets);
+  std::vector<double>& ev_prev = x.ev_prev;
+  std::vector<double>& ev = x.ev;
   KinkedScan::Point prev, cur;
   int roots = 0;
   for (int k = 0; k <= opt_.root_grid; ++k) {

@@ -106,7 +106,7 @@ struct Simulator::Run final : Integrator::Callbacks {
 
   int rhs(double t, const double* y, double* yd) override {
     try {
-      sim.solve(t, y, scratch, LoopPurpose::kStage, false);
+      sim.rhs(t, y, scratch, yd);
     } catch (const NumericalError& e) {
       // A loop without a physical root (or a diverged state) at a trial stage of a step need not
       // lie on the solution: recoverable, so the integrator retries with a smaller step. Only when the
@@ -118,12 +118,10 @@ struct Simulator::Run final : Integrator::Callbacks {
       }
       throw;
     }
-    sim.loop_.derivative(scratch, yd);
     return 0;
   }
   int roots(double t, const double* y, double* g) override {
-    sim.solve(t, y, scratch, LoopPurpose::kStage, false);
-    sim.loop_.events(scratch, g);
+    sim.events(t, y, scratch, g);
     return 0;
   }
 
@@ -318,6 +316,21 @@ void Simulator::Run::integrate(const Eigen::VectorXd& y0) {
     traj.stop = classify_stop(e, t, sim.force_loop_);
   }
   add_stats(cv, traj.stats);
+}
+
+Eigen::VectorXd Simulator::initial_state(const Vec& q0_in, const Vec& qd0_in) {
+  const Plant& P = plant();
+  check_size("simulate: theta(0)", P.dof(), q0_in.size());
+  check_size("simulate: theta_dot(0)", P.dof(), qd0_in.size());
+  Trajectory traj;
+  force_loop_.reset();
+  stage_key_.out = nullptr;
+  Vec q0 = q0_in, qd0 = qd0_in;
+  start_on_manifold(P, opt_, q0, qd0, traj.start_note);
+  q_guess_ = q0;
+  segment_start_ = opt_.t0;
+  Run run(*this, traj);
+  return run.initial_state(q0, qd0);
 }
 
 Trajectory Simulator::run(const Vec& q0_in, const Vec& qd0_in) {

@@ -71,8 +71,18 @@ void check_divergence(double t, const double* y, int size, const Simulator::Inst
 
 }  // namespace
 
-void Simulator::solve_instant(double t, const double* y, Instant& out) {
-  solve(t, y, out, LoopPurpose::kAtRoot, false);
+void Simulator::solve_instant(double t, const double* y, Instant& out, bool count_roots) {
+  solve(t, y, out, LoopPurpose::kAtRoot, count_roots);
+}
+
+void Simulator::rhs(double t, const double* y, Instant& out, double* ydot) {
+  solve(t, y, out, LoopPurpose::kStage, false);
+  loop_.derivative(out, ydot);
+}
+
+void Simulator::events(double t, const double* y, Instant& out, double* g) {
+  solve(t, y, out, LoopPurpose::kStage, false);
+  loop_.events(out, g);
 }
 
 // A stage at the (t, y) whose instant `out` already holds (the integrator's event function at a

@@ -42,6 +42,10 @@ class DesiredTrajectory {
   // θ_d, θ̇_d, θ̈_d at t. Joint form: NumericalError when the continuation meets a singular J2
   // (two branches of θ²(θ¹) meet) or Newton fails.
   void evaluate(double t, DesiredState& out) const;
+  // Joint form: room for the continuation nodes of [0, T] (at most 65,536 of them, 8 MB), so that
+  // evaluations on a run of horizon T allocate nothing (issue 17: no heap allocation inside a
+  // right-hand side). Beyond the cap the table still grows on demand. Path form: nothing.
+  void reserve_horizon(double T) const;
   // Path form only: task-space point, velocity and acceleration for path parameter s and rates.
   void point(double s, double sd, double sdd, Eigen::Vector2d& p, Eigen::Vector2d& pd,
              Eigen::Vector2d& pdd) const;

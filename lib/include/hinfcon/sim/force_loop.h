@@ -34,6 +34,7 @@
 // arithmetic); without enclosures the window is scanned on a graded grid with the slope-flip test
 // of count_roots, and the result says that it is not certified.
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "hinfcon/common/error.h"
@@ -262,6 +263,13 @@ class ForceLoop {
     bool start;
   };
   std::vector<Iterate> seen_;
+  // count_roots's event values and kink brackets, reserved for 2 kMaxDof events (a dead-zone's
+  // two breakpoints per joint) by reset(): a count at a recorded sample allocates nothing.
+  struct ScanScratch {
+    std::vector<double> ev_prev, ev, ev_mid;
+    std::vector<std::pair<double, double>> brackets;
+  };
+  mutable ScanScratch scan_scratch_;
   double br_a_ = 0.0, br_ga_ = 0.0, br_b_ = 0.0, br_gb_ = 0.0;
   bool have_bracket_ = false;
   NewtonEnd local_end_ = NewtonEnd::kNotConverged;

@@ -139,7 +139,17 @@ class Simulator {
   // manifold, λ, τ and θ̈. loop_slope: det dG/dλ at the root.
   using Instant = ClosedLoop::Instant;
   Instant make_instant() const { return loop_.make_instant(); }
-  void solve_instant(double t, const double* y, Instant& out);
+  // count_roots: also count the loop's roots (the loop_roots column of a recorded sample).
+  void solve_instant(double t, const double* y, Instant& out, bool count_roots = false);
+  // The integrator's right-hand side and event functions at (t, y), as a run calls them: a stage
+  // (the loop continued from the last accepted root) solved into `out`, then ẏ or g. A
+  // NumericalError where the loop has no physical root (a run treats it as recoverable). Run's
+  // callbacks and the allocation test (tests/sim/test_no_alloc.cpp) call them.
+  void rhs(double t, const double* y, Instant& out, double* ydot);
+  void events(double t, const double* y, Instant& out, double* g);
+  // y(0) = [θ¹, θ̇¹, z(0)] of a run from θ(0), θ̇(0), with the continuation reset as run() does
+  // (for driving the integration from outside: tests).
+  Eigen::VectorXd initial_state(const Vec& q0, const Vec& qd0);
   // Sets the configuration whose θ² starts the Newton solve of solve_instant (the branch).
   void set_continuation(const Vec& q);
   int state_size() const { return loop_.state_size(); }
