@@ -62,7 +62,10 @@ void PlantInstant::compute(const RobotModel& robot, const Measurement& m) {
   if (chol_.info() != Eigen::Success)
     throw NumericalError("mass matrix is not positive definite", m.t, format_vector(m.q), "");
   JT_ = m.c.J.transpose();
-  const MatNC MinvJT = chol_.solve(JT_);
+  // M⁻¹Jᵀ a column at a time: Eigen's solve for a matrix right-hand side of run-time width takes
+  // the blocked (level-3) triangular path, about 1,500 instructions per instant for n = 2, m = 1.
+  MatNC MinvJT(JT_.rows(), JT_.cols());
+  for (Eigen::Index j = 0; j < JT_.cols(); ++j) MinvJT.col(j) = chol_.solve(JT_.col(j));
   const MatC A = m.c.J * MinvJT;  // J M⁻¹ Jᵀ
   const SmallSolver Alu(A);
   det_A_ = Alu.determinant();
