@@ -54,6 +54,17 @@ ClosedLoopSpec hinf2_deadzone_no_root_count(const Scenario& sc, ScenarioSetup& s
   return hinf2_deadzone(sc, setup);
 }
 
+// The reference run over other horizons (issue 17: the cost of a run grows linearly with T; the
+// bench shows it for 2, 20 and 200 s through ms_per_sim_s, the wall time per simulated second).
+ClosedLoopSpec hinf2_deadzone_T2(const Scenario& sc, ScenarioSetup& setup) {
+  setup.options.T = 2.0;
+  return hinf2_deadzone(sc, setup);
+}
+ClosedLoopSpec hinf2_deadzone_T200(const Scenario& sc, ScenarioSetup& setup) {
+  setup.options.T = 200.0;
+  return hinf2_deadzone(sc, setup);
+}
+
 // A full closed-loop run, timed as `hinfcon simulate` does it: Simulator built, then run(), over
 // the scenario's own horizon and tolerances. Benchmark name: run/<scenario>/<name>.
 struct RunCase {
@@ -67,6 +78,8 @@ const RunCase kRuns[] = {
     {"planar2-wall", "computed-torque", computed_torque},
     {"planar2-wall", "hinf2-deadzone", hinf2_deadzone},
     {"planar2-wall", "hinf2-deadzone-no-root-count", hinf2_deadzone_no_root_count},
+    {"planar2-wall", "hinf2-deadzone-T2", hinf2_deadzone_T2},
+    {"planar2-wall", "hinf2-deadzone-T200", hinf2_deadzone_T200},
 };
 
 constexpr const char* kModelScenario = "planar2-wall";
@@ -82,7 +95,8 @@ theta_dot = (0.5, -0.3), a = (-0.7, 0.4), b = (0.2, 0.3)):
   model/kinematics         ns per end-effector p, Jp, Jp_dot
   constraint/evaluate      ns per Psi, J, J_dot (Constraint::evaluate)
   constraint/psi_J         ns per Psi, J only (what the Newton projection of theta2 calls)
-  run/<scenario>/<law>     wall time of one full run (T = 20 s for planar2-wall): Simulator
+  run/<scenario>/<law>     wall time of one full run (T = 20 s for planar2-wall unless the
+                           name ends in -T<seconds>): Simulator
                            construction + Simulator::run, as `hinfcon simulate` does, without
                            writing files. Counters per run:
                              rhs_evals, steps     CVODES right-hand-side evaluations, steps
@@ -95,6 +109,8 @@ theta_dot = (0.5, -0.3), a = (-0.7, 0.4), b = (0.2, 0.3)):
                              integration_ms       the simulator's own in-process wall time
                              ns_per_rhs           integration wall time / rhs_evals (includes
                                                   CVODES and output recording)
+                             T_s, ms_per_sim_s    the horizon, and integration_ms / T (flat in T
+                                                  when the cost grows linearly: -T2, -T200 rows)
   instant/<scenario>/<law> ns per Simulator::solve_instant at the start state: the work of one
                            RHS evaluation without CVODES (theta2 by Newton, Psi/J/J_dot, L, M, C,
                            G, the force loop with the law's torque)
@@ -223,6 +239,9 @@ void register_run_benchmark(const RunCase& rc, const std::shared_ptr<const Scena
         st.counters["loop_solves"] = static_cast<double>(stats.loop_solves);
         st.counters["integration_ms"] = C(1e3 * integration_s, C::kAvgIterations);
         st.counters["ns_per_rhs"] = C(1e9 * integration_s / rhs, C::kAvgIterations);
+        const double T = run->setup.options.T - run->setup.options.t0;
+        st.counters["T_s"] = T;
+        st.counters["ms_per_sim_s"] = C(1e3 * integration_s / T, C::kAvgIterations);
         st.counters["loop_newton_iters"] = static_cast<double>(stats.loop_iterations);
         st.counters["loop_share"] = stats.loop_solve_s / last_wall_s;
         st.counters["root_count_share"] = stats.root_count_s / last_wall_s;
