@@ -12,7 +12,6 @@
 // The counter is exact (one per call of operator new), so the bound is 0, not a tolerance.
 #include <boost/test/unit_test.hpp>
 
-#include <algorithm>
 #include <atomic>
 #include <csignal>
 #include <cstdlib>
@@ -21,7 +20,6 @@
 #include <vector>
 
 #include "hinfcon/control/factory.h"
-#include "hinfcon/modes/sampled.h"
 #include "hinfcon/scenario/scenario_file.h"
 #include "hinfcon/sim/integrator.h"
 #include "hinfcon/sim/simulator.h"
@@ -180,16 +178,14 @@ Counts drive(const Case& c, double T, int warmup) {
   Columns columns;
   sim.closed_loop().declare_signals(columns);
   std::vector<double> signals(static_cast<size_t>(columns.count()));
-  // A sampled-data law's sample instants stop the integration, and the held values are written
-  // there as a run does (run.cpp: Run::restart), so the right-hand side between samples sees the
-  // closed loop, not an input held since t0.
-  const auto* sampled = dynamic_cast<const SampledLaw*>(&sim.closed_loop().law());
-  const int r = sim.closed_loop().independent();
+  // A sampled-data law's right-hand side is that of the held input: the held values are those of
+  // the first sample (the sample instants' own loop solve, LoopPurpose::kSample, is the run's:
+  // writing them from a recorded sample's solve would hold the causal `held` input, which
+  // diverges with rigid contact, README: time modes).
   double t = 0.0;
   for (int step = 0; t < T; ++step) {
     cb.warm = g_warm = step >= warmup;
-    const double stop = sampled ? std::min(T, sampled->next_sample(t)) : T;
-    const Integrator::Outcome o = cv->step(stop, t);
+    const Integrator::Outcome o = cv->step(T, t);
     BOOST_REQUIRE_MESSAGE(o != Integrator::Outcome::kFailed,
                           describe(c) << ": the integration failed at t = " << t);
     if (cv->pending) std::rethrow_exception(cv->pending);
@@ -202,9 +198,8 @@ Counts drive(const Case& c, double T, int warmup) {
         ++counts.sample_calls;
       }
     }
-    if (o == Integrator::Outcome::kRoot) cv->flip_root_directions();
-    if (o == Integrator::Outcome::kRoot || (sampled && o == Integrator::Outcome::kStop)) {
-      if (sampled && o == Integrator::Outcome::kStop) sim.closed_loop().sample(rec, cv->y() + 2 * r);
+    if (o == Integrator::Outcome::kRoot) {
+      cv->flip_root_directions();
       cv->reinit(t, cv->y());
     }
   }
@@ -214,8 +209,13 @@ Counts drive(const Case& c, double T, int warmup) {
 
 void check(const Case& c) {
   // 0.3 s: from tens (computed torque, smooth) to hundreds of steps; the first 5 warm up. The
-  // backlash runs take thousands of steps per 0.1 s (the play's fast transients): 0.1 s.
-  const Counts k = drive(c, c.actuator == "backlash" ? 0.1 : 0.3, 5);
+  // backlash runs take thousands of steps per 0.1 s (the play's fast transients): 0.02 s; the
+  // sampled and sensor modes 0.1 s (the input held since t0 drifts: below).
+  const Counts k = drive(c,
+                         c.actuator == "backlash"                ? 0.02
+                         : c.mode == TimeModeKind::kContinuous ? 0.3
+                                                                 : 0.1,
+                         5);
   BOOST_TEST_CONTEXT(describe(c)) {
     BOOST_TEST(k.rhs_calls > 10);
     BOOST_TEST(k.sample_calls > 5);
