@@ -11,6 +11,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <boost/test/unit_test.hpp>
 #include <chrono>
 #include <cstdlib>
@@ -233,6 +234,12 @@ BOOST_AUTO_TEST_CASE(every_row_of_the_table) {
   BOOST_REQUIRE(!rows.empty());
   const fs::path root = fs::path(HINFCON_BINARY_DIR) / "test-bad-inputs";
   const char* only = std::getenv("HINFCON_BAD_INPUT_ROW");  // run one row by name
+  if (only && !*only) only = nullptr;                       // set but empty: every row
+  // A name that is no row's would run nothing and pass: refused (a typo, a renamed row).
+  BOOST_REQUIRE_MESSAGE(!only || std::any_of(rows.begin(), rows.end(),
+                                             [&](const Row& r) { return r.name == only; }),
+                        "HINFCON_BAD_INPUT_ROW=" << only
+                                                 << ": no row of bad_inputs.txt has that name");
   for (const Row& r : rows) {
     if (only && r.name != only) continue;
     BOOST_TEST_CONTEXT(r.name << ": " << r.command) { check_row(r, root); }
