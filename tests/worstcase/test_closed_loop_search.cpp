@@ -6,6 +6,7 @@
 #include <boost/test/unit_test.hpp>
 #include <cmath>
 
+#include "common/test_utils.h"
 #include "hinfcon/analysis/gain/closed_loop_gain.h"
 #include "hinfcon/analysis/worstcase/closed_loop_response.h"
 #include "hinfcon/analysis/worstcase/search.h"
@@ -250,6 +251,9 @@ BOOST_AUTO_TEST_CASE(parallel_finite_difference_gradient_is_thread_independent) 
   cp[2] = c[2] - h;
   const double fm = cp.squaredNorm() * sys.ratio(cp);
   BOOST_TEST(g1[2] == (fp - fm) / (2.0 * h));
+  // The short variant (tests/common/test_utils.h) stops here: the MMA searches below repeat the
+  // evaluations above (1 and 2 threads) several times.
+  if (hinfcon::test::short_variant()) return;
 
   SearchOptions o;
   o.algorithm = Algorithm::kMma;

@@ -2,25 +2,29 @@
 
 #include <cvodes/cvodes.h>
 #include <nvector/nvector_serial.h>
-#include <sundials/sundials_context.h>
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
 #include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 
-#include <cstdlib>
 #include <vector>
 
-#include "hinfcon/common/error.h"
+#include "sundials_glue.h"
 
 namespace hinfcon {
 
-struct Cvodes::Impl {
-  Callbacks* cb = nullptr;
-  Cvodes* self = nullptr;
+namespace {
+using sundials_glue::Hooks;
+
+const sundials_glue::Library kCvodes{"CVODES", &CVodeGetReturnFlagName};
+
+void check_flag(int flag, const char* call, double t) { kCvodes.check(flag, call, t); }
+}  // namespace
+
+// The context and the vectors y, ytmp come from sundials_glue::Vectors, freed after the rest.
+struct Cvodes::Impl : sundials_glue::Vectors {
+  Hooks hooks;  // the callbacks' user data
   Settings settings;
-  SUNContext ctx = nullptr;
   void* mem = nullptr;
-  N_Vector y = nullptr, ytmp = nullptr;
   SUNNonlinearSolver nls = nullptr;
   SUNMatrix A = nullptr;
   SUNLinearSolver LS = nullptr;
@@ -31,66 +35,23 @@ struct Cvodes::Impl {
     if (A) SUNMatDestroy(A);
     if (nls) SUNNonlinSolFree(nls);
     if (mem) CVodeFree(&mem);
-    if (ytmp) N_VDestroy(ytmp);
-    if (y) N_VDestroy(y);
-    if (ctx) SUNContext_Free(&ctx);
-  }
-
-  static int rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* user) {
-    auto* I = static_cast<Impl*>(user);
-    try {
-      return I->cb->rhs(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
-    } catch (...) {
-      I->self->pending = std::current_exception();
-      return -1;
-    }
-  }
-  static int roots(sunrealtype t, N_Vector y, sunrealtype* g, void* user) {
-    auto* I = static_cast<Impl*>(user);
-    try {
-      return I->cb->roots(t, N_VGetArrayPointer(y), g);
-    } catch (...) {
-      I->self->pending = std::current_exception();
-      return -1;
-    }
-  }
-  static void message(int, const char* module, const char* function, char* msg, void* user) {
-    static_cast<Impl*>(user)->self->last_message_ =
-        std::string(module) + " " + function + ": " + msg;
   }
 };
 
-std::string Cvodes::flag_name(int flag) {
-  char* name = CVodeGetReturnFlagName(flag);  // malloc'ed
-  std::string s = name ? name : "unknown";
-  std::free(name);
-  return s;
-}
-
-namespace {
-void check_flag(int flag, const char* call, double t) {
-  if (flag < 0)
-    throw NumericalError(std::string("CVODES ") + call + " failed", t, "",
-                         "flag " + Cvodes::flag_name(flag));
-}
-}  // namespace
+std::string Cvodes::flag_name(int flag) { return kCvodes.flag_name(flag); }
 
 Cvodes::Cvodes(int size, double t0, const double* y0, const Settings& s, Callbacks& cb)
     : impl_(new Impl) {
   Impl& I = *impl_;
-  I.cb = &cb;
-  I.self = this;
+  I.hooks = {&cb, &pending, &last_message_};
   I.settings = s;
-  check_flag(SUNContext_Create(nullptr, &I.ctx), "SUNContext_Create", t0);
-  I.y = N_VNew_Serial(size, I.ctx);
-  I.ytmp = N_VNew_Serial(size, I.ctx);
-  std::copy(y0, y0 + size, N_VGetArrayPointer(I.y));
+  I.create(kCvodes, size, t0, y0);
   const bool adams = s.method == IntegratorMethod::kAdams;
   I.mem = CVodeCreate(adams ? CV_ADAMS : CV_BDF, I.ctx);
   if (!I.mem) throw NumericalError("CVodeCreate failed", t0, "", "");
-  check_flag(CVodeInit(I.mem, &Impl::rhs, t0, I.y), "CVodeInit", t0);
-  check_flag(CVodeSetUserData(I.mem, &I), "CVodeSetUserData", t0);
-  check_flag(CVodeSetErrHandlerFn(I.mem, &Impl::message, &I), "CVodeSetErrHandlerFn", t0);
+  check_flag(CVodeInit(I.mem, &Hooks::rhs, t0, I.y), "CVodeInit", t0);
+  check_flag(CVodeSetUserData(I.mem, &I.hooks), "CVodeSetUserData", t0);
+  check_flag(CVodeSetErrHandlerFn(I.mem, &Hooks::message, &I.hooks), "CVodeSetErrHandlerFn", t0);
   check_flag(CVodeSStolerances(I.mem, s.rtol, s.atol), "CVodeSStolerances", t0);
   check_flag(CVodeSetMaxNumSteps(I.mem, s.max_steps), "CVodeSetMaxNumSteps", t0);
   check_flag(CVodeSetMinStep(I.mem, s.min_step), "CVodeSetMinStep", t0);
@@ -104,7 +65,7 @@ Cvodes::Cvodes(int size, double t0, const double* y0, const Settings& s, Callbac
     check_flag(CVodeSetLinearSolver(I.mem, I.LS, I.A), "CVodeSetLinearSolver", t0);
   }
   if (s.num_roots > 0)
-    check_flag(CVodeRootInit(I.mem, s.num_roots, &Impl::roots), "CVodeRootInit", t0);
+    check_flag(CVodeRootInit(I.mem, s.num_roots, &Hooks::roots), "CVodeRootInit", t0);
   I.root_info.assign(static_cast<size_t>(s.num_roots), 0);
   I.root_direction.assign(static_cast<size_t>(s.num_roots), 0);
 }
@@ -122,8 +83,7 @@ Integrator::Outcome Cvodes::step(double tstop, double& t) {
 
 void Cvodes::dense_output(double t, double* y) {
   check_flag(CVodeGetDky(impl_->mem, t, 0, impl_->ytmp), "CVodeGetDky", t);
-  const double* src = N_VGetArrayPointer(impl_->ytmp);
-  std::copy(src, src + N_VGetLength(impl_->ytmp), y);
+  impl_->copy_ytmp(y);
 }
 
 void Cvodes::flip_root_directions() {
@@ -135,8 +95,7 @@ void Cvodes::flip_root_directions() {
 }
 
 void Cvodes::reinit(double t, const double* y) {
-  if (y != N_VGetArrayPointer(impl_->y))
-    std::copy(y, y + N_VGetLength(impl_->y), N_VGetArrayPointer(impl_->y));
+  impl_->set_y(y);
   check_flag(CVodeReInit(impl_->mem, t, impl_->y), "CVodeReInit", t);
 }
 

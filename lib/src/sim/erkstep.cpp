@@ -2,18 +2,17 @@
 
 #include <arkode/arkode_erkstep.h>
 #include <nvector/nvector_serial.h>
-#include <sundials/sundials_context.h>
 
-#include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <vector>
 
-#include "hinfcon/common/error.h"
+#include "sundials_glue.h"
 
 namespace hinfcon {
 
 namespace {
+using sundials_glue::Hooks;
+
 // CVODES's answer to a recoverable failure of the right-hand side (cvodes.c: ETACF = 0.25,
 // MXNCF = 10 per step), reproduced for ERKStep, which has none (erkstep.h).
 constexpr double kRetryFactor = 0.25;
@@ -27,90 +26,48 @@ ARKODE_ERKTableID table_of(IntegratorMethod m) {
       return ARKODE_DORMAND_PRINCE_7_4_5;  // 7 stages, order 5, embedded 4
   }
 }
+
+const sundials_glue::Library kArkode{"ARKODE", &ERKStepGetReturnFlagName};
+
+void check_flag(int flag, const char* call, double t) { kArkode.check(flag, call, t); }
 }  // namespace
 
-struct ErkStep::Impl {
-  Callbacks* cb = nullptr;
-  ErkStep* self = nullptr;
+// The context and the vectors y, ytmp come from sundials_glue::Vectors, freed after the rest.
+struct ErkStep::Impl : sundials_glue::Vectors {
+  Hooks hooks;  // the callbacks' user data; hooks.recoverable: the last failed
+                // right-hand side asked for a smaller step
   Settings settings;
-  SUNContext ctx = nullptr;
   void* mem = nullptr;
-  N_Vector y = nullptr, ytmp = nullptr;
   std::vector<int> root_info, root_direction;
-  double t_last = 0.0;        // the time of the last accepted state (the retries start there)
-  bool recoverable = false;   // the last failed right-hand side asked for a smaller step
-  bool init_step_set = false; // a retry set ERKStep's initial step; cleared at the next reinit
+  double t_last = 0.0;         // the time of the last accepted state (the retries start there)
+  bool init_step_set = false;  // a retry set ERKStep's initial step; cleared at the next reinit
 
   ~Impl() {
     if (mem) ERKStepFree(&mem);
-    if (ytmp) N_VDestroy(ytmp);
-    if (y) N_VDestroy(y);
-    if (ctx) SUNContext_Free(&ctx);
-  }
-
-  static int rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* user) {
-    auto* I = static_cast<Impl*>(user);
-    try {
-      const int r = I->cb->rhs(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
-      if (r > 0) I->recoverable = true;
-      return r;
-    } catch (...) {
-      I->self->pending = std::current_exception();
-      return -1;
-    }
-  }
-  static int roots(sunrealtype t, N_Vector y, sunrealtype* g, void* user) {
-    auto* I = static_cast<Impl*>(user);
-    try {
-      return I->cb->roots(t, N_VGetArrayPointer(y), g);
-    } catch (...) {
-      I->self->pending = std::current_exception();
-      return -1;
-    }
-  }
-  static void message(int, const char* module, const char* function, char* msg, void* user) {
-    static_cast<Impl*>(user)->self->last_message_ =
-        std::string(module) + " " + function + ": " + msg;
   }
 };
 
-std::string ErkStep::flag_name(int flag) {
-  char* name = ERKStepGetReturnFlagName(flag);  // malloc'ed
-  std::string s = name ? name : "unknown";
-  std::free(name);
-  return s;
-}
-
-namespace {
-void check_flag(int flag, const char* call, double t) {
-  if (flag < 0)
-    throw NumericalError(std::string("ARKODE ") + call + " failed", t, "",
-                         "flag " + ErkStep::flag_name(flag));
-}
-}  // namespace
+std::string ErkStep::flag_name(int flag) { return kArkode.flag_name(flag); }
 
 ErkStep::ErkStep(int size, double t0, const double* y0, const Settings& s, Callbacks& cb)
     : impl_(new Impl) {
   Impl& I = *impl_;
-  I.cb = &cb;
-  I.self = this;
+  I.hooks = {&cb, &pending, &last_message_};
   I.settings = s;
   I.t_last = t0;
-  check_flag(SUNContext_Create(nullptr, &I.ctx), "SUNContext_Create", t0);
-  I.y = N_VNew_Serial(size, I.ctx);
-  I.ytmp = N_VNew_Serial(size, I.ctx);
-  std::copy(y0, y0 + size, N_VGetArrayPointer(I.y));
-  I.mem = ERKStepCreate(&Impl::rhs, t0, I.y, I.ctx);
+  I.create(kArkode, size, t0, y0);
+  I.mem = ERKStepCreate(&Hooks::rhs, t0, I.y, I.ctx);
   if (!I.mem) throw NumericalError("ERKStepCreate failed", t0, "", "");
-  check_flag(ERKStepSetUserData(I.mem, &I), "ERKStepSetUserData", t0);
-  check_flag(ERKStepSetErrHandlerFn(I.mem, &Impl::message, &I), "ERKStepSetErrHandlerFn", t0);
+  check_flag(ERKStepSetUserData(I.mem, &I.hooks), "ERKStepSetUserData", t0);
+  check_flag(ERKStepSetErrHandlerFn(I.mem, &Hooks::message, &I.hooks), "ERKStepSetErrHandlerFn",
+             t0);
   check_flag(ERKStepSetTableNum(I.mem, table_of(s.method)), "ERKStepSetTableNum", t0);
   check_flag(ERKStepSStolerances(I.mem, s.rtol, s.atol), "ERKStepSStolerances", t0);
   check_flag(ERKStepSetMaxNumSteps(I.mem, s.max_steps), "ERKStepSetMaxNumSteps", t0);
   check_flag(ERKStepSetMinStep(I.mem, s.min_step), "ERKStepSetMinStep", t0);
   check_flag(ERKStepSetMaxHnilWarns(I.mem, -1), "ERKStepSetMaxHnilWarns", t0);
   if (s.num_roots > 0) {
-    check_flag(ERKStepRootInit(I.mem, s.num_roots, &Impl::roots), "ERKStepRootInit", t0);
+    check_flag(ERKStepRootInit(I.mem, s.num_roots, &Hooks::roots), "ERKStepRootInit", t0);
     check_flag(ERKStepSetNoInactiveRootWarn(I.mem), "ERKStepSetNoInactiveRootWarn", t0);
   }
   I.root_info.assign(static_cast<size_t>(s.num_roots), 0);
@@ -123,9 +80,9 @@ Integrator::Outcome ErkStep::step(double tstop, double& t) {
   Impl& I = *impl_;
   check_flag(ERKStepSetStopTime(I.mem, tstop), "ERKStepSetStopTime", t);
   for (int retry = 0;; ++retry) {
-    I.recoverable = false;
+    I.hooks.recoverable = false;
     last_flag_ = ERKStepEvolve(I.mem, tstop, I.y, &t, ARK_ONE_STEP);
-    if (last_flag_ != ARK_UNREC_RHSFUNC_ERR || !I.recoverable || retry == kMaxRetries) break;
+    if (last_flag_ != ARK_UNREC_RHSFUNC_ERR || !I.hooks.recoverable || retry == kMaxRetries) break;
     // A trial stage failed recoverably: ERKStepEvolve left the last accepted state in y.
     double h = 0.0;
     check_flag(ERKStepGetCurrentStep(I.mem, &h), "ERKStepGetCurrentStep", I.t_last);
@@ -149,8 +106,7 @@ Integrator::Outcome ErkStep::step(double tstop, double& t) {
 
 void ErkStep::dense_output(double t, double* y) {
   check_flag(ERKStepGetDky(impl_->mem, t, 0, impl_->ytmp), "ERKStepGetDky", t);
-  const double* src = N_VGetArrayPointer(impl_->ytmp);
-  std::copy(src, src + N_VGetLength(impl_->ytmp), y);
+  impl_->copy_ytmp(y);
 }
 
 void ErkStep::flip_root_directions() {
@@ -164,13 +120,12 @@ void ErkStep::flip_root_directions() {
 
 void ErkStep::reinit(double t, const double* y) {
   Impl& I = *impl_;
-  if (y != N_VGetArrayPointer(I.y))
-    std::copy(y, y + N_VGetLength(I.y), N_VGetArrayPointer(I.y));
+  I.set_y(y);
   if (I.init_step_set) {
     check_flag(ERKStepSetInitStep(I.mem, 0.0), "ERKStepSetInitStep", t);  // estimated again
     I.init_step_set = false;
   }
-  check_flag(ERKStepReInit(I.mem, &Impl::rhs, t, I.y), "ERKStepReInit", t);
+  check_flag(ERKStepReInit(I.mem, &Hooks::rhs, t, I.y), "ERKStepReInit", t);
   I.t_last = t;
 }
 
