@@ -40,6 +40,7 @@ set(HINFCON_TEST_SOURCES
   constraint/test_constraint.cpp
   constraint/test_spatial_surfaces.cpp
   control/test_controllers.cpp
+  control/test_exogenous.cpp
   control/test_physical_consistency.cpp
   control/test_two_constraints.cpp
   fit/test_fit.cpp
@@ -62,6 +63,7 @@ set(HINFCON_TEST_SOURCES
   shape/test_check.cpp
   sim/test_dae_crosscheck.cpp
   sim/test_force_loop.cpp
+  sim/test_input_jumps.cpp
   sim/test_integrators.cpp
   sim/test_root_count.cpp
   sim/test_simulator.cpp

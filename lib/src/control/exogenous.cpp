@@ -67,25 +67,50 @@ double DisturbanceTerm::value(double t, double input_time) const {
     if (k > 0 && tp < a[0] + P * k / K) --k;
     return a[2 + k];
   }
-  if (kind == SignalKind::kFourier) {
-    if (t < a[0] || t > a[1]) return 0.0;
-    const double P = a[1] - a[0], s = t - a[0];
-    const int h0 = static_cast<int>(a[2]), K = static_cast<int>(a.size()) - 3;
-    double w = 0.0;
-    for (int k = 0; k < K; ++k) {
-      // the slot numbering of worstcase::DisturbanceBasis::fourier_term
-      const int slot = h0 == 0 ? k : k + 2 * h0 - 1;
-      const int h = (slot + 1) / 2;
-      if (slot == 0) {
-        w += a[3 + k] / std::sqrt(P);
-      } else {
-        const double ph = 2.0 * kPi * h * s / P;
-        w += a[3 + k] * std::sqrt(2.0 / P) * (slot % 2 == 1 ? std::cos(ph) : std::sin(ph));
-      }
-    }
-    return w;
-  }
+  if (kind == SignalKind::kFourier) return fourier_value(t);
   return 0.0;
+}
+
+// Σ c_k φ_k(t − t0) of a fourier term. The harmonics h0, h0 + 1, … of one evaluation share the
+// angle θ = 2π (t − t0)/P: cos(h θ), sin(h θ) follow from those of h − 1 by the angle-addition
+// formulas (one complex multiplication by e^{iθ}) instead of a cos or sin per term, which the
+// worst-case search over a Fourier basis paid at every right-hand side. The recurrence's
+// rounding grows about one ulp per harmonic, so every kReseed-th harmonic is evaluated directly
+// again: |error| ≤ kReseed · 2ε Σ|c_k| √(2/P) beyond the direct formula's own rounding
+// (tests/control/test_exogenous.cpp).
+double DisturbanceTerm::fourier_value(double t) const {
+  constexpr int kReseed = 16;
+  const std::vector<double>& a = args;
+  if (t < a[0] || t > a[1]) return 0.0;
+  const double P = a[1] - a[0], s = t - a[0];
+  const int h0 = static_cast<int>(a[2]), K = static_cast<int>(a.size()) - 3;
+  const double amp = std::sqrt(2.0 / P), theta = 2.0 * kPi * s / P;
+  const double C = std::cos(theta), S = std::sin(theta);
+  double w = 0.0, ch = 0.0, sh = 0.0;
+  int have = -1;  // the harmonic whose cos, sin are in ch, sh
+  for (int k = 0; k < K; ++k) {
+    // the slot numbering of worstcase::DisturbanceBasis::fourier_term
+    const int slot = h0 == 0 ? k : k + 2 * h0 - 1;
+    const int h = (slot + 1) / 2;
+    if (slot == 0) {
+      w += a[3 + k] / std::sqrt(P);
+      continue;
+    }
+    if (have != h) {
+      if (have >= 0 && h == have + 1 && (h - h0) % kReseed != 0) {
+        const double c1 = ch * C - sh * S;  // e^{i h θ} = e^{i (h − 1) θ} e^{i θ}
+        sh = sh * C + ch * S;
+        ch = c1;
+      } else {
+        const double ph = 2.0 * kPi * h * s / P;  // the direct formula's argument
+        ch = std::cos(ph);
+        sh = std::sin(ph);
+      }
+      have = h;
+    }
+    w += a[3 + k] * amp * (slot % 2 == 1 ? ch : sh);
+  }
+  return w;
 }
 
 std::vector<double> DisturbanceTerm::jumps() const {

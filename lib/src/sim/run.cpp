@@ -254,6 +254,17 @@ void Simulator::Run::integrate(const Eigen::VectorXd& y0) {
   traj.stats.method = cv.method_name();
   std::vector<double> stops = sim.loop_.breakpoints(o.T);
   const auto* sampled = dynamic_cast<const SampledLaw*>(&sim.loop_.law());
+  // The law's own jumps (λ_d steps): a stop at none of them (and not a sample instant) is a jump
+  // of the exogenous input alone, or T (whose sample reads the pieces that start at T), across
+  // which the state and the law's states and inputs are continuous.
+  const std::vector<double> law_jumps = sim.loop_.law().breakpoints(o.T);
+  const bool input_jumps_continue =
+      o.continue_across_input_jumps && !sim.loop_.law().has_samples();
+  auto law_jump_at = [&](double time) {
+    for (double b : law_jumps)
+      if (std::abs(b - time) <= 1e-12 * std::max(1.0, std::abs(time))) return true;
+    return false;
+  };
   stops.push_back(o.T);
   std::sort(stops.begin(), stops.end());
   const OutputGrid out(o.t0, o.T, o.output_rate);
@@ -280,12 +291,17 @@ void Simulator::Run::integrate(const Eigen::VectorXd& y0) {
       // At a jump of the law's inputs (λ_d) the loop equation itself jumps: its root is not
       // continued in time across it but started afresh from the law's guess, as at t = 0. The
       // inputs are right-continuous: samples of the step that ends at the jump and lie before it
-      // see the old inputs, a sample at the jump sees the new ones.
+      // see the old inputs, a sample at the jump sees the new ones. At a jump of the exogenous
+      // input alone the new segment's first solve starts from the root before the jump and keeps
+      // it where the force loop certifies it is the fresh start's root (sim/force_loop.h: jump).
       const bool stopped = outcome == Integrator::Outcome::kStop,
                  root = outcome == Integrator::Outcome::kRoot;
       bool switched = !stopped;
       auto switch_segment = [&]() {
-        sim.force_loop_.restart_segment();
+        if (input_jumps_continue && !law_jump_at(t))
+          sim.force_loop_.restart_across_input_jump();
+        else
+          sim.force_loop_.restart_segment();
         sim.segment_start_ = t;
         switched = true;
       };
@@ -353,6 +369,10 @@ Trajectory Simulator::run(const Vec& q0_in, const Vec& qd0_in) {
   traj.stats.root_counts_law_differs = root_counts_law_differs_;
   traj.stats.root_counts_dense_differs = root_counts_dense_differs_;
   traj.stats.root_count_max = root_count_max_;
+  traj.stats.input_jumps_continued = force_loop_.jumps_continued();
+  traj.stats.input_jumps_fallback = force_loop_.jumps_fallback();
+  traj.stats.input_jumps_audit_differs = force_loop_.jump_audit_differs();
+  traj.stats.input_jumps_audit_max = force_loop_.jump_audit_max();
   return traj;
 }
 

@@ -15,10 +15,21 @@ namespace hinfcon {
 using sim_detail::InstantLoop;
 using sim_detail::kDivergenceFlag;
 
+namespace {
+
+ForceLoopOptions force_loop_options(const SimOptions& o) {
+  ForceLoopOptions f;
+  f.tol = o.loop_tol;
+  f.audit_jumps = o.audit_input_jumps;
+  return f;
+}
+
+}  // namespace
+
 Simulator::Simulator(Plant plant, const Law& law, SimOptions options,
                      std::shared_ptr<const ExogenousInput> exogenous)
     : loop_(std::move(plant), law, std::move(exogenous)), opt_(std::move(options)),
-      force_loop_(ForceLoopOptions{opt_.loop_tol}) {
+      force_loop_(force_loop_options(opt_)) {
   check_range("simulator: T - t0", limits::kHorizon, opt_.T - opt_.t0);
   check_range("simulator: rtol", limits::kRtol, opt_.rtol);
   check_range("simulator: atol", limits::kAtol, opt_.atol);

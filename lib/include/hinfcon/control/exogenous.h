@@ -68,6 +68,8 @@ struct DisturbanceTerm {
   // Throws ConfigError "<where>: …" for a bad kind, argument count or value.
   void validate(const std::string& where) const;
   double value(double t, double input_time) const;
+  // A fourier term's value at t (value() of kFourier), by the angle-addition recurrence.
+  double fourier_value(double t) const;
   // Times where the term jumps.
   std::vector<double> jumps() const;
   // "torque1:sine(0.5,1,0)"

@@ -27,6 +27,17 @@
 //           root nearest the prediction, when it lies within the continuation radius. Otherwise
 //           the branch has ended (LoopError with the roots that remain and the jump continuing
 //           would need) or there is no physical root at the start.
+//   jump    a fresh start after a jump of the exogenous input alone (restart_across_input_jump:
+//           the state and the law's states continuous, the law's inputs unchanged) first takes
+//           Newton from the last root before the jump, and keeps that root r only when interval
+//           enclosures certify that it is the root the global stage would pick: on
+//           I = [c − d, c + d], c the law's guess, d = |r − c| + δ, cut into at most kJumpBoxes
+//           boxes, each box's enclosure of G excludes 0 or that of dG/dλ is positive (then G has
+//           at most one root in I, and every other root lies farther from c), G changes sign
+//           upwards within δ of r, and d lies within the global window (continue_across_jump
+//           says why that suffices). Otherwise (no enclosures, Newton not on a positive-slope
+//           root, a box undecided) the fresh start as above: the local stage from the guess and
+//           the global stage.
 //
 // How certain the global stage is: every root it returns is bracketed by a sign change of G
 // (continuous), so it exists. That there is no other root in the window is proved only where the
@@ -34,6 +45,7 @@
 // arithmetic); without enclosures the window is scanned on a graded grid with the slope-flip test
 // of count_roots, and the result says that it is not certified.
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "hinfcon/common/error.h"
@@ -97,6 +109,9 @@ struct ForceLoopOptions {
   // A root continues the branch when it lies within max(continuation_abs (1 + |λ|),
   // continuation_factor |λ_pred − λ_last|) of the prediction.
   double continuation_abs = 1e-3, continuation_factor = 4.0;
+  // A check (tests): at every jump the jump stage continued, the global stage runs as well and
+  // ForceLoop::jump_audit_differs counts the jumps where its pick is another root.
+  bool audit_jumps = false;
 };
 
 // Who asks for the root: a step's stage inside the integration (the fast chord path), a recorded
@@ -182,6 +197,10 @@ class ForceLoop {
   // A jump of the law's inputs: the loop equation itself jumps, so its root is not continued in
   // time across it but started afresh, as at t = 0.
   void restart_segment();
+  // A jump of the exogenous input alone (the state, the law's states and inputs continuous): a
+  // new segment as restart_segment, whose first solve starts from the last root before the jump
+  // and keeps it where the enclosure certifies it is the global stage's pick (file comment: jump).
+  void restart_across_input_jump();
   // The root at time t, or a LoopError (flag kLoopSolveFlag) when there is no physical root.
   LoopSolution solve(LoopFunction& G, double t, LoopPurpose purpose);
   // Makes the root the start of the next solve (call after the caller's checks on the instant:
@@ -213,6 +232,23 @@ class ForceLoop {
   // How many times the continuation was restarted (reset, restart_segment): a solved instant is
   // reusable only within one segment.
   long segments() const { return segments_; }
+  // Fresh starts after an input jump: kept from the root before the jump (certified), and those
+  // that fell back to the global stage (not certified); reset() zeroes both.
+  long jumps_continued() const { return jumps_continued_; }
+  long jumps_fallback() const { return jumps_fallback_; }
+  // With ForceLoopOptions::audit_jumps: the continued jumps whose global-stage pick is another
+  // root (more than δ away), and the largest distance between the two.
+  long jump_audit_differs() const { return jump_audit_differs_; }
+  double jump_audit_max() const { return jump_audit_max_; }
+  // The jump check (file comment: jump). δ, relative to 1 + |r|: G(r ± δ) must have the signs of
+  // an upward crossing, about ±δ dG/dλ, far above G's rounding level (≈ 1e-13 N on the
+  // reference runs) and the loop tolerance; a larger δ only widens I, so the check is more often
+  // not certified, never wrong. The boxes: on the worst-case-type runs of
+  // tests/sim/test_input_jumps.cpp the first enclosure of I decided 596 of 624 jumps, one
+  // bisection (3 enclosures) the other 28; an enclosure costs about 45 k instructions, and the
+  // global stage made about 90 of them at each fresh start (callgrind, hinf2 worst case).
+  static constexpr double kJumpMargin = 1e-7;
+  static constexpr int kJumpBoxes = 24;
 
  private:
   enum class NewtonEnd { kNotConverged, kPhysical, kNonPositive };
@@ -228,6 +264,9 @@ class ForceLoop {
   bool local(LoopFunction& G, double t, LoopPurpose purpose, LoopSolution& out, double& res);
   [[noreturn]] void throw_local_failure(LoopFunction& G, double t, const LoopSolution& out,
                                         double res, bool continued) const;
+  // The first solve after an input jump: Newton from the root before it, true when certified.
+  bool continue_across_jump(LoopFunction& G, LoopSolution& out);
+  void audit_jump(LoopFunction& G, double t, LoopPurpose purpose, const LoopSolution& root);
   // The global stage: the physical root at a fresh start or on the continued branch, else throws.
   void global(LoopFunction& G, double t, LoopPurpose purpose, bool continued, LoopSolution& out);
   // Scans (no enclosure) and bracket refinement for isolate().
@@ -253,6 +292,12 @@ class ForceLoop {
   std::vector<BranchPoint> history_;
   long rescues_ = 0;
   long segments_ = 0;
+  // the last root before an input jump, the start of the next segment's first solve
+  VecC jump_start_;
+  bool have_jump_start_ = false;
+  std::vector<std::pair<double, double>> boxes_;  // the jump check's boxes to decide
+  long jumps_continued_ = 0, jumps_fallback_ = 0, jump_audit_differs_ = 0;
+  double jump_audit_max_ = 0.0;
   // One constraint: Newton's iterates of the current solve and the closest pair a < b with
   // G(a) < 0 < G(b) among them, an interval in which G crosses zero upwards, as it does on the
   // physical branch. Only pairs with the start of a Newton attempt count: the bracket's root is

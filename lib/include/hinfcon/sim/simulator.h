@@ -71,6 +71,15 @@ struct SimOptions {
   // A plant state (θ¹, θ̇¹), multiplier or acceleration beyond this magnitude (or not finite)
   // stops the run: the closed loop diverged. A recoverable failure at a trial stage, like a fold.
   double divergence_limit = 1e10;
+  // At a jump of the exogenous input alone (no λ_d step, no sample instant there) the force
+  // loop's first solve of the new segment starts from the root before the jump and keeps it
+  // where an enclosure certifies it is the root the global stage would pick
+  // (ForceLoop::restart_across_input_jump); false: the fresh start with the global stage, as at a
+  // λ_d step.
+  bool continue_across_input_jumps = true;
+  // A check (tests): at every continued jump the global stage runs too; SolverStats counts the
+  // jumps where it picks another root (ForceLoopOptions::audit_jumps).
+  bool audit_input_jumps = false;
   // Called with the simulated time after every recorded sample (the command line's progress
   // line); it never changes a result. Empty: nothing is called.
   std::function<void(double t)> on_sample;
@@ -95,6 +104,13 @@ struct SolverStats {
   long root_counts = 0, root_counts_fast = 0, root_counts_law_differs = 0,
        root_counts_dense_differs = 0;
   int root_count_max = 0;
+  // Fresh starts of the force loop after a jump of the exogenous input alone: the root before
+  // the jump kept (certified), and those that fell back to the global stage.
+  long input_jumps_continued = 0, input_jumps_fallback = 0;
+  // With SimOptions::audit_input_jumps: continued jumps whose global-stage pick is another root,
+  // and the largest distance (N) between the continued root and the pick.
+  long input_jumps_audit_differs = 0;
+  double input_jumps_audit_max = 0.0;
 };
 
 struct Trajectory {
