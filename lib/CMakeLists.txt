@@ -46,6 +46,7 @@ add_library(hinfcon
   src/sim/force_loop.cpp
   src/sim/integrator.cpp
   src/sim/loop_enclosure.cpp
+  src/sim/loop_jump.cpp
   src/sim/loop_roots.cpp
   src/sim/loop_scan.cpp
   src/sim/run.cpp

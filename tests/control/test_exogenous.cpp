@@ -67,10 +67,10 @@ BOOST_AUTO_TEST_CASE(the_fourier_recurrence_equals_the_direct_formula) {
       const Eigen::VectorXd c = Eigen::Map<const Eigen::VectorXd>(term.args.data() + 3, K);
       // Tolerance: both sides evaluate cos and sin at arguments rounded to a few ulps of the
       // largest phase 2π h_max (the direct formula's own rounding, ε per unit of phase), and the
-      // recurrence adds about 2ε per harmonic between reseeds (16, exogenous.cpp); each term is
+      // recurrence adds about 2ε per harmonic between reseeds (64, exogenous.cpp); each term is
       // at most |c_k| √(2/P).
       const int h_max = (K + (h0 == 0 ? 0 : 2 * h0 - 1)) / 2 + 1;
-      const double tol = (2.0 * 16 + 8.0 + 4.0 * 2.0 * kPi * h_max) * eps * sum_abs *
+      const double tol = (2.0 * 64 + 8.0 + 4.0 * 2.0 * kPi * h_max) * eps * sum_abs *
                          std::sqrt(2.0 / P);
       for (int i = 0; i <= 200; ++i) {
         const double t = t0 + P * i / 200.0 + (i % 7) * 1e-3 * (i < 200 ? 1.0 : 0.0);

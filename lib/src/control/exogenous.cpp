@@ -79,7 +79,7 @@ double DisturbanceTerm::value(double t, double input_time) const {
 // again: |error| ≤ kReseed · 2ε Σ|c_k| √(2/P) beyond the direct formula's own rounding
 // (tests/control/test_exogenous.cpp).
 double DisturbanceTerm::fourier_value(double t) const {
-  constexpr int kReseed = 16;
+  constexpr int kReseed = 64;
   const std::vector<double>& a = args;
   if (t < a[0] || t > a[1]) return 0.0;
   const double P = a[1] - a[0], s = t - a[0];

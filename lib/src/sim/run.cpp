@@ -100,6 +100,8 @@ struct Simulator::Run final : Integrator::Callbacks {
   Instant scratch, rec;
   long n_recorded = 0;
   std::exception_ptr pending;  // a recoverable failure, rethrown if the integrator gives up
+  std::vector<double> law_jumps;  // the law's breakpoints (new_segment), read once
+  bool law_jumps_read = false;
 
   Run(Simulator& s, Trajectory& t)
       : sim(s), traj(t), scratch(s.make_instant()), rec(s.make_instant()) {}
@@ -128,6 +130,9 @@ struct Simulator::Run final : Integrator::Callbacks {
   }
 
   void record(double t, const double* y);
+  // A new integration segment from the stop t: the force loop restarted, across a jump of the
+  // exogenous input alone with the jump stage (sim/force_loop.h).
+  void new_segment(double t);
   // The initial state y0 = [θ¹, θ̇¹, z(0)] (and the first sample of a sampled law solving its loop).
   Eigen::VectorXd initial_state(const Vec& q0, const Vec& qd0);
   void integrate(const Eigen::VectorXd& y0);
@@ -163,6 +168,25 @@ void Simulator::Run::record(double t, const double* y) {
   row.resize(static_cast<size_t>(traj.columns.count()), std::nan(""));
   sim.loop_.signals(rec, row.data() + base);
   traj.rows.push_back(std::move(row));
+}
+
+void Simulator::Run::new_segment(double t) {
+  // The law's own jumps (λ_d steps): a stop at none of them (and not a sample instant) is a jump
+  // of the exogenous input alone, or T (whose sample reads the pieces that start at T), across
+  // which the state and the law's states and inputs are continuous.
+  const Law& law = sim.loop_.law();
+  bool law_jump = law.has_samples() || !sim.opt_.continue_across_input_jumps;
+  if (!law_jump) {
+    if (!law_jumps_read) law_jumps = law.breakpoints(sim.opt_.T);
+    law_jumps_read = true;
+    for (double b : law_jumps)
+      if (std::abs(b - t) <= 1e-12 * std::max(1.0, std::abs(t))) law_jump = true;
+  }
+  if (law_jump)
+    sim.force_loop_.restart_segment();
+  else
+    sim.force_loop_.restart_across_input_jump();
+  sim.segment_start_ = t;
 }
 
 Eigen::VectorXd Simulator::Run::initial_state(const Vec& q0, const Vec& qd0) {
@@ -254,17 +278,6 @@ void Simulator::Run::integrate(const Eigen::VectorXd& y0) {
   traj.stats.method = cv.method_name();
   std::vector<double> stops = sim.loop_.breakpoints(o.T);
   const auto* sampled = dynamic_cast<const SampledLaw*>(&sim.loop_.law());
-  // The law's own jumps (λ_d steps): a stop at none of them (and not a sample instant) is a jump
-  // of the exogenous input alone, or T (whose sample reads the pieces that start at T), across
-  // which the state and the law's states and inputs are continuous.
-  const std::vector<double> law_jumps = sim.loop_.law().breakpoints(o.T);
-  const bool input_jumps_continue =
-      o.continue_across_input_jumps && !sim.loop_.law().has_samples();
-  auto law_jump_at = [&](double time) {
-    for (double b : law_jumps)
-      if (std::abs(b - time) <= 1e-12 * std::max(1.0, std::abs(time))) return true;
-    return false;
-  };
   stops.push_back(o.T);
   std::sort(stops.begin(), stops.end());
   const OutputGrid out(o.t0, o.T, o.output_rate);
@@ -298,11 +311,7 @@ void Simulator::Run::integrate(const Eigen::VectorXd& y0) {
                  root = outcome == Integrator::Outcome::kRoot;
       bool switched = !stopped;
       auto switch_segment = [&]() {
-        if (input_jumps_continue && !law_jump_at(t))
-          sim.force_loop_.restart_across_input_jump();
-        else
-          sim.force_loop_.restart_segment();
-        sim.segment_start_ = t;
+        new_segment(t);
         switched = true;
       };
       for (; next <= out.last && out.time(next) <= t + 1e-13; ++next) {

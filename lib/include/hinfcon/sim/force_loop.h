@@ -264,7 +264,10 @@ class ForceLoop {
   bool local(LoopFunction& G, double t, LoopPurpose purpose, LoopSolution& out, double& res);
   [[noreturn]] void throw_local_failure(LoopFunction& G, double t, const LoopSolution& out,
                                         double res, bool continued) const;
-  // The first solve after an input jump: Newton from the root before it, true when certified.
+  // The first solve after an input jump (a fresh start): the jump stage where it applies, true
+  // with its certified root in out (counted); false: the fresh start's stages follow.
+  bool jump_stage(LoopFunction& G, double t, LoopPurpose purpose, LoopSolution& out);
+  // Newton from the root before the jump, true when certified.
   bool continue_across_jump(LoopFunction& G, LoopSolution& out);
   void audit_jump(LoopFunction& G, double t, LoopPurpose purpose, const LoopSolution& root);
   // The global stage: the physical root at a fresh start or on the continued branch, else throws.
