@@ -15,6 +15,7 @@ void ForceLoop::reset() {
   have_last_ = false;
   pred_count_ = 0;
   have_sample_ = false;
+  have_jump_start_ = false;
   history_.clear();
   // at their largest from the start: a solve inside the integration allocates nothing
   history_.reserve(kHistory);
@@ -23,12 +24,8 @@ void ForceLoop::reset() {
     v->reserve(2 * kMaxDof);
   scan_scratch_.brackets.reserve(2 * kMaxDof);
   rescues_ = 0;
-  ++segments_;
-}
-
-void ForceLoop::restart_segment() {
-  have_last_ = false;
-  pred_count_ = 0;
+  jumps_continued_ = jumps_fallback_ = jump_audit_differs_ = 0;
+  jump_audit_max_ = 0.0;
   ++segments_;
 }
 
@@ -47,6 +44,7 @@ LoopSolution ForceLoop::solve(LoopFunction& G, double t, LoopPurpose purpose) {
   const bool continued = purpose == LoopPurpose::kSample ? have_sample_ : have_last_;
   double res = 0.0;
   if (!continued) {
+    if (jump_stage(G, t, purpose, out)) return out;  // after a jump of the input alone
     // A fresh start: the local stage from the law's guess, checked against the global one (the
     // physical root is the positive-slope root nearest the guess, which Newton from the guess
     // can miss: paper/NOTES.md).
@@ -336,6 +334,7 @@ void ForceLoop::accept(const LoopSolution& root, double t, LoopPurpose purpose) 
     last_ = root.lambda;
     last_t_ = t;
     have_last_ = true;
+    have_jump_start_ = false;
   }
   if (root.lambda.size() == 1) {  // one entry per time (CVODE retries a stage at one t)
     if (!history_.empty() && history_.back().t == t) history_.pop_back();

@@ -100,6 +100,8 @@ struct Simulator::Run final : Integrator::Callbacks {
   Instant scratch, rec;
   long n_recorded = 0;
   std::exception_ptr pending;  // a recoverable failure, rethrown if the integrator gives up
+  std::vector<double> law_jumps;  // the law's breakpoints (new_segment), read once
+  bool law_jumps_read = false;
 
   Run(Simulator& s, Trajectory& t)
       : sim(s), traj(t), scratch(s.make_instant()), rec(s.make_instant()) {}
@@ -126,6 +128,9 @@ struct Simulator::Run final : Integrator::Callbacks {
   }
 
   void record(double t, const double* y);
+  // A new integration segment from the stop t: the force loop restarted, across a jump of the
+  // exogenous input alone with the jump stage (sim/force_loop.h).
+  void new_segment(double t);
   // The initial state y0 = [θ¹, θ̇¹, z(0)] (and the first sample of a sampled law solving its loop).
   Eigen::VectorXd initial_state(const Vec& q0, const Vec& qd0);
   void integrate(const Eigen::VectorXd& y0);
@@ -161,6 +166,25 @@ void Simulator::Run::record(double t, const double* y) {
   row.resize(static_cast<size_t>(traj.columns.count()), std::nan(""));
   sim.loop_.signals(rec, row.data() + base);
   traj.rows.push_back(std::move(row));
+}
+
+void Simulator::Run::new_segment(double t) {
+  // The law's own jumps (λ_d steps): a stop at none of them (and not a sample instant) is a jump
+  // of the exogenous input alone, or T (whose sample reads the pieces that start at T), across
+  // which the state and the law's states and inputs are continuous.
+  const Law& law = sim.loop_.law();
+  bool law_jump = law.has_samples() || !sim.opt_.continue_across_input_jumps;
+  if (!law_jump) {
+    if (!law_jumps_read) law_jumps = law.breakpoints(sim.opt_.T);
+    law_jumps_read = true;
+    for (double b : law_jumps)
+      if (std::abs(b - t) <= 1e-12 * std::max(1.0, std::abs(t))) law_jump = true;
+  }
+  if (law_jump)
+    sim.force_loop_.restart_segment();
+  else
+    sim.force_loop_.restart_across_input_jump();
+  sim.segment_start_ = t;
 }
 
 Eigen::VectorXd Simulator::Run::initial_state(const Vec& q0, const Vec& qd0) {
@@ -278,13 +302,14 @@ void Simulator::Run::integrate(const Eigen::VectorXd& y0) {
       // At a jump of the law's inputs (λ_d) the loop equation itself jumps: its root is not
       // continued in time across it but started afresh from the law's guess, as at t = 0. The
       // inputs are right-continuous: samples of the step that ends at the jump and lie before it
-      // see the old inputs, a sample at the jump sees the new ones.
+      // see the old inputs, a sample at the jump sees the new ones. At a jump of the exogenous
+      // input alone the new segment's first solve starts from the root before the jump and keeps
+      // it where the force loop certifies it is the fresh start's root (sim/force_loop.h: jump).
       const bool stopped = outcome == Integrator::Outcome::kStop,
                  root = outcome == Integrator::Outcome::kRoot;
       bool switched = !stopped;
       auto switch_segment = [&]() {
-        sim.force_loop_.restart_segment();
-        sim.segment_start_ = t;
+        new_segment(t);
         switched = true;
       };
       for (; next <= out.last && out.time(next) <= t + 1e-13; ++next) {
@@ -366,6 +391,10 @@ Trajectory Simulator::run(const Vec& q0_in, const Vec& qd0_in) {
   traj.stats.root_counts_law_differs = root_counts_law_differs_;
   traj.stats.root_counts_dense_differs = root_counts_dense_differs_;
   traj.stats.root_count_max = root_count_max_;
+  traj.stats.input_jumps_continued = force_loop_.jumps_continued();
+  traj.stats.input_jumps_fallback = force_loop_.jumps_fallback();
+  traj.stats.input_jumps_audit_differs = force_loop_.jump_audit_differs();
+  traj.stats.input_jumps_audit_max = force_loop_.jump_audit_max();
   return traj;
 }
 
