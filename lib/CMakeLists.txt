@@ -45,6 +45,7 @@ add_library(hinfcon
   src/sim/erkstep.cpp
   src/sim/force_loop.cpp
   src/sim/integrator.cpp
+  src/sim/loop_count.cpp
   src/sim/loop_enclosure.cpp
   src/sim/loop_jump.cpp
   src/sim/loop_roots.cpp
