@@ -674,10 +674,10 @@ BOOST_AUTO_TEST_CASE(planar3_wall_from_rest_does_not_depend_on_the_horizon) {
 }
 
 // The energy balance E(t) = S(t) − S(0) − ∫Ṡ_pred is an identity (sim/accounting.h), so E is
-// integration error. Measured at rtol 1e-8: 1.3e-8 (adaptive-inverse) to 2.3e-8 (hinf1); adaptive on
-// the ideal actuator 2.3e-8 or 7.4e-8 depending on rounding alone: M⁻¹Jᵀ solved column by column
-// instead of as one block (the same RHS count, 20,241) moves CVODES's steps through the transient
-// at t = 0.5–1 s, where E grows, and E from 2.3e-8 to 7.4e-8 (at rtol 1e-9: 7.0e-9 and 4.7e-9).
+// integration error. Measured at rtol 1e-8: 1.3e-8 (adaptive-inverse) to 2.3e-8 (hinf1);
+// adaptive on the ideal actuator 2.3e-8 or 7.4e-8 depending on rounding alone: M⁻¹Jᵀ solved
+// column by column instead of as one block (the same RHS count, 20,241) moves CVODES's steps
+// through the transient at t = 0.5–1 s, where E grows (at rtol 1e-9: 7.0e-9 and 4.7e-9).
 // Planar2's is 2.3e-9..1.24e-8 under its bound of 2e-8 (tests/control/test_controllers.cpp); this
 // arm integrates 3 joints and 30 estimates. The bound at rtol 1e-8 is 1e-7, above that
 // rounding-level spread, and the sharp check is E's fall with the tolerance
