@@ -83,6 +83,34 @@ BOOST_AUTO_TEST_CASE(halton_radical_inverse) {
   BOOST_TEST(halton(3, 0) == 0.75);
   BOOST_TEST(std::fabs(halton(1, 1) - 1.0 / 3) < 1e-15);
   BOOST_TEST(std::fabs(halton(5, 1) - 7.0 / 9) < 1e-15);  // 5 = 12₃ → 0.21₃
+  BOOST_TEST(std::fabs(halton(1, kHaltonCoordinates - 1) - 1.0 / 409) < 1e-15);  // the 80th prime
+}
+
+BOOST_AUTO_TEST_CASE(hashed_coordinates_beyond_the_primes) {
+  // Coordinates from kHaltonCoordinates on (a spatial arm's box: 92 on the PUMA 560 plane) are a
+  // hash: in [0, 1), reproducible, with the mean 1/2 and variance 1/12 of a uniform variable and
+  // uncorrelated with each other and with a radical inverse. Over N = 20000 points the standard
+  // error of a mean is 0.29/√N = 2.0e-3, of a correlation 1/√N = 7.1e-3; the bounds are 5 of them.
+  constexpr long kN = 20000;
+  const int a = kHaltonCoordinates, b = kHaltonCoordinates + 11, c = 3;
+  double sa = 0, saa = 0, sab = 0, sb = 0, sac = 0, sc = 0;
+  for (long n = 1; n <= kN; ++n) {
+    const double xa = halton(n, a), xb = halton(n, b), xc = halton(n, c);
+    BOOST_REQUIRE((xa >= 0.0 && xa < 1.0 && xb >= 0.0 && xb < 1.0));
+    sa += xa;
+    saa += xa * xa;
+    sb += xb;
+    sab += xa * xb;
+    sc += xc;
+    sac += xa * xc;
+  }
+  BOOST_TEST(halton(7, a) == halton(7, a));
+  BOOST_TEST(halton(7, a) != halton(7, b));
+  const double ma = sa / kN, mb = sb / kN, mc = sc / kN, va = saa / kN - ma * ma;
+  BOOST_TEST(std::fabs(ma - 0.5) < 5 * 2.0e-3);
+  BOOST_TEST(std::fabs(va - 1.0 / 12) < 5 * 1.5e-3);  // σ(x²) ≈ 0.30 → 2.1e-3 on E[x²]
+  BOOST_TEST(std::fabs((sab / kN - ma * mb) * 12) < 5 * 7.1e-3);
+  BOOST_TEST(std::fabs((sac / kN - ma * mc) * 12) < 5 * 7.1e-3);
 }
 
 BOOST_AUTO_TEST_CASE(law_matches_the_controller_at_random_states) {

@@ -372,6 +372,32 @@ BOOST_AUTO_TEST_CASE(check_runs_on_general_arms_with_the_identities) {
 // the HJI terms, and GiNaC's symbolic expressions on doubles), and with its two equations
 // relabelled, gives the same HJI parts at the same states: the HJI does not depend on how Ψ is
 // written, only on the manifold.
+BOOST_AUTO_TEST_CASE(shipped_spatial_scenario_with_the_identities) {
+  // lib/scenarios/puma560-plane.toml as `check hji --scenario puma560-plane` reads it: its box has
+  // more coordinates than the Halton primes (hji_check.h), the rest hashed. The identities as
+  // above: hji against its closed form ((85): −(1+α)²/(4γ1²)‖σ+μ‖²; (100): 0) and closed = hji.
+  const Scenario sc = load_scenario("puma560-plane");
+  const ScenarioSetup setup = build_setup(sc);
+  for (const ControllerKind kind : kHinfKinds) {
+    const HjiProblem pr = make_problem(sc, setup, kind);
+    BOOST_TEST_CONTEXT(name_of(kind)) {
+      const hji::Box box = default_box(sc, pr);
+      BOOST_TEST(box.lower.size() > kHaltonCoordinates);
+      const SampleSummary s = check_samples(pr, box, 100);
+      BOOST_TEST(s.count == 100);
+      BOOST_TEST(s.non_finite == 0);
+      BOOST_TEST(s.optimality.value <= kIdentityTol);
+      for (int trial = 0; trial < 10; ++trial) {
+        const Eigen::VectorXd st = random_state(box);
+        const HjiTerms<double> h = evaluate(pr, st);
+        const double tol = kIdentityTol * (1.0 + point_scale(h));
+        BOOST_TEST(std::fabs(h.hji - hji_closed_form(pr, st)) <= tol, h.hji);
+        BOOST_TEST(std::fabs(h.closed - h.hji) <= tol);
+      }
+    }
+  }
+}
+
 BOOST_AUTO_TEST_CASE(m2_formulations_and_relabelling_agree) {
   const auto& robot = *planar3_setup().robot;
   for (const ControllerKind kind : kHinfKinds) {

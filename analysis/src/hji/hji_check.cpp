@@ -6,6 +6,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <queue>
 #include <sstream>
@@ -421,18 +422,30 @@ RunSamples check_run(const Scenario& sc, const HjiProblem& pr, double T) {
 }
 
 double halton(long index, int prime_position) {
-  static const std::vector<int> primes = [] {  // the first 80 primes
+  static const std::vector<int> primes = [] {  // the first kHaltonCoordinates primes
     std::vector<int> p;
-    for (int c = 2; p.size() < 80; ++c) {
+    for (int c = 2; p.size() < static_cast<size_t>(kHaltonCoordinates); ++c) {
       bool prime = true;
       for (int d : p) prime = prime && c % d != 0;
       if (prime) p.push_back(c);
     }
     return p;
   }();
-  if (prime_position < 0 || prime_position >= static_cast<int>(primes.size()))
-    throw ConfigError("check hji: the Halton sequence has " + std::to_string(primes.size()) +
-                      " coordinates, got coordinate " + std::to_string(prime_position));
+  if (prime_position < 0)
+    throw ConfigError("check hji: Halton coordinate " + std::to_string(prime_position) +
+                      " is negative");
+  if (prime_position >= kHaltonCoordinates) {
+    // Beyond the 80th prime (419) the first few hundred points of a radical inverse are n/p, a
+    // straight line through the box shared by every such coordinate, so these coordinates are
+    // hashed instead (SplitMix64 of the index and the coordinate: reproducible, uncorrelated).
+    // The PUMA 560 on a plane has 92 (its 60 Φ̃1 among them).
+    std::uint64_t z = static_cast<std::uint64_t>(index) * 0x9E3779B97F4A7C15ULL +
+                      static_cast<std::uint64_t>(prime_position) * 0xD1B54A32D192ED03ULL;
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+    z ^= z >> 31;
+    return static_cast<double>(z >> 11) * 0x1.0p-53;
+  }
   const int b = primes[prime_position];
   double f = 1.0, r = 0.0;
   for (long i = index; i > 0; i /= b) {

@@ -155,8 +155,10 @@ struct RunSamples {
 };
 RunSamples check_run(const Scenario& sc, const HjiProblem& pr, double T);
 
-// (b) N Halton points of the box (radical inverse in the first layout.size() primes, at most 80
-// coordinates; the point 0 of the sequence is skipped).
+// (b) N Halton points of the box (radical inverse in the first layout.size() primes for the
+// first kHaltonCoordinates coordinates, a hash of (index, coordinate) in [0, 1) beyond: see
+// hji_check.cpp; the point 0 of the sequence is skipped).
+inline constexpr int kHaltonCoordinates = 80;
 double halton(long index, int prime_position);
 SampleSummary check_samples(const HjiProblem& pr, const Box& box, long N);
 
