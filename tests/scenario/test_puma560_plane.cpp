@@ -200,9 +200,18 @@ BOOST_AUTO_TEST_SUITE_END()
 
 BOOST_AUTO_TEST_SUITE(closed_loop)
 
+// The horizon of a run: the scenario's 20 s, except in the short variant of a sanitizer build
+// (test_utils.h: under ASan at -O1 this file's 20 s runs of the dead-zone laws had not finished after
+// 9 CPU minutes), where the laws on the dead-zone run their first 2 s; adaptive on the ideal
+// actuator (2,211 right-hand sides over 20 s) keeps the whole horizon.
+double horizon(const std::string& actuator) {
+  return hinfcon::test::short_variant() && actuator != "ideal" ? 2.0 : 20.0;
+}
+
 Trajectory run(const std::string& controller, const std::string& actuator, double tol_scale) {
   const Scenario sc = load_scenario("puma560-plane");
   ScenarioSetup s = build_setup(sc);
+  s.options.T = horizon(actuator);
   s.options.rtol *= tol_scale;
   s.options.atol *= tol_scale;
   Simulator sim(make_closed_loop(sc, s, ControllerRequest{controller, actuator, false}), s.options);
@@ -226,7 +235,7 @@ BOOST_AUTO_TEST_CASE(puma560_plane_runs_the_four_laws_for_20_s) {
     const Trajectory traj = run(c, a, 1.0);
     BOOST_TEST_CONTEXT(c << " on " << a) {
       BOOST_TEST(!traj.stopped_early, traj.stop_message);
-      BOOST_TEST(traj.rows.back()[traj.column("t")] == 20.0);
+      BOOST_TEST(traj.rows.back()[traj.column("t")] == horizon(a));
       BOOST_TEST(traj.max_abs("psi1") <= kLoopPsi);
       double slope_min = INFINITY;
       for (double v : traj.series("loop_slope")) slope_min = std::min(slope_min, v);
@@ -257,6 +266,7 @@ BOOST_AUTO_TEST_CASE(puma560_plane_energy_balance_falls_with_the_tolerance) {
   // and for hinf2 1.6e-7 → 1.5e-8).
   for (const auto& [c, a] : std::vector<std::pair<std::string, std::string>>{
            {"adaptive", "ideal"}, {"hinf2", "deadzone"}}) {
+    if (hinfcon::test::short_variant() && a != "ideal") continue;  // E over 2 s is not the claim
     const double loose = run(c, a, 1.0).max_abs("energy_balance");
     const Trajectory tight = run(c, a, 0.1);
     BOOST_TEST_CONTEXT(c << " on " << a) {
@@ -272,6 +282,11 @@ BOOST_AUTO_TEST_CASE(puma560_plane_hinf2_folds_with_a_small_gamma_phi1) {
   // t = 2.7011 s, the physical root meeting the spurious one of the loop, quadratic through
   // Ω1ᵀΩ1σ/γ²; the stop is a fold certified by interval enclosures (no positive-slope root
   // continues it), with the slope collapsed from 17 at t = 0.
+  if (hinfcon::test::short_variant()) {
+    // test_utils.h: the 3 s hinf2 run to its fold is left out (folds are classified in sim.*)
+    BOOST_TEST_MESSAGE("short variant: the 3 s hinf2 run to its fold is left out");
+    return;
+  }
   Scenario sc = load_scenario("puma560-plane");
   sc.controller.gamma_hinf2[0] = 10.0;
   ScenarioSetup s = build_setup(sc);
