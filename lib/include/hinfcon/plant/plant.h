@@ -45,9 +45,7 @@ class PlantInstant {
   // (5) with (1): the multiplier the plant produces under torque τ.
   VecC lambda(const Vec& tau) const { return lambda_free_ - B_ * tau; }
   // (1): θ̈ = M⁻¹(τ + Jᵀλ − Cθ̇ − G).
-  Vec acceleration(const Vec& tau, const VecC& lambda) const {
-    return chol_.solve(tau + JT_ * lambda - h_);
-  }
+  Vec acceleration(const Vec& tau, const VecC& lambda) const;
   // B = A⁻¹ J M⁻¹: ∂λ_plant/∂τ = −B.
   const MatCN& B() const { return B_; }
   // λ_plant at τ = 0.
@@ -56,7 +54,13 @@ class PlantInstant {
   double det_A() const { return det_A_; }
 
  private:
-  Eigen::LLT<Mat> chol_;
+  // The instant's linear algebra at compile-time sizes where the arm has them (plant.cpp).
+  template <int N, int M>
+  void compute_sized(const RobotModel& robot, const Measurement& m);
+  template <int N>
+  Vec acceleration_sized(const Vec& tau, const VecC& lambda) const;
+
+  Mat chol_L_;  // the Cholesky factor L of M(θ) = L Lᵀ
   MatNC JT_;
   Vec h_;
   MatCN B_;
