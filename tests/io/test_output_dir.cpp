@@ -117,6 +117,20 @@ BOOST_AUTO_TEST_CASE(foreign_directories_and_files_are_refused_before_any_work) 
   BOOST_TEST(nothing_beside(d));
 }
 
+BOOST_AUTO_TEST_CASE(parents_created_for_a_directory_that_cannot_be_made_are_removed) {
+  // The parents are created first; the temporary directory beside the target then fails (a name
+  // of 300 characters is longer than a file name may be: ENAMETOOLONG, also for root). The
+  // constructor throws, and the directories it created are gone again; a parent that existed
+  // before stays.
+  const fs::path base = scratch("parents");
+  fs::create_directories(base);
+  const fs::path d = base / "a" / "b" / std::string(300, 'x');
+  BOOST_TEST(error_of([&] { OutputDir(d.string(), "simulate"); })
+                 .find("cannot create a directory beside it") != std::string::npos);
+  BOOST_TEST(!fs::exists(base / "a"));
+  BOOST_TEST(fs::exists(base));
+}
+
 BOOST_AUTO_TEST_CASE(an_empty_directory_may_be_filled) {
   const fs::path d = scratch("empty");
   fs::create_directories(d);

@@ -84,7 +84,7 @@ OutputDir::OutputDir(const std::string& dir, const std::string& command, const s
   }
   const fs::path parent = p.has_parent_path() ? p.parent_path() : fs::path(".");
   for (fs::path d = parent; !d.empty() && !fs::exists(d, ec); d = d.parent_path())
-    created_parents_.push_back(d.string());
+    created_parents_.dirs.push_back(d.string());
   fs::create_directories(parent, ec);
   tmp_path_ = (parent / (p.filename().string() + ".tmp-" + std::to_string(::getpid()))).string();
   fs::remove_all(tmp_path_, ec);
@@ -94,13 +94,16 @@ OutputDir::OutputDir(const std::string& dir, const std::string& command, const s
                       (ec ? ec.message() : std::string("it exists")) + ")");
 }
 
-OutputDir::~OutputDir() {
-  tmp_.reset();  // removes the temporary directory unless commit() renamed it
-  if (committed_) return;
+OutputDir::CreatedParents::~CreatedParents() {
+  if (keep) return;
   std::error_code ec;
-  for (const std::string& d : created_parents_)
+  for (const std::string& d : dirs)
     if (!fs::remove(d, ec)) break;  // not empty (or already gone): leave it and its parents
 }
+
+// tmp_ (the temporary directory, unless commit() renamed it) goes first, then the parents it
+// was created in (member order).
+OutputDir::~OutputDir() = default;
 
 void OutputDir::commit() {
   write_file_atomic(file(marker_name(command_)), "hinfcon " + command_ + " result\n");
@@ -123,7 +126,7 @@ void OutputDir::commit() {
                       ec.message());
   }
   tmp_->keep();
-  committed_ = true;
+  created_parents_.keep = true;
 }
 
 std::string fnv1a_hex(const std::string& text) {

@@ -46,12 +46,22 @@ class OutputDir {
   static std::string marker_name(const std::string& command);
 
  private:
-  std::string final_, tmp_path_, command_, option_;
-  std::unique_ptr<TemporaryPath> tmp_;
   // The parent directories this object created (innermost first), removed again if still empty
-  // when nothing was committed (an interrupted `simulate --out out/sim` leaves no empty out/).
-  std::vector<std::string> created_parents_;
-  bool committed_ = false;
+  // unless kept (commit): an interrupted `simulate --out out/sim` leaves no empty out/. A member
+  // of its own, declared before tmp_ so that it is destroyed after the temporary directory inside
+  // them is gone, also when the constructor throws after creating them.
+  struct CreatedParents {
+    std::vector<std::string> dirs;
+    bool keep = false;
+    CreatedParents() = default;
+    CreatedParents(const CreatedParents&) = delete;
+    CreatedParents& operator=(const CreatedParents&) = delete;
+    ~CreatedParents();
+  };
+
+  std::string final_, tmp_path_, command_, option_;
+  CreatedParents created_parents_;
+  std::unique_ptr<TemporaryPath> tmp_;
 };
 
 }  // namespace hinfcon
