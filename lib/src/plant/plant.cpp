@@ -22,7 +22,8 @@ namespace {
 // the arms and surfaces that have them (kSized below), Eigen::Dynamic with the capacities of
 // types.h otherwise. The functions of this file are written once over these types; Eigen unrolls
 // the fixed-size instantiations into straight-line code, where the dynamic one pays loop and size
-// bookkeeping on every 2×2 product (#17: about 1,500 instructions per instant for n = 2, m = 1).
+// bookkeeping on every 2×2 product. Measured on the reference run (callgrind, #17):
+// PlantInstant::compute 1,550 → 520 instructions per instant, measure_on_manifold 4,190 → 3,140.
 // A row vector type must be row-major in Eigen.
 template <int R, int C, int RMax = R, int CMax = C>
 using Sized = Eigen::Matrix<double, R, C, (R == 1 && C != 1) ? Eigen::RowMajor : Eigen::ColMajor,
