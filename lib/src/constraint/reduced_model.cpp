@@ -6,6 +6,8 @@
 #include <cmath>
 #include <numeric>
 
+#include "sized_basis.h"
+
 namespace hinfcon {
 
 void Partition::validate(int n, int m) const {
@@ -70,21 +72,11 @@ MatCN SmallSolver::solve(const MatCN& b) const {
 double SmallSolver::determinant() const { return n_ == 1 ? a_ : lu_.determinant(); }
 
 void lagrangian_basis(const Partition& P, const ConstraintEval& c, Mat& L, Mat& L_dot) {
-  const int m = static_cast<int>(c.J.rows()), n = static_cast<int>(c.J.cols()), r = n - m;
-  MatCN J1, J1d;
-  MatC J2, J2d;
-  split_jacobian(P, c.J, J1, J2);
-  split_jacobian(P, c.J_dot, J1d, J2d);
-  const SmallSolver lu(J2);
-  const MatCN X = -lu.solve(J1);                          // −J2⁻¹J1, m×r
-  const MatCN Xd = -lu.solve(MatCN(J1d + J2d * X));      // Ẋ
-  L.setZero(n, r);
-  L_dot.setZero(n, r);
-  for (int j = 0; j < r; ++j) L(P.independent[j], j) = 1.0;
-  for (int i = 0; i < m; ++i) {
-    L.row(P.dependent[i]) = X.row(i);
-    L_dot.row(P.dependent[i]) = Xd.row(i);
-  }
+  sized::dispatch_sizes(static_cast<int>(c.J.cols()), static_cast<int>(c.J.rows()),
+                        [&](auto N, auto M) {
+                          using S = sized::InstantSizes<decltype(N)::value, decltype(M)::value>;
+                          sized::lagrangian_basis<S>(P, c, L, L_dot);  // (15)
+                        });
 }
 
 void reduced_model(const Mat& L, const Mat& L_dot, const Mat& M, const Mat& C, const Vec& G,
@@ -131,13 +123,11 @@ int solve_dependent(const Constraint& c, const Partition& P, Vec& q, MatCN& J, d
 }
 
 void dependent_velocity(const Partition& P, const MatCN& J, Vec& qd) {
-  MatCN J1;
-  MatC J2;
-  split_jacobian(P, J, J1, J2);
-  Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxDof, 1> w(P.independent.size());
-  for (size_t j = 0; j < P.independent.size(); ++j) w[j] = qd[P.independent[j]];
-  const VecC v = -SmallSolver(J2).solve(VecC(J1 * w));  // (13)
-  for (size_t i = 0; i < P.dependent.size(); ++i) qd[P.dependent[i]] = v[i];
+  sized::dispatch_sizes(static_cast<int>(J.cols()), static_cast<int>(J.rows()),
+                        [&](auto N, auto M) {
+                          using S = sized::InstantSizes<decltype(N)::value, decltype(M)::value>;
+                          sized::dependent_velocity<S>(P, J, qd);  // (13)
+                        });
 }
 
 }  // namespace hinfcon
