@@ -269,12 +269,12 @@ BOOST_AUTO_TEST_CASE(puma560_plane_energy_balance_falls_with_the_tolerance) {
   // Integration error, not a modelling error: ten times tighter tolerances, E smaller by more
   // than √10 (the energy_balance_claim's rule; measured 5.6e-8 → 6.3e-9 for adaptive on ideal,
   // and for hinf2 1.6e-7 → 1.5e-8).
+  if (hinfcon::test::short_variant()) {  // E over 2 s is not the claim (the 20 s runs above)
+    BOOST_TEST_MESSAGE("short variant: the fall of E with the tolerance is left out");
+    return;
+  }
   for (const auto& [c, a] : std::vector<std::pair<std::string, std::string>>{
            {"adaptive", "ideal"}, {"hinf2", "deadzone"}}) {
-    if (hinfcon::test::short_variant()) {  // E over 2 s is not the claim (the 20 s runs above)
-      BOOST_TEST_MESSAGE("short variant: the fall of E with the tolerance is left out");
-      return;
-    }
     const double loose = run(c, a, 1.0).max_abs("energy_balance");
     const Trajectory tight = run(c, a, 0.1);
     BOOST_TEST_CONTEXT(c << " on " << a) {

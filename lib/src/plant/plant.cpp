@@ -131,9 +131,10 @@ Vec PlantInstant::acceleration_sized(const Vec& tau, const VecC& lambda) const {
 }
 
 Vec PlantInstant::acceleration(const Vec& tau, const VecC& lambda) const {
-  // the sizes of dispatch_sizes
-  if (chol_L_.rows() == 2) return acceleration_sized<2>(tau, lambda);
-  return acceleration_sized<Eigen::Dynamic>(tau, lambda);
+  Vec qdd;
+  dispatch_sizes(static_cast<int>(chol_L_.rows()), static_cast<int>(JT_.cols()),
+                 [&](auto N, auto) { qdd = acceleration_sized<decltype(N)::value>(tau, lambda); });
+  return qdd;
 }
 
 }  // namespace hinfcon
