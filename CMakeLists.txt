@@ -74,7 +74,23 @@ if(HINFCON_SANITIZE)
   # Every finding stops the program (-fno-sanitize-recover=all): a test under the sanitizers fails
   # on the first report. Run-time options and the suppressions of third-party leaks:
   # tests/sanitizers/ (set on every CTest test of such a build).
+  #
+  # Four of UBSan's checks are left out, since ASan covers what they find in this code and they
+  # cost more than all the other instrumentation together: object-size (an access past its object,
+  # which ASan's shadow memory reports at run time), null (a load through a null pointer, which
+  # ASan reports as a SEGV with its stack), alignment and pointer-overflow. On Eigen's inlined
+  # kernels they put a check on nearly every reference and pointer step. Measured with clang 14 at
+  # -O1: analysis/src/conditions/sampled_conditions.cpp compiled in 53.6 s of CPU with them and
+  # 33.3 s without, the sanitizer build's sources in 1,562 s and 1,217 s (summed per source); and
+  # with them the programs ran 10 to 60 times slower than in the normal build: the former short
+  # variant of scenario.puma560_plane took 101 s, without them 3.7 s. (A null dereference the
+  # compiler can prove is UB it may optimise on, and is no longer reported; a null pointer met at
+  # run time is, by ASan.) The checks that find what ASan cannot
+  # stay: signed overflow, shifts, division by zero, float-to-int overflow, array bounds, bool and
+  # enum values, vptr (a static_cast to the wrong derived class, e.g. a law's workspace), missing
+  # returns, unreachable and the builtins.
   target_compile_options(hinfcon_warnings INTERFACE -fsanitize=address,undefined
+                         -fno-sanitize=alignment,null,object-size,pointer-overflow
                          -fno-sanitize-recover=all -fno-omit-frame-pointer)
   target_link_options(hinfcon_warnings INTERFACE -fsanitize=address,undefined
                       -fno-sanitize-recover=all)

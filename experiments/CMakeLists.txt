@@ -1,8 +1,15 @@
 # The `hinfcon` command-line program: one cmd_*.cpp per subcommand, registered in main.cpp;
 # reproduce/ holds the experiments of `hinfcon reproduce` (one exp_*.cpp per claim).
+# The sources both programs link (hinfcon and hinfcon-mpi below), compiled once: none of them
+# depends on HINFCON_CAMPAIGN_MPI (only cmd_campaign.cpp does, and each program compiles its own).
+add_library(hinfcon_cli_common OBJECT campaign/evaluate_point.cpp common_options.cpp
+            run_summary.cpp)
+target_link_libraries(hinfcon_cli_common PUBLIC hinfcon::hinfcon hinfcon::analysis CLI11::CLI11
+                      nlohmann_json::nlohmann_json hinfcon_warnings)
+target_include_directories(hinfcon_cli_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+
 add_executable(hinfcon_cli
   main.cpp
-  campaign/evaluate_point.cpp
   cmd_campaign.cpp
   cmd_check.cpp
   cmd_check_hji.cpp
@@ -13,9 +20,7 @@ add_executable(hinfcon_cli
   cmd_reproduce.cpp
   cmd_simulate.cpp
   cmd_worstcase.cpp
-  common_options.cpp
   progress.cpp
-  run_summary.cpp
   reproduce/exp_campaign.cpp
   reproduce/exp_compensation.cpp
   reproduce/exp_conditions.cpp
@@ -32,8 +37,8 @@ add_executable(hinfcon_cli
   reproduce/sweep.cpp)
 set_target_properties(hinfcon_cli PROPERTIES OUTPUT_NAME hinfcon
                       RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
-target_link_libraries(hinfcon_cli PRIVATE hinfcon::hinfcon hinfcon::analysis hinfcon::reports
-                      CLI11::CLI11 nlohmann_json::nlohmann_json hinfcon_warnings)
+target_link_libraries(hinfcon_cli PRIVATE hinfcon_cli_common hinfcon::hinfcon hinfcon::analysis
+                      hinfcon::reports CLI11::CLI11 nlohmann_json::nlohmann_json hinfcon_warnings)
 target_include_directories(hinfcon_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 # reproduce/runs.cpp: scenario variants are edited as TOML tables.
 target_link_libraries(hinfcon_cli PRIVATE tomlplusplus::tomlplusplus)
@@ -57,14 +62,13 @@ if(HINFCON_WITH_MPI)
   find_package(MPI COMPONENTS CXX)
 endif()
 if(HINFCON_WITH_MPI AND MPI_CXX_FOUND)
-  add_executable(hinfcon_mpi campaign/mpi_main.cpp campaign/mpi_executor.cpp
-                 campaign/evaluate_point.cpp cmd_campaign.cpp common_options.cpp run_summary.cpp)
+  add_executable(hinfcon_mpi campaign/mpi_main.cpp campaign/mpi_executor.cpp cmd_campaign.cpp)
   set_target_properties(hinfcon_mpi PROPERTIES OUTPUT_NAME hinfcon-mpi
                         RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
   target_include_directories(hinfcon_mpi PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(hinfcon_mpi PRIVATE HINFCON_CAMPAIGN_MPI)
-  target_link_libraries(hinfcon_mpi PRIVATE hinfcon::hinfcon hinfcon::analysis CLI11::CLI11
-                        nlohmann_json::nlohmann_json MPI::MPI_CXX hinfcon_warnings)
+  target_link_libraries(hinfcon_mpi PRIVATE hinfcon_cli_common hinfcon::hinfcon hinfcon::analysis
+                        CLI11::CLI11 nlohmann_json::nlohmann_json MPI::MPI_CXX hinfcon_warnings)
   message(STATUS "hinfcon: MPI ${MPI_CXX_VERSION} found; building hinfcon-mpi")
 else()
   message(STATUS "hinfcon: no MPI (or HINFCON_WITH_MPI=OFF); hinfcon-mpi not built")

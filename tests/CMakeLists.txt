@@ -135,16 +135,13 @@ endif()
 set_tests_properties(${HINFCON_CLI_TESTS} PROPERTIES LABELS cli)
 
 # Under the sanitizers every test runs with the options of tests/sanitizers/: stop at the first
-# report with a stack trace, and leave the leaks of third-party libraries out (lsan.supp); and the
-# heaviest suites run their short variants (HINFCON_TEST_SHORT: fewer cases, shorter horizons,
-# the same code paths; tests/common/test_utils.h).
+# report with a stack trace, and leave the leaks of third-party libraries out (lsan.supp). Every
+# test runs its full cases there, as in the normal build.
 if(HINFCON_SANITIZE)
   set(HINFCON_SANITIZER_ENV
       "ASAN_OPTIONS=detect_leaks=1:halt_on_error=1:strict_string_checks=1"
       "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/sanitizers/lsan.supp:print_suppressions=0"
-      "UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1"
-      # The heavy suites' short variants (tests/common/test_utils.h, short_variant()).
-      "HINFCON_TEST_SHORT=1")
+      "UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1")
   find_program(HINFCON_LLVM_SYMBOLIZER NAMES llvm-symbolizer llvm-symbolizer-14
                PATHS /usr/lib/llvm-14/bin)
   if(HINFCON_LLVM_SYMBOLIZER)  # file:line in the reports' stacks

@@ -2,7 +2,6 @@
 // Shared test helpers: named tolerances and a matrix comparison that prints both matrices and the
 // worst entry when it fails (after Drake's CompareMatrices).
 #include <cmath>
-#include <cstdlib>
 #include <functional>
 #include <random>
 #include <sstream>
@@ -50,17 +49,6 @@ boost::test_tools::predicate_result matrices_near(const Eigen::MatrixBase<A>& a,
   r.message() << "worst entry (" << wi << "," << wj << ") differs by " << worst << " > " << tol
               << "\nA =\n" << a.format(fmt) << "\nB =\n" << b.format(fmt);
   return r;
-}
-
-// The short variant of a heavy suite: HINFCON_TEST_SHORT set (and not "0"), as tests/CMakeLists.txt
-// sets it on every test of a sanitizer build (HINFCON_SANITIZE). Under AddressSanitizer the
-// heaviest suites run 10 to 60 times slower, and that run is for memory and undefined-behaviour
-// errors on every code path, not for the figures: a suite that reads this runs fewer cases or a
-// shorter horizon through the same code, and still asserts what holds at that size. The normal
-// suite runs the full variant; `HINFCON_TEST_SHORT=1 ./build/tests/test_...` the short one.
-inline bool short_variant() {
-  const char* v = std::getenv("HINFCON_TEST_SHORT");
-  return v && *v && std::string(v) != "0";
 }
 
 // A fixed-seed generator so a failing case can be re-run.

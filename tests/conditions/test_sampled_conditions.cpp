@@ -2,9 +2,6 @@
 // expressions in the tool point of a serial chain, each against an independent value: the closed
 // forms of the three-link planar arm (l = 1 m, tool at the end of link 3), the chain's own
 // kinematics (chain_dynamics.h), finite differences, JL = 0 and the vertex enumeration.
-// The sanitizer build's short variant (test_utils.h, short_variant()) samples the manifolds with a
-// quarter of the points and starts 2 local minimisations instead of 8; every check runs on each
-// point as in the full variant.
 #define BOOST_TEST_MODULE sampled_conditions
 #include "conditions/conditions_tests.h"
 #include "hinfcon/analysis/conditions/sampled_conditions.h"
@@ -17,11 +14,6 @@ namespace {
 // practice to round-off. The polish onto the singular set converges to |F| ≤ 1e-14.
 constexpr double kOnManifold = 1e-9;
 constexpr double kSingular = 1e-9;
-
-// The number of manifold samples of a full-variant case, a quarter of it in the short variant,
-// and the local minimisations of σ_min(J2) and condition 3 (check_sampled_conditions' default 8).
-int samples(int full) { return hinfcon::test::short_variant() ? full / 4 : full; }
-int minimisations() { return hinfcon::test::short_variant() ? 2 : 8; }
 
 // Closed forms of the planar three-link arm: tool point and the absolute link angles.
 double px(const Vec& q) { return std::cos(q[0]) + std::cos(q[0] + q[1]) + std::cos(q[0] + q[1] + q[2]); }
@@ -155,11 +147,11 @@ BOOST_AUTO_TEST_CASE(three_link_wall_singular_set_is_the_closed_form) {
   const Partition P = partition({0, 1}, {2});
   SampleOptions so;
   so.partition = P;
-  so.samples = samples(400);
+  so.samples = 400;
   const SampledManifold man = sample_manifold(*setup.constraint, setup.q0, so);
-  // The branch reaches about half of the θ¹ box (more than a quarter in both variants).
-  BOOST_TEST(man.samples.size() > static_cast<size_t>(so.samples / 4));
-  BOOST_TEST(man.samples.size() + man.unreached.size() == static_cast<size_t>(so.samples + 1));
+  // The branch reaches about half of the θ¹ box.
+  BOOST_TEST(man.samples.size() > 100u);
+  BOOST_TEST(man.samples.size() + man.unreached.size() == 401u);
   const double branch = std::sin(setup.q0.sum());
   for (const ManifoldSample& s : man.samples) {
     BOOST_TEST(std::abs(px(s.q) - 1.5) < kOnManifold);
@@ -171,7 +163,7 @@ BOOST_AUTO_TEST_CASE(three_link_wall_singular_set_is_the_closed_form) {
     solvable += std::abs(1.5 - std::cos(t[0]) - std::cos(t[0] + t[1])) <= 1.0;
   BOOST_TEST(solvable == 0);  // and every solvable θ¹ of the box is reached (the branch's set)
   const SampledConditionsReport r = check_sampled_conditions(
-      *setup.robot, *setup.constraint, man, options_of(sc, setup, P), minimisations());
+      *setup.robot, *setup.constraint, man, options_of(sc, setup, P));
   for (std::size_t i = 0; i < man.samples.size(); ++i)
     BOOST_TEST(std::abs(r.points[i].c2.margin - std::abs(std::sin(man.samples[i].q.sum()))) <
                kRoundoff);
@@ -205,11 +197,11 @@ BOOST_AUTO_TEST_CASE(tool_on_a_point_singular_where_links_2_and_3_align) {
   BOOST_TEST(std::abs(py(seed) - 0.3) < kOnManifold);
   SampleOptions so;
   so.partition = P;
-  so.samples = samples(300);
+  so.samples = 300;
   const SampledManifold man = sample_manifold(*c, seed, so);
   const SampledConditionsReport r =
-      check_sampled_conditions(*setup.robot, *c, man, options_of(sc, setup, P), minimisations());
-  BOOST_TEST(man.samples.size() > static_cast<size_t>(so.samples / 15));
+      check_sampled_conditions(*setup.robot, *c, man, options_of(sc, setup, P));
+  BOOST_TEST(man.samples.size() > 20u);
   for (std::size_t i = 0; i < man.samples.size(); ++i) {
     const Vec& q = man.samples[i].q;
     BOOST_TEST(std::abs(px(q) - 1.5) < kOnManifold);
@@ -270,10 +262,9 @@ BOOST_AUTO_TEST_CASE(planar3_wall_end_to_end) {
   o.set = Condition3Set::kBox;
   SampleOptions so;
   so.partition = o.partition;
-  so.samples = samples(200);
+  so.samples = 200;
   const SampledConditionsReport r = check_sampled_conditions(
-      *setup.robot, *setup.constraint, sample_manifold(*setup.constraint, setup.q0, so), o,
-      minimisations());
+      *setup.robot, *setup.constraint, sample_manifold(*setup.constraint, setup.q0, so), o);
   const SampledPath p =
       check_sampled_path(*setup.robot, *setup.constraint, *setup.desired, sc.numerics.T, o);
   BOOST_TEST(p.on_constraint);

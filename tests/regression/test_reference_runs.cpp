@@ -12,10 +12,6 @@
 // The energy balance and D(t) max are themselves integration error and are checked by their own
 // tests, not here.
 //
-// The sanitizer build's short variant (tests/common/test_utils.h, short_variant()) reruns only the
-// rows that set their own horizon with --T (at most 5 s: the time modes and the disturbed runs),
-// against the same recorded figures.
-//
 // To record the reference (only before a refactor, knowingly; HINFCON_REFERENCE_BINARY names the
 // hinfcon of the commit before the change, default the one of this build):
 //   HINFCON_RECORD_REFERENCE=1 ./build/tests/test_regression_reference_runs
@@ -31,8 +27,6 @@
 #include <sstream>
 #include <string>
 #include <vector>
-
-#include "common/test_utils.h"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -57,12 +51,6 @@ struct ReferenceRun {
   double rel = kRelTol;
 };
 
-// Whether the run of these arguments belongs to this variant: every run, or in the short one
-// those with their own --T.
-bool in_variant(const std::string& args) {
-  return !hinfcon::test::short_variant() || (" " + args + " ").find(" --T ") != std::string::npos;
-}
-
 std::vector<ReferenceRun> reference_runs() {
   std::ifstream in(source("tests/regression/reference_runs.txt"));
   BOOST_REQUIRE_MESSAGE(in, "cannot read tests/regression/reference_runs.txt");
@@ -76,7 +64,7 @@ std::vector<ReferenceRun> reference_runs() {
       line = line.substr(sp + 1);
     }
     r.args = line;
-    if (in_variant(r.args)) out.push_back(r);
+    out.push_back(r);
   }
   return out;
 }
@@ -142,17 +130,13 @@ BOOST_AUTO_TEST_CASE(reference_runs_keep_their_metrics) {
   fs::remove_all(work);
   const fs::path ref_path = source("tests/regression/reference_metrics.json");
   if (const char* rec = std::getenv("HINFCON_RECORD_REFERENCE"); rec && std::string(rec) == "1") {
-    BOOST_REQUIRE_MESSAGE(!hinfcon::test::short_variant(),
-                          "HINFCON_RECORD_REFERENCE records every run: unset HINFCON_TEST_SHORT");
     std::ofstream(ref_path) << recorded.dump(1) << "\n";  // doubles round-trip (17 digits)
     BOOST_TEST_MESSAGE("recorded " << ref_path);
     return;
   }
   std::ifstream in(ref_path);
   BOOST_REQUIRE_MESSAGE(in, "cannot read " << ref_path);
-  json ref = json::array();  // the recorded runs of this variant, in the file's order
-  for (const json& entry : json::parse(in))
-    if (in_variant(entry.at("args").get<std::string>())) ref.push_back(entry);
+  const json ref = json::parse(in);
   BOOST_REQUIRE_EQUAL(ref.size(), recorded.size());
   for (size_t k = 0; k < ref.size(); ++k) {
     const json& a = ref[k]["metrics"];

@@ -159,17 +159,11 @@ BOOST_AUTO_TEST_CASE(condition2_is_the_closed_form_of_dz_dq2) {
   const ScenarioSetup setup = build_setup(sc);
   const ConditionsOptions o = conditions_options(sc, setup);
   BOOST_TEST(o.partition.dependent == std::vector<int>{1});
-  // The short variant of a sanitizer build (test_utils.h) checks an eighth of the samples and not
-  // the desired path (check_sampled_path runs under the sanitizers in conditions.sampled_conditions):
-  // under ASan at -O1 this case took about 5 minutes of the CI's sanitizer stage (2.3 s in the
-  // normal build), half of it the certified condition-3 minimum at every path sample of the
-  // 6-link chain, a third the Nelder-Mead location of the singular set.
-  const bool short_run = hinfcon::test::short_variant();
   SampleOptions so;
   so.partition = o.partition;
-  so.samples = short_run ? 25 : 200;
+  so.samples = 200;
   const SampledManifold man = sample_manifold(*setup.constraint, setup.q0, so);
-  BOOST_TEST(man.samples.size() > (short_run ? 2u : 20u));
+  BOOST_TEST(man.samples.size() > 20u);
   const SampledConditionsReport r =
       check_sampled_conditions(*setup.robot, *setup.constraint, man, o);
   for (size_t i = 0; i < man.samples.size(); ++i) {
@@ -189,16 +183,14 @@ BOOST_AUTO_TEST_CASE(condition2_is_the_closed_form_of_dz_dq2) {
   }
   // Along the desired path the margin is the closed form's minimum over the path samples (the
   // check refines in t, so it may find a little less) and at least the 0.52 the file states.
-  if (!short_run) {
-    const SampledPath path =
-        check_sampled_path(*setup.robot, *setup.constraint, *setup.desired, sc.numerics.T, o);
-    BOOST_TEST(path.on_constraint);
-    double sampled = INFINITY;
-    for (const Vec& q : path.theta) sampled = std::min(sampled, std::abs(dz_dq2(*setup.robot, q)));
-    BOOST_TEST(path.min_margin <= sampled + kRoundoff);
-    BOOST_TEST(path.min_margin > sampled - 1e-6);
-    BOOST_TEST(path.min_margin >= 0.52);
-  }
+  const SampledPath path =
+      check_sampled_path(*setup.robot, *setup.constraint, *setup.desired, sc.numerics.T, o);
+  BOOST_TEST(path.on_constraint);
+  double sampled = INFINITY;
+  for (const Vec& q : path.theta) sampled = std::min(sampled, std::abs(dz_dq2(*setup.robot, q)));
+  BOOST_TEST(path.min_margin <= sampled + kRoundoff);
+  BOOST_TEST(path.min_margin > sampled - 1e-6);
+  BOOST_TEST(path.min_margin >= 0.52);
   // Condition 3 at the true Φ1 and at Φ̂1(0): (1+α)I + κM ≻ 0, M ≻ 0 on the samples.
   BOOST_TEST(r.at_true.value() > 1.0 + o.alpha - 1e-9);
   BOOST_TEST(r.at_hat0.value() > 1.0 + o.alpha - 1e-9);
@@ -208,15 +200,13 @@ BOOST_AUTO_TEST_SUITE_END()
 
 BOOST_AUTO_TEST_SUITE(closed_loop)
 
-// The horizon of a run: the scenario's 20 s, except in the short variant of a sanitizer build
-// (test_utils.h: under ASan at -O1 this file's 20 s runs of the dead-zone laws had not finished after
-// 9 CPU minutes), where every law runs its first 2 s.
-double horizon() { return hinfcon::test::short_variant() ? 2.0 : 20.0; }
+// The horizon of every run: the scenario's.
+constexpr double kHorizon = 20.0;
 
 Trajectory run(const std::string& controller, const std::string& actuator, double tol_scale) {
   const Scenario sc = load_scenario("puma560-plane");
   ScenarioSetup s = build_setup(sc);
-  s.options.T = horizon();
+  BOOST_REQUIRE_EQUAL(s.options.T, kHorizon);
   s.options.rtol *= tol_scale;
   s.options.atol *= tol_scale;
   Simulator sim(make_closed_loop(sc, s, ControllerRequest{controller, actuator, false}), s.options);
@@ -240,7 +230,7 @@ BOOST_AUTO_TEST_CASE(puma560_plane_runs_the_four_laws_for_20_s) {
     const Trajectory traj = run(c, a, 1.0);
     BOOST_TEST_CONTEXT(c << " on " << a) {
       BOOST_TEST(!traj.stopped_early, traj.stop_message);
-      BOOST_TEST(traj.rows.back()[traj.column("t")] == horizon());
+      BOOST_TEST(traj.rows.back()[traj.column("t")] == kHorizon);
       BOOST_TEST(traj.max_abs("psi1") <= kLoopPsi);
       double slope_min = INFINITY;
       for (double v : traj.series("loop_slope")) slope_min = std::min(slope_min, v);
@@ -269,10 +259,6 @@ BOOST_AUTO_TEST_CASE(puma560_plane_energy_balance_falls_with_the_tolerance) {
   // Integration error, not a modelling error: ten times tighter tolerances, E smaller by more
   // than √10 (the energy_balance_claim's rule; measured 5.6e-8 → 6.3e-9 for adaptive on ideal,
   // and for hinf2 1.6e-7 → 1.5e-8).
-  if (hinfcon::test::short_variant()) {  // E over 2 s is not the claim (the 20 s runs above)
-    BOOST_TEST_MESSAGE("short variant: the fall of E with the tolerance is left out");
-    return;
-  }
   for (const auto& [c, a] : std::vector<std::pair<std::string, std::string>>{
            {"adaptive", "ideal"}, {"hinf2", "deadzone"}}) {
     const double loose = run(c, a, 1.0).max_abs("energy_balance");
@@ -290,11 +276,6 @@ BOOST_AUTO_TEST_CASE(puma560_plane_hinf2_folds_with_a_small_gamma_phi1) {
   // t = 2.7011 s, the physical root meeting the spurious one of the loop, quadratic through
   // Ω1ᵀΩ1σ/γ²; the stop is a fold certified by interval enclosures (no positive-slope root
   // continues it), with the slope collapsed from 17 at t = 0.
-  if (hinfcon::test::short_variant()) {
-    // test_utils.h: the 3 s hinf2 run to its fold is left out (folds are classified in sim.*)
-    BOOST_TEST_MESSAGE("short variant: the 3 s hinf2 run to its fold is left out");
-    return;
-  }
   Scenario sc = load_scenario("puma560-plane");
   sc.controller.gamma_hinf2[0] = 10.0;
   ScenarioSetup s = build_setup(sc);

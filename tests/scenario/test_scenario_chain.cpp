@@ -637,11 +637,7 @@ BOOST_AUTO_TEST_CASE(planar3_wall_from_rest_does_not_depend_on_the_horizon) {
   // The fold's time is located by steps that shrink towards it (last step 1.5e-12 s); the two
   // runs' stops differed by 4e-12 s (gamma 100) and 6e-11 s (gamma 40).
   constexpr double kStopTimeTol = 1e-8;
-  // The short variant (test_utils.h): gamma 100 only, the same two horizons.
-  const std::vector<double> gammas = hinfcon::test::short_variant()
-                                         ? std::vector<double>{100.0}
-                                         : std::vector<double>{40.0, 100.0};
-  for (const double gamma : gammas) {
+  for (const double gamma : {40.0, 100.0}) {
     Scenario sc = load_scenario("planar3-wall");
     sc.start.theta_dot.setZero();
     sc.controller.gamma_hinf2[0] = gamma;
@@ -694,12 +690,10 @@ BOOST_AUTO_TEST_CASE(planar3_wall_runs_the_four_laws_for_20_s) {
   for (const auto& [c, a] : std::vector<std::pair<std::string, std::string>>{
            {"adaptive", "ideal"}, {"adaptive-inverse", "deadzone"}, {"hinf1", "deadzone"},
            {"hinf2", "deadzone"}}) {
-    // The short variant (test_utils.h): the first 2 s of each run.
-    const double T = hinfcon::test::short_variant() ? 2.0 : 20.0;
-    const Trajectory traj = run_planar3_wall(c, a, T);
+    const Trajectory traj = run_planar3_wall(c, a, 20.0);
     BOOST_TEST_CONTEXT(c << " on " << a) {
       BOOST_TEST(!traj.stopped_early, traj.stop_message);
-      BOOST_TEST(traj.rows.back()[traj.column("t")] == T);
+      BOOST_TEST(traj.rows.back()[traj.column("t")] == 20.0);
       BOOST_TEST(traj.max_abs("psi1") <= kLoopPsi);
       double slope_min = INFINITY;
       for (double v : traj.series("loop_slope")) slope_min = std::min(slope_min, v);
@@ -727,7 +721,6 @@ BOOST_AUTO_TEST_CASE(planar3_wall_energy_balance_shrinks_with_the_tolerance) {
   ScenarioSetup s = build_setup(sc);
   s.options.rtol *= 0.1;
   s.options.atol *= 0.1;
-  if (hinfcon::test::short_variant()) s.options.T = 2.0;  // test_utils.h
   Simulator sim(make_closed_loop(sc, s, ControllerRequest{"adaptive", "ideal", false}), s.options);
   const Trajectory traj = sim.run(s.q0, s.qd0);
   BOOST_TEST(!traj.stopped_early, traj.stop_message);

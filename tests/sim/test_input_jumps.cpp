@@ -79,13 +79,9 @@ BOOST_AUTO_TEST_CASE(continued_runs_take_the_global_stages_root_at_every_input_j
   constexpr double kRootTol = 1e-6, kStateTol = 1e-6;
   constexpr double T = 20.0;
   constexpr int K = 40;
-  // The short variant of a sanitizer build (test_utils.h) takes one energy and one seed per law:
-  // the same 39 jumps through the same code: under ASan 14 s instead of 54 s.
-  const bool short_run = hinfcon::test::short_variant();
   for (const char* law : {"hinf2", "hinf1"})
     for (double E : {1.0, 10.0})
       for (unsigned seed : {1u, 2u}) {
-        if (short_run && (E != 10.0 || seed != 1u)) continue;
         BOOST_TEST_CONTEXT(law << ", E = " << E << ", seed " << seed) {
           const DisturbanceSpec d = worst_case_like(seed, T, K, E);
           const Trajectory global = run(law, d, T, false), cont = run(law, d, T, true),

@@ -8,15 +8,11 @@
 // on the dead-zone and the backlash) dopri5, the explicit pair the measurements favour
 // (sim/integrator.cpp), agrees with CVODES Adams to 1e-6 on θ and λ, with the same events. (Verner
 // 6(5) needs more than the 500,000 steps per interval for the backlash at rtol 1e-11.)
-// The sanitizer build's short variant (test_utils.h, short_variant()) compares three of the runs
-// (one per actuator) over the first 2 s instead of nine over 20 s: under AddressSanitizer the full
-// comparison had not finished after 8 min.
 #include <boost/test/unit_test.hpp>
 #include <cmath>
 #include <string>
 #include <vector>
 
-#include "common/test_utils.h"
 #include "hinfcon/common/error.h"
 #include "hinfcon/control/factory.h"
 #include "hinfcon/scenario/build.h"
@@ -168,11 +164,8 @@ BOOST_AUTO_TEST_CASE(a_recoverable_stage_failure_is_retried_with_smaller_steps) 
 
 namespace {
 
-// The horizon of the comparisons: the scenario's 20 s, or 2 s in the short variant.
-double horizon() { return hinfcon::test::short_variant() ? 2.0 : 20.0; }
-
-// The reference run of a controller and actuator on planar2-wall (the scenario's start) over
-// horizon(), with the method and the tolerances given.
+// The reference run of a controller and actuator on planar2-wall (20 s, the scenario's start),
+// with the method and the tolerances given.
 Trajectory reference_run(ControllerKind c, ActuatorKind a, IntegratorMethod m, double rtol,
                          double atol) {
   Scenario sc = load_scenario("planar2-wall");
@@ -180,7 +173,6 @@ Trajectory reference_run(ControllerKind c, ActuatorKind a, IntegratorMethod m, d
   ScenarioSetup st = build_setup(sc);
   BOOST_REQUIRE(st.options.method == m);
   BOOST_REQUIRE_EQUAL(st.options.T, 20.0);
-  st.options.T = horizon();
   st.options.rtol = rtol;
   st.options.atol = atol;
   st.options.root_count_every = 0;
@@ -224,15 +216,9 @@ BOOST_AUTO_TEST_CASE(explicit_pairs_agree_with_cvodes_on_the_reference_runs) {
   // with the dead-zone (47) and the backlash (51).
   std::vector<std::pair<ControllerKind, ActuatorKind>> runs = {
       {ControllerKind::kComputedTorque, ActuatorKind::kIdeal}};
-  if (hinfcon::test::short_variant()) {  // one law on each actuator
-    runs.push_back({ControllerKind::kHinf2, ActuatorKind::kDeadzone});
-    runs.push_back({ControllerKind::kHinf1, ActuatorKind::kBacklash});
-  } else {
-    for (ControllerKind c : {ControllerKind::kAdaptive, ControllerKind::kAdaptiveInverse,
-                             ControllerKind::kHinf1, ControllerKind::kHinf2})
-      for (ActuatorKind a : {ActuatorKind::kDeadzone, ActuatorKind::kBacklash})
-        runs.push_back({c, a});
-  }
+  for (ControllerKind c : {ControllerKind::kAdaptive, ControllerKind::kAdaptiveInverse,
+                           ControllerKind::kHinf1, ControllerKind::kHinf2})
+    for (ActuatorKind a : {ActuatorKind::kDeadzone, ActuatorKind::kBacklash}) runs.push_back({c, a});
   for (const auto& [c, a] : runs) {
       const Trajectory ref =
           reference_run(c, a, IntegratorMethod::kAdams, kTightRtol, kTightAtol);

@@ -251,9 +251,6 @@ BOOST_AUTO_TEST_CASE(parallel_finite_difference_gradient_is_thread_independent) 
   cp[2] = c[2] - h;
   const double fm = cp.squaredNorm() * sys.ratio(cp);
   BOOST_TEST(g1[2] == (fp - fm) / (2.0 * h));
-  // The short variant (tests/common/test_utils.h) stops here: the MMA searches below repeat the
-  // evaluations above (1 and 2 threads) several times.
-  if (hinfcon::test::short_variant()) return;
 
   SearchOptions o;
   o.algorithm = Algorithm::kMma;
