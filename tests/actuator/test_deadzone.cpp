@@ -168,6 +168,11 @@ BOOST_AUTO_TEST_CASE(inverse_derivative_and_slope_match_central_differences) {
                       (2.0 * h);
     BOOST_TEST_CONTEXT("tau_d = " << tau_d) {
       BOOST_TEST(std::abs(smooth_deadzone_inverse_derivative(phi_hat, tau_d, e0) - fd) <= kTol);
+      // Both from one evaluation of χ (the force loop's form): the same bits as the two apart.
+      double derivative = NAN;
+      BOOST_TEST(smooth_deadzone_inverse(phi_hat, tau_d, e0, derivative) ==
+                 smooth_deadzone_inverse(phi_hat, tau_d, e0));
+      BOOST_TEST(derivative == smooth_deadzone_inverse_derivative(phi_hat, tau_d, e0));
     }
   }
   // (47): the branch slopes, and 0 inside the band; at a kink the branch deadzone() takes.

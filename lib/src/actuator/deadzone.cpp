@@ -70,6 +70,13 @@ double smooth_deadzone_inverse_derivative(const Eigen::Vector4d& phi_hat, double
   return smooth_deadzone_inverse_derivative_of(phi_hat, tau_d, e0);  // d/dτ_d (53)
 }
 
+double smooth_deadzone_inverse(const Eigen::Vector4d& phi_hat, double tau_d, double e0,
+                               double& derivative) {
+  check_slopes(phi_hat);
+  check_width("chi_r (54)", e0);
+  return smooth_deadzone_inverse_and_derivative_of(phi_hat, tau_d, e0, derivative);
+}
+
 double deadzone_slope(const DeadzoneParams& p, double u) {
   if (u >= p.b_r) return p.m_r;  // the branches of deadzone() (47)
   if (u <= p.b_l) return p.m_l;

@@ -200,27 +200,34 @@ bool AdaptiveLaw::command(const Measurement& m, LawWorkspace& base, const VecC& 
   if (inverse_ == ActuatorKind::kBacklash)
     for (int i = 0; i < n; ++i)
       s.tau_d_dot[i] = (s.tau_d[i] - m.z[layout_.filter + i]) / a_.tau_d_filter;  // filtered τ̇_d
-  input(m, s);
+  // ∂u/∂λ only where the law has one (the backlash inverse's plant has memory; a sensor's f̃ does
+  // not depend on λ).
+  const bool jacobian = du && inverse_ != ActuatorKind::kBacklash && w.lambda_enters;
+  Vec chain;
+  input(m, s, jacobian ? &chain : nullptr);
   s.tau_d_u = s.tau_d;
   s.tau_d_dot_u = s.tau_d_dot;
   s.hold.setZero(n);
   u = s.u;
   if (!du) return true;
-  if (inverse_ == ActuatorKind::kBacklash || !w.lambda_enters) return false;
-  input_jacobian(m, w, *du);
+  if (!jacobian) return false;
+  input_jacobian(m, w, chain, *du);
   return true;
 }
 
-void AdaptiveLaw::input(const Measurement& m, ControllerSignals& s) const {
+void AdaptiveLaw::input(const Measurement& m, ControllerSignals& s, Vec* chain) const {
   const int n = layout_.n;
   s.u.resize(n);
+  if (chain) chain->setOnes(n);  // ∂u_i/∂τ_d,i = 1 for u = τ_d
   switch (inverse_) {
     case ActuatorKind::kIdeal: s.u = s.tau_d; break;  // Section III, or an ideal actuator
     case ActuatorKind::kDeadzone:
-      for (int i = 0; i < n; ++i)
-        s.u[i] = smooth_deadzone_inverse(
-            Eigen::Vector4d(Eigen::Map<const Eigen::Vector4d>(m.z.data() + layout_.phi2 + 4 * i)),
-            s.tau_d[i], a_.e0);  // (53)
+      for (int i = 0; i < n; ++i) {
+        const Eigen::Vector4d phi2(
+            Eigen::Map<const Eigen::Vector4d>(m.z.data() + layout_.phi2 + 4 * i));
+        s.u[i] = chain ? smooth_deadzone_inverse(phi2, s.tau_d[i], a_.e0, (*chain)[i])
+                       : smooth_deadzone_inverse(phi2, s.tau_d[i], a_.e0);  // (53)
+      }
       break;
     case ActuatorKind::kBacklash:
       for (int i = 0; i < n; ++i)
@@ -231,19 +238,11 @@ void AdaptiveLaw::input(const Measurement& m, ControllerSignals& s) const {
   }
 }
 
-void AdaptiveLaw::input_jacobian(const Measurement& m, const LawWorkspace& base,
+void AdaptiveLaw::input_jacobian(const Measurement& m, const LawWorkspace& base, const Vec& chain,
                                  MatNC& du) const {
   const auto& w = static_cast<const AdaptiveWorkspace&>(base);
   const ControllerSignals& s = w.s;
   const int n = layout_.n;
-  Vec chain(n);  // ∂u_i/∂τ_d,i (1 for u = τ_d)
-  for (int i = 0; i < n; ++i)
-    chain[i] = inverse_ == ActuatorKind::kDeadzone
-                   ? smooth_deadzone_inverse_derivative(
-                         Eigen::Vector4d(
-                             Eigen::Map<const Eigen::Vector4d>(m.z.data() + layout_.phi2 + 4 * i)),
-                         s.tau_d[i], a_.e0)
-                   : 1.0;
   const Eigen::Map<const Eigen::VectorXd> phi1 = m.z.segment(layout_.phi1, layout_.p);
   du.resize(n, w.m);
   Vec dv(n);

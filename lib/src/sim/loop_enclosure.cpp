@@ -140,8 +140,7 @@ void inverse_range(const Chain& c, int i, const I& tau_d, I& u, I& du) {
   const Eigen::Vector4d phi(
       Eigen::Map<const Eigen::Vector4d>(c.m->z.data() + c.law->layout().phi2 + 4 * i));
   const double e0 = c.law->adaptation().e0;
-  u = smooth_deadzone_inverse_of(phi, tau_d, e0);                // (53)
-  du = smooth_deadzone_inverse_derivative_of(phi, tau_d, e0);    // d(53)/dτ_d
+  u = smooth_deadzone_inverse_and_derivative_of(phi, tau_d, e0, du);  // (53), d(53)/dτ_d
 }
 
 // The section-dependent part: τ_d over Δλ ∈ dl and its derivative τ_d'(λ) over it.

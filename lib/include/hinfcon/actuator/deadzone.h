@@ -33,6 +33,11 @@ double smooth_deadzone_inverse(const Eigen::Vector4d& phi_hat, double tau_d, dou
 // d/dτ_d of (53), with χ_r' = (2/e0) χ_r χ_l = −χ_l':
 //   χ_r/m̂_r + χ_l/m̂_l + ((τ_d + (m_r b_r)^)/m̂_r − (τ_d + (m_l b_l)^)/m̂_l)(2/e0) χ_r χ_l.
 double smooth_deadzone_inverse_derivative(const Eigen::Vector4d& phi_hat, double tau_d, double e0);
+// Both at once, (53) returned and its d/dτ_d in `derivative`, from one evaluation of χ_r and χ_l:
+// the force loop's Newton solve asks for both at every trial λ (control/adaptive_law.cpp). The
+// same expressions in the same order as the two functions above, so the same bits.
+double smooth_deadzone_inverse(const Eigen::Vector4d& phi_hat, double tau_d, double e0,
+                               double& derivative);
 
 // (53), (54) and d/dτ_d of (53) for any scalar T with exp (double, an interval, a dual number):
 // the functions above are these at T = double, after checking their arguments.
@@ -52,12 +57,22 @@ T smooth_deadzone_inverse_of(const Eigen::Vector4d& phi_hat, const T& tau_d, dou
   return (tau_d - T(phi_hat[1])) / T(phi_hat[0]) * chi_r_of(tau_d, e0) +
          (tau_d - T(phi_hat[3])) / T(phi_hat[2]) * chi_l_of(tau_d, e0);
 }
+// (53) returned and d/dτ_d of it in `derivative`, from one evaluation of χ_r, χ_l; (53) in the
+// same order of operations as smooth_deadzone_inverse_of.
+template <class T>
+T smooth_deadzone_inverse_and_derivative_of(const Eigen::Vector4d& phi_hat, const T& tau_d,
+                                            double e0, T& derivative) {
+  const T cr = chi_r_of(tau_d, e0), cl = chi_l_of(tau_d, e0);
+  const T ar = (tau_d - T(phi_hat[1])) / T(phi_hat[0]), al = (tau_d - T(phi_hat[3])) / T(phi_hat[2]);
+  derivative = cr / T(phi_hat[0]) + cl / T(phi_hat[2]) + (ar - al) * T(2.0 / e0) * cr * cl;
+  return ar * cr + al * cl;
+}
 template <class T>
 T smooth_deadzone_inverse_derivative_of(const Eigen::Vector4d& phi_hat, const T& tau_d,
                                         double e0) {
-  const T cr = chi_r_of(tau_d, e0), cl = chi_l_of(tau_d, e0);
-  const T ar = (tau_d - T(phi_hat[1])) / T(phi_hat[0]), al = (tau_d - T(phi_hat[3])) / T(phi_hat[2]);
-  return cr / T(phi_hat[0]) + cl / T(phi_hat[2]) + (ar - al) * T(2.0 / e0) * cr * cl;
+  T derivative;
+  smooth_deadzone_inverse_and_derivative_of(phi_hat, tau_d, e0, derivative);
+  return derivative;
 }
 // dτ/du of (47): m_r for u ≥ b_r, m_l for u ≤ b_l, 0 inside the dead band (at a kink, the slope
 // of the branch deadzone() takes there).

@@ -117,8 +117,11 @@ class AdaptiveLaw final : public Law {
 
  private:
   void prepare_common(const Measurement& m, LawWorkspace& w, const Vec* f_measured) const;
-  void input(const Measurement& m, ControllerSignals& s) const;  // u from τ_d (53)/(59)
-  void input_jacobian(const Measurement& m, const LawWorkspace& w, MatNC& du) const;
+  // u from τ_d (53)/(59); with `chain` also ∂u_i/∂τ_d,i (dead-zone or none: the loop asks for no
+  // derivative of the backlash inverse), from the same evaluation of (53).
+  void input(const Measurement& m, ControllerSignals& s, Vec* chain = nullptr) const;
+  void input_jacobian(const Measurement& m, const LawWorkspace& w, const Vec& chain,
+                      MatNC& du) const;
 
   std::unique_ptr<Design> design_;
   std::shared_ptr<const RobotModel> robot_;  // the structure of (8): the regressor
