@@ -24,8 +24,6 @@ using hinfcon::test::uniform;
 
 namespace hinfcon::test {
 
-inline constexpr double kPi = 3.141592653589793;
-
 // ∂Ψ/∂θ at q by central differences with the step kCentralStep (accurate to kCentralTol).
 inline MatCN central_jacobian(const Constraint& c, const Vec& q) {
   const int n = static_cast<int>(q.size());
@@ -44,4 +42,3 @@ inline MatCN central_jacobian(const Constraint& c, const Vec& q) {
 }  // namespace hinfcon::test
 
 using hinfcon::test::central_jacobian;
-using hinfcon::test::kPi;

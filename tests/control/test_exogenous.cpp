@@ -12,13 +12,12 @@
 #include <random>
 
 #include "hinfcon/analysis/worstcase/disturbance_basis.h"
+#include "hinfcon/common/types.h"
 #include "hinfcon/control/exogenous.h"
 
 using namespace hinfcon;
 
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 // The definition (exogenous.h), one cos or sin per term.
 double direct(const std::vector<double>& a, double t) {

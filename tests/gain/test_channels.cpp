@@ -19,8 +19,6 @@ using namespace hinfcon;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-
 // The energy balance is an identity, so E(t) is integration error. Measured at rtol 1e-8 over
 // T = 3 s with one channel on: 4.5e-9 … 2.1e-8 (hinf1, hinf2; torque, force, velocity; the
 // undisturbed runs of tests/control spread 2.3e-9 … 1.24e-8); bound 4e-8, twice the largest.

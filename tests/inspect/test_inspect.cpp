@@ -42,8 +42,6 @@ std::string robot_file(const std::string& stem) {
   return (std::filesystem::path(HINFCON_SOURCE_DIR) / "lib" / "robots" / (stem + ".toml")).string();
 }
 
-constexpr double kPi = 3.14159265358979323846;
-
 // The number of entries of `lines` that contain every fragment.
 int count_lines(const std::vector<std::string>& lines, std::initializer_list<const char*> fragments) {
   return static_cast<int>(std::count_if(lines.begin(), lines.end(), [&](const std::string& l) {

@@ -10,6 +10,7 @@
 #include "hinfcon/scenario/scenario_file.h"
 
 using hinfcon::ConfigError;
+using hinfcon::kPi;
 using hinfcon::parse_scenario;
 using hinfcon::Scenario;
 using hinfcon::test::matrices_near;
@@ -17,7 +18,6 @@ using hinfcon::test::matrices_near;
 namespace {
 
 constexpr double kExact = 1e-15;
-const double kPi = std::acos(-1.0);
 
 // A small valid scenario; the bad cases below change one line of it. Line numbers matter.
 const std::string kBase = R"(# line 1 is this comment

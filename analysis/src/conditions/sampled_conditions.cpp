@@ -28,7 +28,6 @@ namespace {
 
 using detail::g6;
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr double kPi = 3.141592653589793;
 // Newton on θ²: converged when the step is at a few ulps of |θ|, with |Ψ| at most this.
 constexpr double kNewtonStep = 1e-13;
 constexpr double kPsiTol = 1e-9;

@@ -8,7 +8,6 @@
 
 namespace hinfcon::worstcase {
 namespace {
-constexpr double kPi = 3.14159265358979323846;
 }  // namespace
 
 BasisKind parse_basis_kind(const std::string& name) {

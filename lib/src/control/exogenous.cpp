@@ -10,8 +10,6 @@ namespace hinfcon {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-
 std::string num(double x) { return format_number(x); }
 
 }  // namespace

@@ -12,8 +12,6 @@ namespace hinfcon {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-
 const RobotModel& checked(const std::shared_ptr<const RobotModel>& robot) {
   if (!robot) throw ConfigError("base parameters: no robot model given");
   return *robot;

@@ -6,8 +6,6 @@ namespace hinfcon {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-
 LinkInertia body(double mass, const Vec3& com, double ixx, double iyy, double izz) {
   LinkInertia l;
   l.mass = mass;

@@ -4,13 +4,13 @@
 #include <cmath>
 
 #include "hinfcon/common/error.h"
+#include "instant_loop.h"
 
 namespace hinfcon {
 
 namespace {
 
 constexpr const char* kPartitionFlag = "constraint partition";
-constexpr const char* kDivergenceFlag = "divergence";
 // The square-root test reads the last kFitPoints roots (at least kMinFitPoints).
 constexpr int kFitPoints = 12, kMinFitPoints = 4;
 
@@ -125,7 +125,7 @@ StopInfo classify_stop(const std::exception& err, double t, const ForceLoop& loo
       case LoopFailure::kBranchEnded: classify_branch_end(*le, s); return s;
     }
   }
-  if (ne->flag() == kDivergenceFlag) {
+  if (ne->flag() == sim_detail::kDivergenceFlag) {
     s.kind = StopKind::kDivergence;
     s.evidence = "a plant state, the multiplier or the acceleration left the divergence limit";
   } else if (ne->flag() == kPartitionFlag) {

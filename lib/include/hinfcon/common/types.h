@@ -13,6 +13,8 @@ inline constexpr int kMaxDof = 7;             // joints n
 inline constexpr int kMaxConstraints = 6;     // holonomic constraints m (< n)
 inline constexpr int kMaxParams = 10 * kMaxDof;  // rigid-body parameters p (10 per link)
 
+inline constexpr double kPi = 3.14159265358979323846;
+
 template <class T>
 using VecN = Eigen::Matrix<T, Eigen::Dynamic, 1, 0, kMaxDof, 1>;
 template <class T>
