@@ -1,6 +1,7 @@
 # The programs each test runs, for the target hinfcon_selected_tests: every test's programs except
 # those of the tests HINFCON_TEST_SKIP (a CTest regular expression, as for ctest -E) matches, so
-# that a build which runs only some of the tests (.ci/sanitize) builds only what they need.
+# that a build which runs only some of the tests builds only what they need; .ci/sanitize builds
+# it with nothing skipped (every test's programs, no benchmarks).
 set(HINFCON_TEST_SKIP "" CACHE STRING
     "Tests (regular expression, as for ctest -E) whose programs hinfcon_selected_tests leaves out")
 add_custom_target(hinfcon_selected_tests)
