@@ -7,8 +7,6 @@
 #include "hinfcon/common/error.h"
 
 namespace hinfcon::worstcase {
-namespace {
-}  // namespace
 
 BasisKind parse_basis_kind(const std::string& name) {
   if (name == "pwc") return BasisKind::kPiecewiseConstant;

@@ -59,7 +59,7 @@ void measure_sized(const Plant& plant, double t, const double* y, double singula
           "J2 = dpsi/dtheta2 became singular (|det J2| = " + std::to_string(std::abs(detJ2)) +
               "): the partition theta1/theta2 is invalid here (Theorem 1, condition 2)",
           t, "theta = " + format_vector(ms.q) + ", theta_dot = " + format_vector(ms.qd),
-          "constraint partition");
+          kPartitionFlag);
   }
   sized::lagrangian_basis<S>(P, ms.c, ms.L, ms.L_dot);  // (15)
 }

@@ -4,13 +4,13 @@
 #include <cmath>
 
 #include "hinfcon/common/error.h"
+#include "hinfcon/plant/plant.h"
 #include "instant_loop.h"
 
 namespace hinfcon {
 
 namespace {
 
-constexpr const char* kPartitionFlag = "constraint partition";
 // The square-root test reads the last kFitPoints roots (at least kMinFitPoints).
 constexpr int kFitPoints = 12, kMinFitPoints = 4;
 

@@ -34,7 +34,9 @@ struct Plant {
 // Puts the independent coordinates θ¹ = y[0..r), θ̇¹ = y[r..2r) on the manifold: θ² from
 // Ψ(θ¹, θ²) = 0 by Newton from q_guess's θ² (to 1e-13), θ̇² = −J2⁻¹J1θ̇¹ (13), then Ψ, J, J̇ and
 // L, L̇ (15). Stops with a NumericalError at time t when J2 is singular (|det J2| below
-// singular_tol relative to max(1, |J|)^m: Theorem 1, condition 2). q_guess is updated to θ.
+// singular_tol relative to max(1, |J|)^m: Theorem 1, condition 2), whose flag is kPartitionFlag.
+// q_guess is updated to θ.
+inline constexpr const char* kPartitionFlag = "constraint partition";
 void measure_on_manifold(const Plant& plant, double t, const double* y, double singular_tol,
                          Vec& q_guess, Measurement& m);
 
