@@ -16,7 +16,6 @@
 #include <functional>
 #include <random>
 
-#include "common/test_utils.h"
 #include "hinfcon/control/factory.h"
 #include "hinfcon/scenario/scenario_file.h"
 #include "hinfcon/sim/simulator.h"
